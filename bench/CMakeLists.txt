@@ -1,0 +1,1 @@
+# Benchmarks are not tests: run them by hand (docs/performance.md).

@@ -1,0 +1,441 @@
+/*
+ * ives_config: the table-driven INI engine behind every scenario key
+ * (see ives_config.h). inih splits the file into section/key/value; this
+ * module types, range-checks and stores each value, counting lines itself so
+ * that every message names the line.
+ */
+#include "ives_config.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdbool.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include <ini.h>
+
+struct cfg_parse_ctx {
+    const struct cfg_table *t;
+    void *base;
+    struct cfg_origin *origins;
+    const char *path;
+    const char *dir;      /* folder of the file, for relative paths */
+    FILE *fp;
+    int line;             /* line inih is handling */
+    bool *seen;           /* keys set by this file */
+    struct ives_err *err;
+    bool failed;
+};
+
+int cfg_find(const struct cfg_table *t, const char *section, const char *name)
+{
+    for (size_t i = 0; i < t->count; i++)
+        if (strcmp(t->keys[i].section, section) == 0 && strcmp(t->keys[i].name, name) == 0)
+            return (int)i;
+    return -1;
+}
+
+static bool cfg_section_exists(const struct cfg_table *t, const char *section)
+{
+    for (size_t i = 0; i < t->count; i++)
+        if (strcmp(t->keys[i].section, section) == 0)
+            return true;
+    return false;
+}
+
+static const char *trim(char *s)
+{
+    while (*s == ' ' || *s == '\t')
+        s++;
+    char *e = s + strlen(s);
+    while (e > s && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r' || e[-1] == '\n'))
+        *--e = '\0';
+    return s;
+}
+
+/* Strict number parsing: the whole text, finite. */
+static int parse_double(const char *text, double *out, const char **why)
+{
+    char *end = NULL;
+    if (*text == '\0') {
+        *why = "is empty";
+        return -1;
+    }
+    errno = 0;
+    double v = strtod(text, &end);
+    if (end == text || *end != '\0') {
+        *why = "is not a number";
+        return -1;
+    }
+    if (!isfinite(v) || errno == ERANGE) {
+        *why = "is not a finite number";
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+static int parse_int(const char *text, long *out, const char **why)
+{
+    char *end = NULL;
+    if (*text == '\0') {
+        *why = "is empty";
+        return -1;
+    }
+    errno = 0;
+    long v = strtol(text, &end, 10);
+    if (end == text || *end != '\0') {
+        *why = "is not an integer";
+        return -1;
+    }
+    if (errno == ERANGE || v > INT_MAX || v < INT_MIN) {
+        *why = "is out of the integer range";
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+static int check_range(const struct cfg_key *k, double v, const char *where, const char *text,
+                       struct ives_err *err)
+{
+    if (v < k->min)
+        return ives_err_set(err, "%s: value '%s' is below the minimum %g %s", where, text,
+                            k->min, k->unit);
+    if (v > k->max)
+        return ives_err_set(err, "%s: value '%s' is above the maximum %g %s", where, text,
+                            k->max, k->unit);
+    return 0;
+}
+
+/* Stores `value` into key k. `dir` resolves relative paths (NULL: as given). */
+static int cfg_store(const struct cfg_key *k, void *base, const char *value_in,
+                     const char *dir, const char *where, struct ives_err *err)
+{
+    char buf[CFG_PATH_MAX];
+    if (strlen(value_in) >= sizeof buf)
+        return ives_err_set(err, "%s: value is longer than %zu characters", where, sizeof buf - 1);
+    memcpy(buf, value_in, strlen(value_in) + 1);
+    const char *value = trim(buf);
+    char *field = (char *)base + k->offset;
+    const char *why = NULL;
+
+    switch (k->type) {
+    case CFG_DOUBLE: {
+        double v;
+        if (parse_double(value, &v, &why) < 0)
+            return ives_err_set(err, "%s: value '%s' %s", where, value, why);
+        if (check_range(k, v, where, value, err) < 0)
+            return -1;
+        memcpy(field, &v, sizeof v);
+        return 0;
+    }
+    case CFG_INT: {
+        long v;
+        if (parse_int(value, &v, &why) < 0)
+            return ives_err_set(err, "%s: value '%s' %s", where, value, why);
+        if (check_range(k, (double)v, where, value, err) < 0)
+            return -1;
+        int iv = (int)v;
+        memcpy(field, &iv, sizeof iv);
+        return 0;
+    }
+    case CFG_BOOL: {
+        static const char *const yes[] = {"true", "yes", "on", "1"};
+        static const char *const no[] = {"false", "no", "off", "0"};
+        for (size_t i = 0; i < 4; i++) {
+            if (strcasecmp(value, yes[i]) == 0 || strcasecmp(value, no[i]) == 0) {
+                bool b = strcasecmp(value, yes[i]) == 0;
+                memcpy(field, &b, sizeof b);
+                return 0;
+            }
+        }
+        return ives_err_set(err, "%s: value '%s' is not a boolean (true or false)", where, value);
+    }
+    case CFG_ENUM: {
+        for (int i = 0; k->names[i]; i++) {
+            if (strcmp(value, k->names[i]) == 0) {
+                memcpy(field, &i, sizeof i);
+                return 0;
+            }
+        }
+        char choices[256] = "";
+        for (int i = 0; k->names[i]; i++) {
+            strncat(choices, i ? ", " : "", sizeof choices - strlen(choices) - 1);
+            strncat(choices, k->names[i], sizeof choices - strlen(choices) - 1);
+        }
+        return ives_err_set(err, "%s: value '%s' is not one of: %s", where, value, choices);
+    }
+    case CFG_PATH:
+    case CFG_STRING: {
+        char *dst = field;
+        if (k->type == CFG_PATH && value[0] != '\0' && value[0] != '/' && dir && dir[0]) {
+            int n = snprintf(dst, CFG_PATH_MAX, "%s/%s", dir, value);
+            if (n < 0 || n >= CFG_PATH_MAX)
+                return ives_err_set(err, "%s: path is too long", where);
+        } else {
+            memcpy(dst, value, strlen(value) + 1);
+        }
+        return 0;
+    }
+    case CFG_DOUBLE_LIST:
+    case CFG_INT_LIST: {
+        struct cfg_double_list dl = {0};
+        struct cfg_int_list il = {0};
+        char *save = NULL;
+        char list[CFG_PATH_MAX];
+        memcpy(list, value, strlen(value) + 1);
+        for (char *tok = strtok_r(list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+            const char *item = trim(tok);
+            int count = k->type == CFG_DOUBLE_LIST ? dl.count : il.count;
+            if (count >= CFG_LIST_MAX)
+                return ives_err_set(err, "%s: more than %d items", where, CFG_LIST_MAX);
+            if (k->type == CFG_DOUBLE_LIST) {
+                double v;
+                if (parse_double(item, &v, &why) < 0)
+                    return ives_err_set(err, "%s: item '%s' %s", where, item, why);
+                if (check_range(k, v, where, item, err) < 0)
+                    return -1;
+                dl.v[dl.count++] = v;
+            } else {
+                long v;
+                if (parse_int(item, &v, &why) < 0)
+                    return ives_err_set(err, "%s: item '%s' %s", where, item, why);
+                if (check_range(k, (double)v, where, item, err) < 0)
+                    return -1;
+                il.v[il.count++] = (int)v;
+            }
+        }
+        if (k->type == CFG_DOUBLE_LIST)
+            memcpy(field, &dl, sizeof dl);
+        else
+            memcpy(field, &il, sizeof il);
+        return 0;
+    }
+    }
+    return ives_err_set(err, "%s: internal error: unknown key type", where);
+}
+
+int cfg_set_defaults(const struct cfg_table *t, void *base, struct cfg_origin *origins,
+                     struct ives_err *err)
+{
+    for (size_t i = 0; i < t->count; i++) {
+        const struct cfg_key *k = &t->keys[i];
+        char text[64];
+        const char *value = k->def_str;
+        if (k->type == CFG_DOUBLE || k->type == CFG_INT) {
+            snprintf(text, sizeof text, "%.17g", k->def);
+            value = text;
+        } else if (k->type == CFG_BOOL) {
+            value = k->def != 0.0 ? "true" : "false";
+        }
+        char where[160];
+        snprintf(where, sizeof where, "default of '%s.%s'", k->section, k->name);
+        if (cfg_store(k, base, value ? value : "", NULL, where, err) < 0)
+            return -1;
+        snprintf(origins[i].where, sizeof origins[i].where, "default");
+    }
+    return 0;
+}
+
+static char *cfg_reader(char *str, int num, void *stream)
+{
+    struct cfg_parse_ctx *c = stream;
+    char *r = fgets(str, num, c->fp);
+    if (r)
+        c->line++;
+    return r;
+}
+
+static int cfg_handler(void *user, const char *section, const char *name, const char *value)
+{
+    struct cfg_parse_ctx *c = user;
+    if (c->failed)
+        return 1; /* keep only the first error; inih goes on reading */
+    char where[CFG_PATH_MAX + 200];
+    if (!cfg_section_exists(c->t, section)) {
+        ives_err_set(c->err, "%s:%d: unknown section [%s]", c->path, c->line, section);
+        c->failed = true;
+        return 0;
+    }
+    int i = cfg_find(c->t, section, name);
+    if (i < 0) {
+        ives_err_set(c->err, "%s:%d: key '%s.%s': unknown key", c->path, c->line, section, name);
+        c->failed = true;
+        return 0;
+    }
+    snprintf(where, sizeof where, "%s:%d: key '%s.%s'", c->path, c->line, section, name);
+    if (c->seen[i]) {
+        ives_err_set(c->err, "%s: set twice (an indented line continues the previous value)", where);
+        c->failed = true;
+        return 0;
+    }
+    c->seen[i] = true;
+    if (cfg_store(&c->t->keys[i], c->base, value, c->dir, where, c->err) < 0) {
+        c->failed = true;
+        return 0;
+    }
+    snprintf(c->origins[i].where, sizeof c->origins[i].where, "%s:%d", c->path, c->line);
+    return 1;
+}
+
+int cfg_parse_file(const struct cfg_table *t, void *base, struct cfg_origin *origins,
+                   const char *path, struct ives_err *err)
+{
+    int rc = -1;
+    char dir[CFG_PATH_MAX];
+    const char *slash = strrchr(path, '/');
+    if (slash) {
+        size_t n = (size_t)(slash - path);
+        if (n >= sizeof dir)
+            return ives_err_set(err, "%s: path is too long", path);
+        memcpy(dir, path, n);
+        dir[n] = '\0';
+        if (n == 0)
+            strcpy(dir, "/");
+    } else {
+        dir[0] = '\0';
+    }
+    FILE *fp = fopen(path, "r");
+    if (!fp)
+        return ives_err_set(err, "%s: cannot open: %s", path, strerror(errno));
+    bool *seen = calloc(t->count, sizeof *seen);
+    if (!seen) {
+        ives_err_set(err, "%s: out of memory", path);
+        goto out_close_file;
+    }
+    struct cfg_parse_ctx c = {
+        .t = t, .base = base, .origins = origins, .path = path, .dir = dir, .fp = fp,
+        .line = 0, .seen = seen, .err = err, .failed = false,
+    };
+    int line = ini_parse_stream(cfg_reader, &c, cfg_handler, &c);
+    if (c.failed) {
+        goto out_free_seen;
+    } else if (line > 0) {
+        ives_err_set(err, "%s:%d: malformed line (expected [section], key = value, or a comment)",
+                     path, line);
+        goto out_free_seen;
+    } else if (line < 0) {
+        ives_err_set(err, "%s: cannot read", path);
+        goto out_free_seen;
+    }
+    if (ferror(fp)) {
+        ives_err_set(err, "%s: read error", path);
+        goto out_free_seen;
+    }
+    rc = 0;
+
+out_free_seen:
+    free(seen);
+out_close_file:
+    fclose(fp);
+    return rc;
+}
+
+int cfg_parse_override(const struct cfg_table *t, void *base, struct cfg_origin *origins,
+                       const char *assignment, struct ives_err *err)
+{
+    const char *eq = strchr(assignment, '=');
+    const char *dot = strchr(assignment, '.');
+    if (!eq || !dot || dot > eq)
+        return ives_err_set(err, "--set %s: expected section.key=value", assignment);
+    char section[128], name[128];
+    size_t ls = (size_t)(dot - assignment), ln = (size_t)(eq - dot - 1);
+    if (ls == 0 || ln == 0 || ls >= sizeof section || ln >= sizeof name)
+        return ives_err_set(err, "--set %s: expected section.key=value", assignment);
+    memcpy(section, assignment, ls);
+    section[ls] = '\0';
+    memcpy(name, dot + 1, ln);
+    name[ln] = '\0';
+    if (!cfg_section_exists(t, section))
+        return ives_err_set(err, "--set %s: unknown section [%s]", assignment, section);
+    int i = cfg_find(t, section, name);
+    if (i < 0)
+        return ives_err_set(err, "--set %s: key '%s.%s': unknown key", assignment, section, name);
+    char where[CFG_PATH_MAX + 200];
+    snprintf(where, sizeof where, "--set key '%s.%s'", section, name);
+    if (cfg_store(&t->keys[i], base, eq + 1, NULL, where, err) < 0)
+        return -1;
+    snprintf(origins[i].where, sizeof origins[i].where, "--set");
+    return 0;
+}
+
+const char *cfg_where(const struct cfg_table *t, const struct cfg_origin *origins,
+                      const char *section, const char *name)
+{
+    static _Thread_local char buf[CFG_PATH_MAX + 256];
+    int i = cfg_find(t, section, name);
+    if (i < 0) {
+        snprintf(buf, sizeof buf, "key '%s.%s'", section, name);
+    } else if (strcmp(origins[i].where, "default") == 0) {
+        snprintf(buf, sizeof buf, "key '%s.%s' (default)", section, name);
+    } else if (strcmp(origins[i].where, "--set") == 0) {
+        snprintf(buf, sizeof buf, "--set key '%s.%s'", section, name);
+    } else {
+        snprintf(buf, sizeof buf, "%s: key '%s.%s'", origins[i].where, section, name);
+    }
+    return buf;
+}
+
+void cfg_dump(const struct cfg_table *t, const void *base, const struct cfg_origin *origins,
+              FILE *out)
+{
+    const char *section = "";
+    for (size_t i = 0; i < t->count; i++) {
+        const struct cfg_key *k = &t->keys[i];
+        const char *field = (const char *)base + k->offset;
+        if (strcmp(section, k->section) != 0) {
+            section = k->section;
+            fprintf(out, "\n[%s]\n", section);
+        }
+        fprintf(out, "%s = ", k->name);
+        switch (k->type) {
+        case CFG_DOUBLE: {
+            double v;
+            memcpy(&v, field, sizeof v);
+            fprintf(out, "%.17g", v);
+            break;
+        }
+        case CFG_INT: {
+            int v;
+            memcpy(&v, field, sizeof v);
+            fprintf(out, "%d", v);
+            break;
+        }
+        case CFG_BOOL: {
+            bool v;
+            memcpy(&v, field, sizeof v);
+            fprintf(out, "%s", v ? "true" : "false");
+            break;
+        }
+        case CFG_ENUM: {
+            int v;
+            memcpy(&v, field, sizeof v);
+            fprintf(out, "%s", k->names[v]);
+            break;
+        }
+        case CFG_PATH:
+        case CFG_STRING:
+            fprintf(out, "%s", field);
+            break;
+        case CFG_DOUBLE_LIST: {
+            struct cfg_double_list l;
+            memcpy(&l, field, sizeof l);
+            for (int j = 0; j < l.count; j++)
+                fprintf(out, "%s%.17g", j ? ", " : "", l.v[j]);
+            break;
+        }
+        case CFG_INT_LIST: {
+            struct cfg_int_list l;
+            memcpy(&l, field, sizeof l);
+            for (int j = 0; j < l.count; j++)
+                fprintf(out, "%s%d", j ? ", " : "", l.v[j]);
+            break;
+        }
+        }
+        fprintf(out, "    ; %s%s%s\n", k->unit[0] ? k->unit : "", k->unit[0] ? ", " : "",
+                origins ? origins[i].where : "");
+    }
+}

@@ -1,0 +1,327 @@
+/*
+ * ives_scenario: the scenario keys (name, default, min, max, unit, meaning)
+ * and the runs a scenario asks for. The defaults are the paper's Table 1 and,
+ * where the paper is silent, the choices argued in docs/model.md.
+ */
+#include "ives_scenario.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define OFF(f) offsetof(struct ives_scenario, f)
+#define KD(sec, nm, f, d, lo, hi, u, h) {sec, nm, CFG_DOUBLE, OFF(f), d, lo, hi, u, NULL, NULL, h}
+#define KI(sec, nm, f, d, lo, hi, u, h) {sec, nm, CFG_INT, OFF(f), d, lo, hi, u, NULL, NULL, h}
+#define KB(sec, nm, f, d, h) {sec, nm, CFG_BOOL, OFF(f), d, 0, 1, "", NULL, NULL, h}
+#define KE(sec, nm, f, d, names, h) {sec, nm, CFG_ENUM, OFF(f), 0, 0, 0, "", d, names, h}
+#define KP(sec, nm, f, d, h) {sec, nm, CFG_PATH, OFF(f), 0, 0, 0, "", d, NULL, h}
+#define KS(sec, nm, f, d, h) {sec, nm, CFG_STRING, OFF(f), 0, 0, 0, "", d, NULL, h}
+#define KLD(sec, nm, f, d, lo, hi, u, h) {sec, nm, CFG_DOUBLE_LIST, OFF(f), 0, lo, hi, u, d, NULL, h}
+#define KLI(sec, nm, f, d, lo, hi, u, h) {sec, nm, CFG_INT_LIST, OFF(f), 0, lo, hi, u, d, NULL, h}
+
+static const char *const road_profiles[] = {"iso", "sine", "bump", "csv", NULL};
+static const char *const iso_classes[] = {"A", "B", "C", "D", "E", "F", "G", "H", NULL};
+static const char *const tire_models[] = {"spring", "rrm", "fct", NULL};
+static const char *const structures[] = {"passive", "dvas", "ass_dvas", NULL};
+
+#define CASE_KEYS(n, sec, st, g) \
+    KE(sec, "structure", cases[n].structure, st, structures, "quarter-car structure (eq. 19, 20 or 21)"), \
+    KP(sec, "gains", cases[n].gains, g, "gains JSON of the ASS controller (ass_dvas only)")
+
+static const struct cfg_key scenario_keys[] = {
+    /* run */
+    KS("run", "name", run.name, "unnamed", "scenario name printed in reports"),
+    KD("run", "duration_s", run.duration_s, 3.0, 0.01, 600.0, "s", "simulated time"),
+    KD("run", "rms_start_s", run.rms_start_s, 1.0, 0.0, 600.0, "s", "start of the RMS window"),
+    KD("run", "rms_end_s", run.rms_end_s, 2.0, 0.0, 600.0, "s", "end of the RMS window"),
+    KD("run", "speed_mps", run.speed_mps, 40.0, 0.5, 80.0, "m/s", "set vehicle speed"),
+    KI("run", "exchange_us", run.exchange_us, 1000, 10, 100000, "us", "base exchange step = plant period"),
+    KI("run", "substep_us", run.substep_us, 100, 10, 10000, "us", "block sample spacing and record interval"),
+    KB("run", "uemf", run.uemf, 1, "UEMF coupling in the Table 2 and 3 runs"),
+
+    /* road */
+    KE("road", "profile", road.profile, "iso", road_profiles, "road profile"),
+    KE("road", "iso_class", road.iso_class, "B", iso_classes, "ISO 8608 class"),
+    KD("road", "n_min_cpm", road.n_min_cpm, 0.011, 1e-4, 100.0, "cycle/m", "lowest spatial frequency"),
+    KD("road", "n_max_cpm", road.n_max_cpm, 2.83, 1e-4, 100.0, "cycle/m", "highest spatial frequency"),
+    KI("road", "harmonics", road.harmonics, 1000, 1, 100000, "", "number of harmonics M (eq. 11)"),
+    KI("road", "seed", road.seed, 1, 0, 2147483647, "", "seed of the random phases"),
+    KD("road", "dx_m", road.dx_m, 0.005, 1e-4, 0.1, "m", "road grid spacing"),
+    KD("road", "sine_amplitude_m", road.sine_amplitude_m, 0.005, 0.0, 1.0, "m", "sine: amplitude"),
+    KD("road", "sine_frequency_hz", road.sine_frequency_hz, 5.0, 0.01, 1000.0, "Hz", "sine: frequency at the set speed"),
+    KD("road", "bump_height_m", road.bump_height_m, 0.02, 0.0, 1.0, "m", "bump: height"),
+    KD("road", "bump_length_m", road.bump_length_m, 0.5, 0.01, 100.0, "m", "bump: length"),
+    KD("road", "bump_start_m", road.bump_start_m, 40.0, 0.0, 1e6, "m", "bump: start position"),
+    KP("road", "csv_path", road.csv_path, "", "csv: file of distance_m,elevation_m rows"),
+    KD("road", "window_back_m", road.window_back_m, 0.3, 0.0, 10.0, "m", "window behind the wheel"),
+    KD("road", "window_ahead_m", road.window_ahead_m, 0.3, 0.0, 10.0, "m", "window ahead beyond the look-ahead"),
+    KI("road", "period_steps", road_period_steps, 10, 1, 1000, "steps", "road period in base steps"),
+
+    /* srm */
+    KD("srm", "la0", srm.la_coef[0], 0.080, 1e-6, 10.0, "H", "L_a(i) coefficient a0"),
+    KD("srm", "la1", srm.la_coef[1], -2.0e-3, -1.0, 1.0, "H/A", "L_a(i) coefficient a1"),
+    KD("srm", "la2", srm.la_coef[2], 1.6e-5, -1.0, 1.0, "H/A^2", "L_a(i) coefficient a2"),
+    KD("srm", "la3", srm.la_coef[3], 0.0, -1.0, 1.0, "H/A^3", "L_a(i) coefficient a3"),
+    KD("srm", "lm0", srm.lm_coef[0], 0.035, 1e-6, 10.0, "H", "L_m(i) coefficient b0"),
+    KD("srm", "lm1", srm.lm_coef[1], -6.0e-4, -1.0, 1.0, "H/A", "L_m(i) coefficient b1"),
+    KD("srm", "lm2", srm.lm_coef[2], 5.0e-6, -1.0, 1.0, "H/A^2", "L_m(i) coefficient b2"),
+    KD("srm", "lm3", srm.lm_coef[3], 0.0, -1.0, 1.0, "H/A^3", "L_m(i) coefficient b3"),
+    KD("srm", "lu_h", srm.lu_h, 0.006, 1e-6, 10.0, "H", "unaligned inductance L_u"),
+    KD("srm", "r_phase_ohm", srm.r_phase_ohm, 0.5, 0.0, 100.0, "ohm", "phase resistance"),
+    KD("srm", "v_dc_v", srm.v_dc_v, 600.0, 1.0, 5000.0, "V", "DC-link voltage"),
+    KD("srm", "i_max_a", srm.i_max_a, 23.0, 0.1, 1000.0, "A", "chopping current limit"),
+    KD("srm", "i_band_a", srm.i_band_a, 1.0, 0.01, 100.0, "A", "hysteresis band (full width)"),
+    KD("srm", "theta_on_deg", srm.theta_on_deg, 4.0, 0.0, 30.0, "deg", "turn-on angle"),
+    KD("srm", "theta_off_deg", srm.theta_off_deg, 28.0, 0.0, 30.0, "deg", "turn-off angle"),
+    KD("srm", "pole_arc_stator_deg", srm.pole_arc_stator_deg, 20.0, 1.0, 45.0, "deg", "stator pole arc"),
+    KD("srm", "pole_arc_rotor_deg", srm.pole_arc_rotor_deg, 22.0, 1.0, 60.0, "deg", "rotor pole arc"),
+    KD("srm", "air_gap_m", srm.air_gap_m, 0.8e-3, 1e-5, 0.01, "m", "nominal air gap l_g"),
+    KD("srm", "dt_us", srm.dt_us, 2.0, 0.01, 50.0, "us", "internal integration step"),
+    KD("srm", "speed_kp", srm.speed_kp, 200.0, 0.0, 1e5, "A/(m/s)", "speed loop proportional gain"),
+    KD("srm", "speed_ki", srm.speed_ki, 400.0, 0.0, 1e6, "A/m", "speed loop integral gain"),
+    KI("srm", "period_steps", srm_period_steps, 1, 1, 1000, "steps", "SRM period in base steps"),
+
+    /* tire */
+    KE("tire", "model", tire.model, "fct", tire_models, "spring, rrm or fct"),
+    KD("tire", "q_v1", tire.q_v1, 8.5352e-8, 0.0, 1.0, "m*s^2", "vertical stiffness coefficient q_V1"),
+    KD("tire", "q_v2", tire.q_v2, 8.81e-4, 0.0, 1.0, "s", "q_V2 (Table 1 typo fixed)"),
+    KD("tire", "q_fz1", tire.q_fz1, 1.4389e5, 1.0, 1e8, "N/m", "q_Fz1"),
+    KD("tire", "q_fz2", tire.q_fz2, 4.5090e6, 0.0, 1e10, "N/m^2", "q_Fz2"),
+    KI("tire", "n_tr", tire.n_tr, 20, 1, 1000, "", "radial elements N_tr"),
+    KD("tire", "sigma_c_m", tire.sigma_c_m, 0.06, 1e-4, 0.3, "m", "half contact length"),
+    KD("tire", "k_trd", tire.k_trd, 2000.0, 0.0, 1e8, "N/m", "radial element stiffness"),
+    KD("tire", "c_trd", tire.c_trd, 10.0, 0.0, 1e6, "N*s/m", "radial element damping"),
+    KD("tire", "damping_ramp_m", tire.damping_ramp_m, 0.5e-3, 1e-7, 0.1, "m", "element damping fade-in"),
+    KD("tire", "mf_b", tire.mf_b, 10.0, 0.0, 100.0, "", "magic formula B"),
+    KD("tire", "mf_c", tire.mf_c, 1.9, 0.0, 10.0, "", "magic formula C"),
+    KD("tire", "mf_d", tire.mf_d, 1.0, 0.0, 5.0, "", "magic formula D (peak F_x/F_z)"),
+    KD("tire", "mf_e", tire.mf_e, 0.97, -10.0, 1.0, "", "magic formula E"),
+    KI("tire", "period_steps", tire_period_steps, 1, 1, 1000, "steps", "tyre period in base steps"),
+
+    /* wheel (eq. 10) */
+    KD("wheel", "r_t", wheel.r_t, 0.3160, 0.05, 2.0, "m", "effective rolling radius R_t"),
+    KD("wheel", "mu_rr", wheel.mu_rr, 0.0066, 0.0, 1.0, "", "rolling resistance coefficient"),
+    KD("wheel", "i_t", wheel.i_t, 0.546, 1e-3, 100.0, "kg*m^2", "wheel inertia I_t"),
+    KD("wheel", "m_quarter", wheel.m_quarter, 389.0, 1.0, 1e5, "kg", "quarter vehicle mass (sum m)"),
+    KD("wheel", "cda_m2", wheel.cda_m2, 0.0, 0.0, 10.0, "m^2", "drag area per quarter car"),
+    KD("wheel", "rho_air", wheel.rho_air, 1.2, 0.0, 10.0, "kg/m^3", "air density"),
+
+    /* plant (Table 1) */
+    KD("plant", "m_s", plant.m_s, 332.0, 1.0, 1e5, "kg", "quarter sprung mass"),
+    KD("plant", "m_ams", plant.m_ams, 34.5, 0.01, 1e4, "kg", "passive: stator + axle mass"),
+    KD("plant", "m_mr", plant.m_mr, 22.5, 0.01, 1e4, "kg", "rotor mass"),
+    KD("plant", "m_ms", plant.m_ms, 9.5, 0.01, 1e4, "kg", "DVAS: stator mass"),
+    KD("plant", "m_ax", plant.m_ax, 25.0, 0.01, 1e4, "kg", "DVAS: axle mass"),
+    KD("plant", "m_t", plant.m_t, 6.15, 0.01, 1e4, "kg", "tyre ring mass"),
+    KD("plant", "k_s", plant.k_s, 3.2e4, 1.0, 1e9, "N/m", "suspension stiffness"),
+    KD("plant", "c_s", plant.c_s, 1.8e3, 0.0, 1e7, "N*s/m", "suspension damping"),
+    KD("plant", "k_b", plant.k_b, 2.08e7, 1.0, 1e11, "N/m", "motor bearing stiffness"),
+    KD("plant", "k_d", plant.k_d, 5.3e4, 1.0, 1e9, "N/m", "DVAS stiffness"),
+    KD("plant", "c_d", plant.c_d, 1.9e3, 0.0, 1e7, "N*s/m", "DVAS damping"),
+    KD("plant", "k_t", plant.k_t, 1.8e6, 1.0, 1e10, "N/m", "tyre sidewall stiffness"),
+    KD("plant", "c_t", plant.c_t, 510.0, 0.0, 1e7, "N*s/m", "tyre damping"),
+    KD("plant", "rtol", plant.rtol, 1e-7, 1e-12, 1e-2, "", "CVODE relative tolerance"),
+    KD("plant", "atol_m", plant.atol_m, 1e-10, 1e-15, 1e-3, "m", "CVODE absolute tolerance"),
+
+    /* controller */
+    KD("controller", "tau_ms", controller.tau_ms, 0.0, 0.0, 1000.0, "ms", "extra pure delay of the Table 2 runs"),
+    KD("controller", "u_max_n", controller.u_max_n, 2500.0, 1.0, 1e6, "N", "actuator force limit"),
+    KI("controller", "period_steps", controller.period_steps, 1, 1, 1000, "steps", "controller period in base steps"),
+
+    /* the four cases of the paper */
+    CASE_KEYS(0, "case1", "passive", ""),
+    CASE_KEYS(1, "case2", "dvas", ""),
+    CASE_KEYS(2, "case3", "ass_dvas", ""),
+    CASE_KEYS(3, "case4", "ass_dvas", ""),
+
+    /* which runs */
+    KLI("tables", "table3_cases", tables.table3_cases, "3, 4", 1, IVES_NCASES, "", "cases of Table 3"),
+    KLD("tables", "table3_tau_ms", tables.table3_tau_ms, "0, 15, 30", 0.0, 1000.0, "ms", "delays of Table 3"),
+    KI("tables", "fig9_case", tables.fig9_case, 1, 0, IVES_NCASES, "", "case run with UEMF on and off (0: none)"),
+};
+
+static const struct cfg_table scenario_table = {
+    scenario_keys, sizeof scenario_keys / sizeof scenario_keys[0],
+};
+
+const struct cfg_table *ives_scenario_table(void)
+{
+    return &scenario_table;
+}
+
+const char *ives_structure_name(int structure)
+{
+    return structure >= 0 && structure < 3 ? structures[structure] : "?";
+}
+
+double ives_static_load(const struct ives_scenario *s, int structure)
+{
+    const struct plant_params *p = &s->plant;
+    double mass = structure == PLANT_PASSIVE ? p->m_s + p->m_ams + p->m_mr + p->m_t
+                                             : p->m_s + p->m_mr + p->m_ms + p->m_ax + p->m_t;
+    return 9.81 * mass;
+}
+
+int64_t ives_exchange_ns(const struct ives_scenario *s)
+{
+    return (int64_t)s->run.exchange_us * 1000;
+}
+
+int64_t ives_substep_ns(const struct ives_scenario *s)
+{
+    return (int64_t)s->run.substep_us * 1000;
+}
+
+#define WHERE(sec, nm) cfg_where(&scenario_table, s->origins, sec, nm)
+
+/* Checks that involve more than one key. */
+static int scenario_cross_check(struct ives_scenario *s, struct ives_err *err)
+{
+    const struct ives_run_params *r = &s->run;
+    if (!(r->rms_end_s > r->rms_start_s))
+        return ives_err_set(err, "%s: %g s is not after run.rms_start_s = %g s",
+                            WHERE("run", "rms_end_s"), r->rms_end_s, r->rms_start_s);
+    if (r->rms_end_s > r->duration_s)
+        return ives_err_set(err, "%s: %g s is beyond run.duration_s = %g s",
+                            WHERE("run", "rms_end_s"), r->rms_end_s, r->duration_s);
+    if (r->exchange_us % r->substep_us != 0)
+        return ives_err_set(err, "%s: %d us is not a whole multiple of run.substep_us = %d us",
+                            WHERE("run", "exchange_us"), r->exchange_us, r->substep_us);
+    int64_t ex_ns = ives_exchange_ns(s);
+    int64_t dur_ns = (int64_t)llround(r->duration_s * 1e9);
+    if (dur_ns % ex_ns != 0)
+        return ives_err_set(err, "%s: %g s is not a whole number of exchange steps of %d us",
+                            WHERE("run", "duration_s"), r->duration_s, r->exchange_us);
+    const struct { const char *sec; int steps; } periods[] = {
+        {"srm", s->srm_period_steps}, {"tire", s->tire_period_steps},
+    };
+    for (size_t i = 0; i < 2; i++) {
+        int samples = periods[i].steps * (r->exchange_us / r->substep_us) + 1;
+        if (samples > IVES_BLOCK_MAX)
+            return ives_err_set(err, "%s: a block of %d samples exceeds %d (raise run.substep_us)",
+                                WHERE(periods[i].sec, "period_steps"), samples, IVES_BLOCK_MAX);
+    }
+    if (s->srm.theta_on_deg >= s->srm.theta_off_deg)
+        return ives_err_set(err, "%s: %g deg is not after srm.theta_on_deg = %g deg",
+                            WHERE("srm", "theta_off_deg"), s->srm.theta_off_deg, s->srm.theta_on_deg);
+    if (s->road.n_max_cpm <= s->road.n_min_cpm)
+        return ives_err_set(err, "%s: %g cycle/m is not above road.n_min_cpm = %g cycle/m",
+                            WHERE("road", "n_max_cpm"), s->road.n_max_cpm, s->road.n_min_cpm);
+    if (s->road.profile == ROAD_PROFILE_CSV && s->road.csv_path[0] == '\0')
+        return ives_err_set(err, "%s: road.profile = csv needs a file", WHERE("road", "csv_path"));
+    if (s->road.profile != ROAD_PROFILE_CSV && s->road.csv_path[0] != '\0')
+        return ives_err_set(err, "%s: a csv file is only read with road.profile = csv",
+                            WHERE("road", "csv_path"));
+
+    /* delays must be whole controller periods */
+    double period_ms = (double)s->controller.period_steps * r->exchange_us * 1e-3;
+    double taus[1 + CFG_LIST_MAX];
+    int nt = 0;
+    taus[nt++] = s->controller.tau_ms;
+    for (int i = 0; i < s->tables.table3_tau_ms.count; i++)
+        taus[nt++] = s->tables.table3_tau_ms.v[i];
+    for (int i = 0; i < nt; i++) {
+        double q = taus[i] / period_ms;
+        if (fabs(q - round(q)) > 1e-9 * fmax(1.0, q))
+            return ives_err_set(err, "%s: %g ms is not a whole multiple of the controller period %g ms",
+                                i == 0 ? WHERE("controller", "tau_ms") : WHERE("tables", "table3_tau_ms"),
+                                taus[i], period_ms);
+    }
+
+    for (int c = 0; c < IVES_NCASES; c++) {
+        char sec[16];
+        snprintf(sec, sizeof sec, "case%d", c + 1);
+        bool active = s->cases[c].structure == PLANT_ASS_DVAS;
+        if (active && s->cases[c].gains[0] == '\0')
+            return ives_err_set(err, "%s: an ass_dvas case needs a gains file", WHERE(sec, "gains"));
+        if (!active && s->cases[c].gains[0] != '\0')
+            return ives_err_set(err, "%s: only an ass_dvas case has a controller", WHERE(sec, "gains"));
+    }
+    for (int i = 0; i < s->tables.table3_cases.count; i++) {
+        int c = s->tables.table3_cases.v[i];
+        if (s->cases[c - 1].structure != PLANT_ASS_DVAS)
+            return ives_err_set(err, "%s: case %d has no controller to delay",
+                                WHERE("tables", "table3_cases"), c);
+    }
+    return 0;
+}
+
+int ives_scenario_load(struct ives_scenario *s, const char *path,
+                       const char *const *overrides, int n_overrides, struct ives_err *err)
+{
+    memset(s, 0, sizeof *s);
+    s->origins = calloc(scenario_table.count, sizeof *s->origins);
+    if (!s->origins)
+        return ives_err_set(err, "scenario: out of memory");
+    if (cfg_set_defaults(&scenario_table, s, s->origins, err) < 0)
+        goto out_free_origins;
+    if (path) {
+        if (strlen(path) >= sizeof s->path) {
+            ives_err_set(err, "%s: path is too long", path);
+            goto out_free_origins;
+        }
+        memcpy(s->path, path, strlen(path) + 1);
+        if (cfg_parse_file(&scenario_table, s, s->origins, path, err) < 0)
+            goto out_free_origins;
+    }
+    for (int i = 0; i < n_overrides; i++)
+        if (cfg_parse_override(&scenario_table, s, s->origins, overrides[i], err) < 0)
+            goto out_free_origins;
+    if (scenario_cross_check(s, err) < 0)
+        goto out_free_origins;
+    return 0;
+
+out_free_origins:
+    free(s->origins);
+    s->origins = NULL;
+    return -1;
+}
+
+void ives_scenario_free(struct ives_scenario *s)
+{
+    free(s->origins);
+    s->origins = NULL;
+}
+
+static int add_run(struct ives_run_spec *runs, int *n, int max_runs, const struct ives_scenario *s,
+                   int case_no, double tau_ms, bool uemf, struct ives_err *err)
+{
+    for (int i = 0; i < *n; i++)
+        if (runs[i].case_no == case_no && runs[i].tau_ms == tau_ms && runs[i].uemf == uemf)
+            return 0;
+    if (*n >= max_runs)
+        return ives_err_set(err, "scenario: more than %d runs", max_runs);
+    struct ives_run_spec *r = &runs[(*n)++];
+    memset(r, 0, sizeof *r);
+    r->case_no = case_no;
+    r->structure = s->cases[case_no - 1].structure;
+    memcpy(r->gains, s->cases[case_no - 1].gains, sizeof r->gains);
+    r->tau_ms = r->structure == PLANT_ASS_DVAS ? tau_ms : 0.0;
+    r->uemf = uemf;
+    return 0;
+}
+
+int ives_scenario_runs(const struct ives_scenario *s, struct ives_run_spec *runs, int max_runs,
+                       struct ives_err *err)
+{
+    int n = 0;
+    for (int c = 1; c <= IVES_NCASES; c++) {
+        double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
+        if (add_run(runs, &n, max_runs, s, c, tau, s->run.uemf, err) < 0)
+            return -1;
+    }
+    for (int i = 0; i < s->tables.table3_cases.count; i++)
+        for (int j = 0; j < s->tables.table3_tau_ms.count; j++)
+            if (add_run(runs, &n, max_runs, s, s->tables.table3_cases.v[i],
+                        s->tables.table3_tau_ms.v[j], s->run.uemf, err) < 0)
+                return -1;
+    if (s->tables.fig9_case > 0) {
+        int c = s->tables.fig9_case;
+        double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
+        if (add_run(runs, &n, max_runs, s, c, tau, true, err) < 0 ||
+            add_run(runs, &n, max_runs, s, c, tau, false, err) < 0)
+            return -1;
+    }
+    return n;
+}

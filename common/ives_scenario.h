@@ -1,0 +1,99 @@
+/*
+ * ives_scenario: every key of a scenario file, in one table (ives_scenario.c),
+ * and the list of runs that a scenario asks for (Tables 2 and 3, Fig. 9).
+ * All processes load scenarios through this module, so they validate the
+ * same way and report the same message.
+ */
+#ifndef IVES_SCENARIO_H
+#define IVES_SCENARIO_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "ives_config.h"
+#include "ives_err.h"
+#include "controller_model.h"
+#include "plant_model.h"
+#include "road_model.h"
+#include "srm_model.h"
+#include "tire_model.h"
+
+#define IVES_NCASES 4
+#define IVES_MAX_RUNS 64
+
+struct ives_run_params {
+    char name[CFG_PATH_MAX];  /* scenario name, for reports */
+    double duration_s;        /* simulated time, s */
+    double rms_start_s;       /* RMS window start, s */
+    double rms_end_s;         /* RMS window end, s */
+    double speed_mps;         /* set vehicle speed, m/s */
+    int exchange_us;          /* base exchange step (the plant's period), us */
+    int substep_us;           /* block sample spacing and record interval, us */
+    bool uemf;                /* UEMF coupling in the Table 2/3 runs */
+};
+
+struct ives_controller_params {
+    double tau_ms;            /* extra pure delay of the Table 2 runs, ms */
+    double u_max_n;           /* actuator limit, N */
+    int period_steps;         /* controller period in base steps */
+};
+
+struct ives_case_params {
+    int structure;            /* enum plant_structure */
+    char gains[CFG_PATH_MAX]; /* gains JSON (ass_dvas only) */
+};
+
+struct ives_table_params {
+    struct cfg_int_list table3_cases;     /* cases of Table 3 */
+    struct cfg_double_list table3_tau_ms; /* delays of Table 3, ms */
+    int fig9_case;                        /* case compared with UEMF on/off (0: none) */
+};
+
+struct ives_scenario {
+    char path[CFG_PATH_MAX];
+    struct ives_run_params run;
+    struct road_params road;
+    int road_period_steps;
+    struct srm_params srm;
+    int srm_period_steps;
+    struct tire_params tire;
+    int tire_period_steps;
+    struct plant_params plant;
+    struct wheel_params wheel;
+    struct ives_controller_params controller;
+    struct ives_case_params cases[IVES_NCASES];
+    struct ives_table_params tables;
+    struct cfg_origin *origins;   /* one per key of ives_scenario_table() */
+};
+
+/* One simulation the scenario asks for. */
+struct ives_run_spec {
+    int case_no;              /* 1..4 */
+    int structure;            /* enum plant_structure */
+    char gains[CFG_PATH_MAX]; /* "" when none */
+    double tau_ms;
+    bool uemf;
+};
+
+const struct cfg_table *ives_scenario_table(void);
+
+/* Defaults, then the file (path may be NULL), then the overrides in order,
+ * then the cross-key checks. On failure nothing is usable and err says why. */
+int ives_scenario_load(struct ives_scenario *s, const char *path,
+                       const char *const *overrides, int n_overrides, struct ives_err *err);
+void ives_scenario_free(struct ives_scenario *s);
+
+/* Every distinct run of Table 2, Table 3 and Fig. 9, in that order. */
+int ives_scenario_runs(const struct ives_scenario *s, struct ives_run_spec *runs, int max_runs,
+                       struct ives_err *err);
+
+const char *ives_structure_name(int structure);
+
+/* Static tyre load: g times the sum of the structure's masses, N. */
+double ives_static_load(const struct ives_scenario *s, int structure);
+
+/* Time helpers in integer nanoseconds. */
+int64_t ives_exchange_ns(const struct ives_scenario *s);
+int64_t ives_substep_ns(const struct ives_scenario *s);
+
+#endif

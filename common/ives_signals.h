@@ -1,0 +1,112 @@
+/*
+ * ives_signals: the values the models exchange at their period boundaries.
+ *
+ * These are the payloads that the distributed services will carry as DDS
+ * topics; ives-sim passes them in memory with exactly the same content and the
+ * same exchange rule (docs/architecture.md):
+ *
+ *   every model M, at each of its boundaries t_n, reads the latest sample of
+ *   each input stamped <= t_n, advances, and publishes a sample stamped
+ *   t_n + P_M. No output depends on an input stamped at the same instant, so
+ *   there is no algebraic loop.
+ *
+ * Times are integer nanoseconds of simulation time. Units are SI and given
+ * beside each field.
+ */
+#ifndef IVES_SIGNALS_H
+#define IVES_SIGNALS_H
+
+#include <stdint.h>
+
+#include "ives_err.h"
+
+#define IVES_NSTATE22 9     /* eq. 22 state length */
+#define IVES_NPHASE 4       /* 8/6 SRM: four phases */
+#define IVES_BLOCK_MAX 257  /* samples per block (period/substep + 1) */
+#define IVES_ROAD_WINDOW_MAX 8192
+
+/* Published by the plant at every base step: its state at t_ns. */
+struct ives_plant_state {
+    int64_t t_ns;
+    double x_m;                 /* longitudinal position of the wheel centre, m */
+    double v_mps;               /* vehicle speed, m/s */
+    double omega_radps;         /* wheel (= SRM rotor) speed, rad/s */
+    double z_t_m;               /* tyre ring vertical displacement from static equilibrium, m */
+    double zdot_t_mps;          /* its velocity, m/s */
+    double ecc_m;               /* ECC = z_stator - z_rotor, m */
+    double x22[IVES_NSTATE22];  /* eq. 22 state (DVAS structures; zero for passive), m/s and m */
+};
+
+/* Published by the road: elevation samples on a uniform grid,
+ * z_m[i] at x0_m + i * dx_m. */
+struct ives_road_window {
+    int64_t t_ns;
+    double x0_m;    /* position of the first sample, m */
+    double dx_m;    /* sample spacing, m */
+    int count;
+    double z_m[IVES_ROAD_WINDOW_MAX]; /* elevation, m */
+};
+
+/*
+ * Published by the SRM: a block of samples, sample j applies at
+ * t_ns + j * dt_s (see docs/architecture.md for the one-period lag).
+ * Each sample is the average over a window of one dt_s centred on it, so the
+ * chopping ripple does not alias into the plant.
+ */
+struct ives_srm_block {
+    int64_t t_ns;
+    double dt_s;    /* sample spacing, s */
+    int count;      /* samples, <= IVES_BLOCK_MAX */
+    /* Per-phase radial-force numerator |T_k| * delta_k of eq. 8 and 9, N*m*rad:
+     * the plant evaluates eq. 9 with its own eccentricity. */
+    double radial_nm[IVES_BLOCK_MAX][IVES_NPHASE];
+    double torque_nm[IVES_BLOCK_MAX];  /* total motor torque on the wheel, N*m */
+    double i_ref_a;                    /* speed-loop current reference, A (diagnostic) */
+};
+
+/*
+ * Published by the tyre: a block of linearised vertical contact forces,
+ * predicted along the road for the block's interval. Sample j applies at
+ * t_ns + j * dt_s, where the plant evaluates
+ *   F_tz = max(0, fz_n[j] + dfz_dz[j] (z_t - z_ref_m[j]) + dfz_dzdot[j] (zdot_t - zdot_ref_mps[j]))
+ * and the longitudinal force
+ *   F_x = F_tz * (mu_x + dmu_domega (omega - omega_ref) + dmu_dv (v - v_ref)).
+ */
+struct ives_tire_block {
+    int64_t t_ns;
+    double dt_s;                          /* sample spacing, s */
+    int count;
+    double fz_n[IVES_BLOCK_MAX];          /* total contact force F_tz at the reference, N (>= 0) */
+    double dfz_dz[IVES_BLOCK_MAX];        /* dF_tz/dz_t, N/m */
+    double dfz_dzdot[IVES_BLOCK_MAX];     /* dF_tz/dzdot_t, N*s/m */
+    double z_ref_m[IVES_BLOCK_MAX];       /* reference z_t, m */
+    double zdot_ref_mps[IVES_BLOCK_MAX];  /* reference zdot_t, m/s */
+    double zr_m[IVES_BLOCK_MAX];          /* road elevation under the wheel centre, m (record only) */
+    double mu_x;        /* F_x / F_z at the reference slip, - */
+    double dmu_domega;  /* d(mu_x)/d(omega), s/rad */
+    double dmu_dv;      /* d(mu_x)/d(v), s/m */
+    double omega_ref;   /* rad/s */
+    double v_ref;       /* m/s */
+};
+
+/* Published by the controller: the actuator force, held until the next sample. */
+struct ives_control {
+    int64_t t_ns;
+    double u_n;        /* ASS force, N; +u pushes the body up and the axle down */
+    double u_raw_n;    /* K x before saturation, N (diagnostic) */
+};
+
+/* Linear interpolation of a road window at x. Fails with a message naming
+ * the position and the window when x lies outside it. */
+int ives_road_window_elevation(const struct ives_road_window *w, double x_m,
+                               double *z_m, struct ives_err *err);
+
+/* Slope dz/dx of the window at x (central difference of the grid), 1. */
+int ives_road_window_slope(const struct ives_road_window *w, double x_m,
+                           double *slope, struct ives_err *err);
+
+/* Linear interpolation of block channel `y` (count samples spaced dt_s from
+ * t0) at time t; clamps to the end samples. */
+double ives_block_interp(const double *y, int count, double t0_s, double dt_s, double t_s);
+
+#endif

@@ -1,0 +1,31 @@
+#!/bin/sh
+# Install every Debian package IVES needs. Idempotent: packages already
+# present are left alone, and apt-get is only asked for what is missing.
+set -eu
+
+PACKAGES="build-essential cmake pkg-config \
+  cyclonedds-dev cyclonedds-tools \
+  libsundials-dev \
+  libsdp-dev liblapacke-dev liblapack-dev libblas-dev \
+  libfftw3-dev \
+  libinih-dev libcjson-dev \
+  gnuplot-nox"
+
+missing=""
+for p in $PACKAGES; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+        missing="$missing $p"
+    fi
+done
+
+if [ -z "$missing" ]; then
+    echo "setup: all packages present"
+    exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi
+echo "setup: installing:$missing"
+$SUDO apt-get update -q
+# shellcheck disable=SC2086
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends $missing

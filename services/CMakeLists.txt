@@ -1,0 +1,6 @@
+add_subdirectory(road)
+add_subdirectory(srm)
+add_subdirectory(tire)
+add_subdirectory(controller)
+add_subdirectory(plant)
+add_subdirectory(sim)

@@ -1,0 +1,80 @@
+/*
+ * controller_model: the ASS state feedback u = sat(K x(t - tau), u_max)
+ * (paper eq. 29), with x the eq. 22 state and a pure delay tau.
+ *
+ * Sign convention (docs/model-controller.md): +u pushes the sprung mass up
+ * and the axle down, i.e. B_u = [+1/m_s 0 0 -1/m_ax 0 0 0 0 0]^T. The paper's
+ * printed eq. 21 has -u on m_s; its published gains only damp the body with +u.
+ * Units: K in N/(m/s) for the five velocities and N/m for the four
+ * deflections; u in N; tau in s.
+ */
+#ifndef CONTROLLER_MODEL_H
+#define CONTROLLER_MODEL_H
+
+#include <stdint.h>
+
+#include "ives_err.h"
+#include "ives_signals.h"
+
+#define CONTROLLER_NAME_MAX 128
+#define CONTROLLER_GAINS_FILE_MAX (1024 * 1024) /* bytes; larger gains files are refused */
+#define DELAY_LINE_MAX_STEPS 1000000            /* 1000 s at 1 ms: bounds the allocation */
+
+/* Defaults (docs/model-controller.md): tau is the extra pure delay beyond the
+ * one-period exchange lag; u_max is chosen (the paper gives none). */
+#define CONTROLLER_DEFAULT_TAU_MS 0.0
+#define CONTROLLER_DEFAULT_PERIOD_MS 1.0
+#define CONTROLLER_DEFAULT_U_MAX_N 2500.0
+
+struct controller_gains {
+    char name[CONTROLLER_NAME_MAX];   /* "name" of the gains file */
+    double k[IVES_NSTATE22];          /* "K" */
+    double gamma;                     /* "gamma" (NaN when the file has none) */
+    double tau_max_ms;                /* "tau_max_ms" (NaN when absent) */
+};
+
+/* Name of eq. 22 state component i ("zdot_s", ..., "z_ax - z_t"); "?" out of range. */
+const char *controller_state_name(int i);
+
+/* Reads a gains JSON file: {"name": str, "K": [9 numbers], "gamma": num?,
+ * "tau_max_ms": num?, "source": str?}. Unknown or repeated keys, a K of the
+ * wrong length, non-finite numbers, gamma <= 0, tau_max_ms < 0, an empty name
+ * and files over CONTROLLER_GAINS_FILE_MAX bytes are errors naming the file
+ * and key. "source" is checked to be a string and not kept. *g is written
+ * only on success. */
+int controller_gains_load(const char *path, struct controller_gains *g, struct ives_err *err);
+
+/* A pure delay line of `delay_steps` samples of IVES_NSTATE22 values:
+ * push(x_n) returns x_{n - delay_steps}, zeros (equilibrium) before the start;
+ * delay_steps = 0 returns x_n itself. 0 <= delay_steps <= DELAY_LINE_MAX_STEPS.
+ * The returned array belongs to the line and is valid until the next push. */
+struct delay_line;
+int delay_line_create(struct delay_line **out, int delay_steps, struct ives_err *err);
+void delay_line_free(struct delay_line *d);
+const double *delay_line_push(struct delay_line *d, const double x[IVES_NSTATE22]);
+
+/* Saturation to [-u_max, u_max]. */
+double controller_saturate(double u, double u_max);
+
+struct controller_model;
+
+/* tau_s must be a whole multiple of period_s (error otherwise). */
+int controller_model_create(struct controller_model **out, const struct controller_gains *g,
+                            double tau_s, double period_s, double u_max_n,
+                            struct ives_err *err);
+void controller_model_free(struct controller_model *c);
+
+/* The controller's exchange step: takes the plant state stamped t_n, returns the
+ * output stamped t_n + period, u = sat(K x(t_n - tau)).
+ * It must be called once per controller period: consecutive input stamps must
+ * differ by exactly one period (the delay is counted in calls), and t_out_ns
+ * must be later than in->t_ns (exchange rule: no output from an input stamped
+ * at the same instant). A non-finite x22 entry or a broken stamp is an error;
+ * the controller state and *out are then left unchanged. */
+int controller_step(struct controller_model *c, const struct ives_plant_state *in,
+                    int64_t t_out_ns, struct ives_control *out, struct ives_err *err);
+
+/* tau / period, the delay in controller calls. */
+int controller_model_delay_steps(const struct controller_model *c);
+
+#endif

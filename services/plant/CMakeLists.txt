@@ -1,0 +1,6 @@
+# plant model: quarter-car structures (eqs. 19-21) and wheel rotation (eq. 10),
+# integrated with SUNDIALS CVODE.
+add_library(ives_plant STATIC plant_model.c)
+target_include_directories(ives_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ives_plant PUBLIC ives_common ives_srm
+  SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense m)

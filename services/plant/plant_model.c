@@ -1,0 +1,728 @@
+/*
+ * plant_model: quarter-car structures (paper eqs. 19, 20, 21) and the wheel's
+ * rotation with the vehicle's forward motion (eq. 10), integrated with CVODE.
+ *
+ * State y = [z_0 .. z_{n-1}, zdot_0 .. zdot_{n-1}, omega, v, x], n = 4
+ * (passive: s, ams, mr, t) or 5 (DVAS: s, mr, ms, ax, t). Units: m, m/s,
+ * rad/s, N, N*m. The equations are written out one by one as printed (with the
+ * sign conventions of docs/model.md); plant_linear_matrices() builds M, K, C
+ * separately so the tests can check the right-hand side against them.
+ */
+#include "plant_model.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sundials/sundials_types.h>
+#include <sundials/sundials_version.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "srm_model.h"
+
+#define PLANT_NEXTRA 3 /* omega, v, x */
+#define PLANT_NMAX (2 * PLANT_MAX_DOF + PLANT_NEXTRA)
+
+/* DOF indices. */
+enum { PS_S = 0, PS_AMS = 1, PS_MR = 2, PS_T = 3 };            /* passive, eq. 19 */
+enum { DV_S = 0, DV_MR = 1, DV_MS = 2, DV_AX = 3, DV_T = 4 };  /* DVAS, eqs. 20-21 */
+
+struct plant_model {
+    enum plant_structure structure;
+    struct plant_params p;
+    struct wheel_params w;
+    bool uemf;
+    double air_gap_m;
+    double static_load_n;
+    int ndof;
+    int n;           /* state length */
+    double mass[PLANT_MAX_DOF];
+    double minv_k[PLANT_MAX_DOF * PLANT_MAX_DOF]; /* M^-1 K, for the Jacobian */
+    double minv_c[PLANT_MAX_DOF * PLANT_MAX_DOF]; /* M^-1 C */
+
+    int64_t t_ns;
+    double h_last;   /* last CVODE step, reused as the first step after a reinit */
+    long n_steps, n_rhs, n_jac; /* CVODE counters, summed over the reinits */
+
+    /* Inputs held during the current step (valid only inside plant_step). */
+    const struct ives_srm_block *srm;
+    const struct ives_tire_block *tire;
+    double u_n;
+
+    SUNContext sunctx;
+    N_Vector y;
+    SUNMatrix jac_mat;
+    SUNLinearSolver ls;
+    void *cvode;
+
+    struct ives_err rhs_err; /* why the right-hand side failed, if it did */
+    bool rhs_failed;
+};
+
+/* Everything the right-hand side computes at (t, y), for the outputs too. */
+struct plant_forces {
+    double ftz_n, dftz_dz, dftz_dzdot; /* contact force and its slopes */
+    double fu_n, dfu_deps;             /* UEMF on the stator */
+    double fx_n;
+    double torque_nm;
+    double zr_m;
+    double mu_lin;                     /* F_x / F_tz */
+};
+
+int plant_dof(enum plant_structure s)
+{
+    return s == PLANT_PASSIVE ? 4 : 5;
+}
+
+const char *plant_dof_name(enum plant_structure s, int j)
+{
+    static const char *const passive[] = {"s", "ams", "mr", "t"};
+    static const char *const dvas[] = {"s", "mr", "ms", "ax", "t"};
+    if (j < 0 || j >= plant_dof(s))
+        return "?";
+    return s == PLANT_PASSIVE ? passive[j] : dvas[j];
+}
+
+int plant_tire_dof(enum plant_structure s)
+{
+    return s == PLANT_PASSIVE ? PS_T : DV_T;
+}
+
+static int rotor_dof(enum plant_structure s)
+{
+    return s == PLANT_PASSIVE ? PS_MR : DV_MR;
+}
+
+static int stator_dof(enum plant_structure s)
+{
+    return s == PLANT_PASSIVE ? PS_AMS : DV_MS;
+}
+
+/* Adds a spring/damper of value v between DOFs a and b (b < 0: ground). */
+static void add_link(double *mat, int n, int a, int b, double v)
+{
+    mat[a * n + a] += v;
+    if (b >= 0) {
+        mat[b * n + b] += v;
+        mat[a * n + b] -= v;
+        mat[b * n + a] -= v;
+    }
+}
+
+void plant_linear_matrices(enum plant_structure s, const struct plant_params *p,
+                           double *mass, double *stiff, double *damp)
+{
+    int n = plant_dof(s);
+    memset(mass, 0, sizeof(double) * (size_t)(n * n));
+    memset(stiff, 0, sizeof(double) * (size_t)(n * n));
+    memset(damp, 0, sizeof(double) * (size_t)(n * n));
+    if (s == PLANT_PASSIVE) {
+        mass[PS_S * n + PS_S] = p->m_s;
+        mass[PS_AMS * n + PS_AMS] = p->m_ams;
+        mass[PS_MR * n + PS_MR] = p->m_mr;
+        mass[PS_T * n + PS_T] = p->m_t;
+        add_link(stiff, n, PS_S, PS_AMS, p->k_s);
+        add_link(damp, n, PS_S, PS_AMS, p->c_s);
+        add_link(stiff, n, PS_AMS, PS_MR, p->k_b);
+        add_link(stiff, n, PS_MR, PS_T, p->k_t);
+        add_link(damp, n, PS_MR, PS_T, p->c_t);
+    } else {
+        mass[DV_S * n + DV_S] = p->m_s;
+        mass[DV_MR * n + DV_MR] = p->m_mr;
+        mass[DV_MS * n + DV_MS] = p->m_ms;
+        mass[DV_AX * n + DV_AX] = p->m_ax;
+        mass[DV_T * n + DV_T] = p->m_t;
+        add_link(stiff, n, DV_S, DV_AX, p->k_s);
+        add_link(damp, n, DV_S, DV_AX, p->c_s);
+        add_link(stiff, n, DV_MR, DV_MS, p->k_b);
+        add_link(stiff, n, DV_MS, DV_AX, p->k_d);
+        add_link(damp, n, DV_MS, DV_AX, p->c_d);
+        add_link(stiff, n, DV_AX, DV_T, p->k_t);
+        add_link(damp, n, DV_AX, DV_T, p->c_t);
+    }
+}
+
+void plant_eq23_matrices(const struct plant_params *p, double *a, double *bw, double *bu)
+{
+    /* State (eq. 22): [zd_s, zd_mr, zd_ms, zd_ax, zd_t, z_ax-z_s, z_ms-z_mr, z_ax-z_ms, z_ax-z_t]. */
+    enum { VS, VMR, VMS, VAX, VT, RS, ECC, DV, TD };
+    const int n = IVES_NSTATE22;
+    memset(a, 0, sizeof(double) * (size_t)(n * n));
+    memset(bw, 0, sizeof(double) * (size_t)(n * 2));
+    memset(bu, 0, sizeof(double) * (size_t)n);
+#define A(i, j) a[(i) * n + (j)]
+    /* m_s: zdd_s = [k_s (z_ax - z_s) + c_s (zd_ax - zd_s) + u] / m_s */
+    A(VS, VS) = -p->c_s / p->m_s;
+    A(VS, VAX) = p->c_s / p->m_s;
+    A(VS, RS) = p->k_s / p->m_s;
+    /* m_mr: zdd_mr = [k_b (z_ms - z_mr) - F_u] / m_mr */
+    A(VMR, ECC) = p->k_b / p->m_mr;
+    /* m_ms: zdd_ms = [k_d (z_ax - z_ms) + c_d (zd_ax - zd_ms) - k_b (z_ms - z_mr) + F_u] / m_ms */
+    A(VMS, VMS) = -p->c_d / p->m_ms;
+    A(VMS, VAX) = p->c_d / p->m_ms;
+    A(VMS, ECC) = -p->k_b / p->m_ms;
+    A(VMS, DV) = p->k_d / p->m_ms;
+    /* m_ax: zdd_ax = [-k_d (z_ax-z_ms) - c_d (zd_ax-zd_ms) - k_t (z_ax-z_t) - c_t (zd_ax-zd_t)
+     *                 - k_s (z_ax-z_s) - c_s (zd_ax-zd_s) - u] / m_ax */
+    A(VAX, VS) = p->c_s / p->m_ax;
+    A(VAX, VMS) = p->c_d / p->m_ax;
+    A(VAX, VAX) = -(p->c_d + p->c_s + p->c_t) / p->m_ax;
+    A(VAX, VT) = p->c_t / p->m_ax;
+    A(VAX, RS) = -p->k_s / p->m_ax;
+    A(VAX, DV) = -p->k_d / p->m_ax;
+    A(VAX, TD) = -p->k_t / p->m_ax;
+    /* m_t: zdd_t = [k_t (z_ax - z_t) + c_t (zd_ax - zd_t) + dF_tz] / m_t (row 5 of eq. 23
+     * with the sign of c_t corrected, READING-NOTES) */
+    A(VT, VAX) = p->c_t / p->m_t;
+    A(VT, VT) = -p->c_t / p->m_t;
+    A(VT, TD) = p->k_t / p->m_t;
+    /* deflections */
+    A(RS, VS) = -1.0;
+    A(RS, VAX) = 1.0;
+    A(ECC, VMR) = -1.0;
+    A(ECC, VMS) = 1.0;
+    A(DV, VMS) = -1.0;
+    A(DV, VAX) = 1.0;
+    A(TD, VAX) = 1.0;
+    A(TD, VT) = -1.0;
+#undef A
+    /* w1 = contact force deviation (up on the tyre), w2 = F_u (stator +, rotor -) */
+    bw[VT * 2 + 0] = 1.0 / p->m_t;
+    bw[VMR * 2 + 1] = -1.0 / p->m_mr;
+    bw[VMS * 2 + 1] = 1.0 / p->m_ms;
+    /* +u on the body, -u on the axle */
+    bu[VS] = 1.0 / p->m_s;
+    bu[VAX] = -1.0 / p->m_ax;
+}
+
+/* Inputs at time t (s) from the held blocks, and the coupling forces. */
+static int plant_coupling(struct plant_model *m, double t, const double *y,
+                          struct plant_forces *f, struct ives_err *err)
+{
+    const int n = m->ndof;
+    const int it = plant_tire_dof(m->structure);
+    const double z_t = y[it], zd_t = y[n + it];
+    const double omega = y[2 * n], v = y[2 * n + 1];
+    memset(f, 0, sizeof *f);
+
+    const struct ives_tire_block *tb = m->tire;
+    if (tb) {
+        double t0 = (double)tb->t_ns * 1e-9;
+        double fz = ives_block_interp(tb->fz_n, tb->count, t0, tb->dt_s, t);
+        double kz = ives_block_interp(tb->dfz_dz, tb->count, t0, tb->dt_s, t);
+        double cz = ives_block_interp(tb->dfz_dzdot, tb->count, t0, tb->dt_s, t);
+        double zr = ives_block_interp(tb->z_ref_m, tb->count, t0, tb->dt_s, t);
+        double zdr = ives_block_interp(tb->zdot_ref_mps, tb->count, t0, tb->dt_s, t);
+        double lin = fz + kz * (z_t - zr) + cz * (zd_t - zdr);
+        f->zr_m = ives_block_interp(tb->zr_m, tb->count, t0, tb->dt_s, t);
+        if (lin > 0.0) {
+            f->ftz_n = lin;
+            f->dftz_dz = kz;
+            f->dftz_dzdot = cz;
+        }
+        f->mu_lin = tb->mu_x + tb->dmu_domega * (omega - tb->omega_ref) + tb->dmu_dv * (v - tb->v_ref);
+        f->fx_n = f->ftz_n * f->mu_lin;
+    } else {
+        /* No tyre: the static load is carried as if the road were rigid. */
+        f->ftz_n = m->static_load_n;
+    }
+
+    const struct ives_srm_block *sb = m->srm;
+    if (sb) {
+        double t0 = (double)sb->t_ns * 1e-9;
+        f->torque_nm = ives_block_interp(sb->torque_nm, sb->count, t0, sb->dt_s, t);
+        if (m->uemf) {
+            /* Same piecewise-linear rule as ives_block_interp, on all phases. */
+            double radial[IVES_NPHASE];
+            double s = sb->count > 1 ? (t - t0) / sb->dt_s : 0.0;
+            int j0 = 0;
+            double frac = 0.0;
+            if (s >= (double)(sb->count - 1)) {
+                j0 = sb->count - 1;
+            } else if (s > 0.0) {
+                j0 = (int)s;
+                frac = s - (double)j0;
+            }
+            int j1 = j0 + 1 < sb->count ? j0 + 1 : j0;
+            for (int k = 0; k < IVES_NPHASE; k++)
+                radial[k] = sb->radial_nm[j0][k] + frac * (sb->radial_nm[j1][k] - sb->radial_nm[j0][k]);
+            double eps = y[rotor_dof(m->structure)] - y[stator_dof(m->structure)];
+            if (srm_uemf_vertical(radial, eps, m->air_gap_m, &f->fu_n, &f->dfu_deps, err) < 0)
+                return -1;
+        }
+    }
+    return 0;
+}
+
+/* The equations of motion as printed (eqs. 19-21, 10), one line per mass. */
+static void plant_derivatives(const struct plant_model *m, const double *y,
+                              const struct plant_forces *f, double *yd)
+{
+    const struct plant_params *p = &m->p;
+    const int n = m->ndof;
+    const double *z = y, *zd = y + n;
+    double *zdd = yd + n;
+    const double dftz = f->ftz_n - m->static_load_n; /* contact force deviation, up */
+
+    for (int j = 0; j < n; j++)
+        yd[j] = zd[j];
+
+    if (m->structure == PLANT_PASSIVE) {
+        /* eq. 19, with F_u on the stator (+) and rotor (-): see docs/model.md */
+        zdd[PS_S] = (-p->k_s * (z[PS_S] - z[PS_AMS]) - p->c_s * (zd[PS_S] - zd[PS_AMS])) / p->m_s;
+        zdd[PS_AMS] = (-p->k_s * (z[PS_AMS] - z[PS_S]) - p->c_s * (zd[PS_AMS] - zd[PS_S])
+                       - p->k_b * (z[PS_AMS] - z[PS_MR]) + f->fu_n) / p->m_ams;
+        zdd[PS_MR] = (-p->k_t * (z[PS_MR] - z[PS_T]) - p->c_t * (zd[PS_MR] - zd[PS_T])
+                      - p->k_b * (z[PS_MR] - z[PS_AMS]) - f->fu_n) / p->m_mr;
+        zdd[PS_T] = (-p->k_t * (z[PS_T] - z[PS_MR]) - p->c_t * (zd[PS_T] - zd[PS_MR]) + dftz) / p->m_t;
+    } else {
+        /* eq. 20 (u = 0) and eq. 21, +u on the body and -u on the axle */
+        double u = m->structure == PLANT_ASS_DVAS ? m->u_n : 0.0;
+        zdd[DV_S] = (-p->k_s * (z[DV_S] - z[DV_AX]) - p->c_s * (zd[DV_S] - zd[DV_AX]) + u) / p->m_s;
+        zdd[DV_MR] = (-p->k_b * (z[DV_MR] - z[DV_MS]) - f->fu_n) / p->m_mr;
+        zdd[DV_MS] = (-p->k_d * (z[DV_MS] - z[DV_AX]) - p->c_d * (zd[DV_MS] - zd[DV_AX])
+                      - p->k_b * (z[DV_MS] - z[DV_MR]) + f->fu_n) / p->m_ms;
+        zdd[DV_AX] = (-p->k_d * (z[DV_AX] - z[DV_MS]) - p->c_d * (zd[DV_AX] - zd[DV_MS])
+                      - p->k_t * (z[DV_AX] - z[DV_T]) - p->c_t * (zd[DV_AX] - zd[DV_T])
+                      - p->k_s * (z[DV_AX] - z[DV_S]) - p->c_s * (zd[DV_AX] - zd[DV_S]) - u) / p->m_ax;
+        zdd[DV_T] = (-p->k_t * (z[DV_T] - z[DV_AX]) - p->c_t * (zd[DV_T] - zd[DV_AX]) + dftz) / p->m_t;
+    }
+
+    /* eq. 10: I_t omega' = T - F_x R_t - M_r, M_r = mu R_t F_z, F_z = F_tz */
+    const struct wheel_params *w = &m->w;
+    double omega = y[2 * n], v = y[2 * n + 1];
+    double m_r = w->mu_rr * w->r_t * f->ftz_n * (omega >= 0.0 ? 1.0 : -1.0);
+    yd[2 * n] = (f->torque_nm - f->fx_n * w->r_t - m_r) / w->i_t;
+    /* forward motion of the quarter vehicle: F_x against aerodynamic drag */
+    double drag = 0.5 * w->rho_air * w->cda_m2 * v * fabs(v);
+    yd[2 * n + 1] = (f->fx_n - drag) / w->m_quarter;
+    yd[2 * n + 2] = v;
+}
+
+static int plant_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *user)
+{
+    struct plant_model *m = user;
+    const double *y = N_VGetArrayPointer(yv);
+    struct plant_forces f;
+    if (plant_coupling(m, t, y, &f, &m->rhs_err) < 0) {
+        m->rhs_failed = true;
+        return -1;
+    }
+    plant_derivatives(m, y, &f, N_VGetArrayPointer(ydv));
+    return 0;
+}
+
+static int plant_jac(sunrealtype t, N_Vector yv, N_Vector fy, SUNMatrix jm, void *user,
+                     N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
+{
+    (void)fy; (void)tmp1; (void)tmp2; (void)tmp3;
+    struct plant_model *m = user;
+    const double *y = N_VGetArrayPointer(yv);
+    const int n = m->ndof;
+    struct plant_forces f;
+    if (plant_coupling(m, t, y, &f, &m->rhs_err) < 0) {
+        m->rhs_failed = true;
+        return -1;
+    }
+    SUNMatZero(jm);
+#define J(i, j) SM_ELEMENT_D(jm, (i), (j))
+    for (int i = 0; i < n; i++) {
+        J(i, n + i) = 1.0;
+        for (int j = 0; j < n; j++) {
+            J(n + i, j) = -m->minv_k[i * n + j];
+            J(n + i, n + j) = -m->minv_c[i * n + j];
+        }
+    }
+    const int it = plant_tire_dof(m->structure);
+    const int ir = rotor_dof(m->structure), is = stator_dof(m->structure);
+    /* contact: dF_tz/dz_t, dF_tz/dzdot_t on the tyre row */
+    J(n + it, it) += f.dftz_dz / m->p.m_t;
+    J(n + it, n + it) += f.dftz_dzdot / m->p.m_t;
+    /* UEMF: eps = z_r - z_s; stator gets +F_u, rotor -F_u */
+    double ms = m->structure == PLANT_PASSIVE ? m->p.m_ams : m->p.m_ms;
+    J(n + is, ir) += f.dfu_deps / ms;
+    J(n + is, is) -= f.dfu_deps / ms;
+    J(n + ir, ir) -= f.dfu_deps / m->p.m_mr;
+    J(n + ir, is) += f.dfu_deps / m->p.m_mr;
+    /* wheel and forward motion */
+    const struct wheel_params *w = &m->w;
+    const int io = 2 * n, iv = 2 * n + 1, ix = 2 * n + 2;
+    double v = y[iv], omega = y[io];
+    double sgn = omega >= 0.0 ? 1.0 : -1.0;
+    double dfx_domega = 0.0, dfx_dv = 0.0;
+    if (m->tire && f.ftz_n > 0.0) {
+        dfx_domega = f.ftz_n * m->tire->dmu_domega;
+        dfx_dv = f.ftz_n * m->tire->dmu_dv;
+    }
+    /* F_x and M_r depend on F_tz, hence on z_t and zdot_t */
+    double dfx_dftz = f.mu_lin;
+    double dmr_dftz = w->mu_rr * w->r_t * sgn;
+    J(io, it) = (-dfx_dftz * w->r_t - dmr_dftz) * f.dftz_dz / w->i_t;
+    J(io, n + it) = (-dfx_dftz * w->r_t - dmr_dftz) * f.dftz_dzdot / w->i_t;
+    J(io, io) = -dfx_domega * w->r_t / w->i_t;
+    J(io, iv) = -dfx_dv * w->r_t / w->i_t;
+    J(iv, it) = dfx_dftz * f.dftz_dz / w->m_quarter;
+    J(iv, n + it) = dfx_dftz * f.dftz_dzdot / w->m_quarter;
+    J(iv, io) = dfx_domega / w->m_quarter;
+    J(iv, iv) = (dfx_dv - w->rho_air * w->cda_m2 * fabs(v)) / w->m_quarter;
+    J(ix, iv) = 1.0;
+#undef J
+    return 0;
+}
+
+/* Names the CVODE call that failed. */
+static int cvode_check(int flag, const char *call, struct ives_err *err)
+{
+    if (flag < 0)
+        return ives_err_set(err, "plant: %s failed: %s (flag %d)", call,
+                            CVodeGetReturnFlagName(flag), flag);
+    return 0;
+}
+
+static int plant_validate(const struct plant_params *p, const struct wheel_params *w,
+                          enum plant_structure s, struct ives_err *err)
+{
+    const struct { const char *key; double v; bool positive; } vals[] = {
+        {"plant.m_s", p->m_s, true}, {"plant.m_ams", p->m_ams, s == PLANT_PASSIVE},
+        {"plant.m_mr", p->m_mr, true}, {"plant.m_ms", p->m_ms, s != PLANT_PASSIVE},
+        {"plant.m_ax", p->m_ax, s != PLANT_PASSIVE}, {"plant.m_t", p->m_t, true},
+        {"plant.k_s", p->k_s, true}, {"plant.c_s", p->c_s, false},
+        {"plant.k_b", p->k_b, true}, {"plant.k_d", p->k_d, s != PLANT_PASSIVE},
+        {"plant.c_d", p->c_d, false}, {"plant.k_t", p->k_t, true}, {"plant.c_t", p->c_t, false},
+        {"plant.rtol", p->rtol, true}, {"plant.atol_m", p->atol_m, true},
+        {"wheel.r_t", w->r_t, true}, {"wheel.mu_rr", w->mu_rr, false},
+        {"wheel.i_t", w->i_t, true}, {"wheel.m_quarter", w->m_quarter, true},
+        {"wheel.cda_m2", w->cda_m2, false}, {"wheel.rho_air", w->rho_air, false},
+    };
+    for (size_t i = 0; i < sizeof vals / sizeof vals[0]; i++) {
+        if (!ives_finite(vals[i].v))
+            return ives_err_set(err, "%s: value is not finite", vals[i].key);
+        if (vals[i].positive ? !(vals[i].v > 0.0) : vals[i].v < 0.0)
+            return ives_err_set(err, "%s = %g: must be %s", vals[i].key, vals[i].v,
+                                vals[i].positive ? "> 0" : ">= 0");
+    }
+    return 0;
+}
+
+int plant_model_create(struct plant_model **out, enum plant_structure s,
+                       const struct plant_params *p, const struct wheel_params *w,
+                       bool uemf, double air_gap_m, double static_load_n,
+                       double v0_mps, int64_t t0_ns, struct ives_err *err)
+{
+    *out = NULL;
+    if (plant_validate(p, w, s, err) < 0)
+        return -1;
+    if (!ives_finite(v0_mps) || !ives_finite(static_load_n) || !(static_load_n > 0.0) ||
+        !ives_finite(air_gap_m) || !(air_gap_m > 0.0))
+        return ives_err_set(err, "plant: invalid initial speed, static load or air gap");
+
+    struct plant_model *m = calloc(1, sizeof *m);
+    if (!m)
+        return ives_err_set(err, "plant: out of memory");
+    m->structure = s;
+    m->p = *p;
+    m->w = *w;
+    m->uemf = uemf;
+    m->air_gap_m = air_gap_m;
+    m->static_load_n = static_load_n;
+    m->ndof = plant_dof(s);
+    m->n = 2 * m->ndof + PLANT_NEXTRA;
+    m->t_ns = t0_ns;
+    m->sunctx = NULL;
+    m->y = NULL;
+    m->jac_mat = NULL;
+    m->ls = NULL;
+    m->cvode = NULL;
+
+    {
+        const int n = m->ndof;
+        double mass[PLANT_MAX_DOF * PLANT_MAX_DOF], k[PLANT_MAX_DOF * PLANT_MAX_DOF],
+            c[PLANT_MAX_DOF * PLANT_MAX_DOF];
+        plant_linear_matrices(s, p, mass, k, c);
+        for (int i = 0; i < n; i++) {
+            m->mass[i] = mass[i * n + i];
+            for (int j = 0; j < n; j++) {
+                m->minv_k[i * n + j] = k[i * n + j] / m->mass[i];
+                m->minv_c[i * n + j] = c[i * n + j] / m->mass[i];
+            }
+        }
+    }
+
+    int flag;
+#if SUNDIALS_VERSION_MAJOR >= 7
+    flag = SUNContext_Create(SUN_COMM_NULL, &m->sunctx);
+#else
+    flag = SUNContext_Create(NULL, &m->sunctx);
+#endif
+    if (flag != 0) {
+        ives_err_set(err, "plant: SUNContext_Create failed (%d)", flag);
+        goto out_free_model;
+    }
+    m->y = N_VNew_Serial(m->n, m->sunctx);
+    if (!m->y) {
+        ives_err_set(err, "plant: N_VNew_Serial failed");
+        goto out_free_context;
+    }
+    double *y = N_VGetArrayPointer(m->y);
+    memset(y, 0, sizeof(double) * (size_t)m->n);
+    y[2 * m->ndof] = v0_mps / w->r_t;  /* rolling without slip */
+    y[2 * m->ndof + 1] = v0_mps;
+
+    m->cvode = CVodeCreate(CV_BDF, m->sunctx);
+    if (!m->cvode) {
+        ives_err_set(err, "plant: CVodeCreate failed");
+        goto out_free_vector;
+    }
+    double t0 = (double)t0_ns * 1e-9;
+    if (cvode_check(CVodeInit(m->cvode, plant_rhs, t0, m->y), "CVodeInit", err) < 0 ||
+        cvode_check(CVodeSetUserData(m->cvode, m), "CVodeSetUserData", err) < 0)
+        goto out_free_cvode;
+    {
+        N_Vector atol = N_VClone(m->y);
+        if (!atol) {
+            ives_err_set(err, "plant: N_VClone failed");
+            goto out_free_cvode;
+        }
+        double *a = N_VGetArrayPointer(atol);
+        for (int j = 0; j < m->ndof; j++) {
+            a[j] = p->atol_m;
+            a[m->ndof + j] = 100.0 * p->atol_m;
+        }
+        a[2 * m->ndof] = 100.0 * p->atol_m / w->r_t;
+        a[2 * m->ndof + 1] = 100.0 * p->atol_m;
+        a[2 * m->ndof + 2] = 100.0 * p->atol_m;
+        flag = CVodeSVtolerances(m->cvode, p->rtol, atol);
+        N_VDestroy(atol);
+        if (cvode_check(flag, "CVodeSVtolerances", err) < 0)
+            goto out_free_cvode;
+    }
+    m->jac_mat = SUNDenseMatrix(m->n, m->n, m->sunctx);
+    if (!m->jac_mat) {
+        ives_err_set(err, "plant: SUNDenseMatrix failed");
+        goto out_free_cvode;
+    }
+    m->ls = SUNLinSol_Dense(m->y, m->jac_mat, m->sunctx);
+    if (!m->ls) {
+        ives_err_set(err, "plant: SUNLinSol_Dense failed");
+        goto out_free_matrix;
+    }
+    if (cvode_check(CVodeSetLinearSolver(m->cvode, m->ls, m->jac_mat), "CVodeSetLinearSolver", err) < 0 ||
+        cvode_check(CVodeSetJacFn(m->cvode, plant_jac), "CVodeSetJacFn", err) < 0 ||
+        cvode_check(CVodeSetMaxNumSteps(m->cvode, 100000), "CVodeSetMaxNumSteps", err) < 0)
+        goto out_free_solver;
+    *out = m;
+    return 0;
+
+out_free_solver:
+    SUNLinSolFree(m->ls);
+out_free_matrix:
+    SUNMatDestroy(m->jac_mat);
+out_free_cvode:
+    CVodeFree(&m->cvode);
+out_free_vector:
+    N_VDestroy(m->y);
+out_free_context:
+    SUNContext_Free(&m->sunctx);
+out_free_model:
+    free(m);
+    return -1;
+}
+
+void plant_model_free(struct plant_model *m)
+{
+    if (!m)
+        return;
+    CVodeFree(&m->cvode);
+    SUNLinSolFree(m->ls);
+    SUNMatDestroy(m->jac_mat);
+    N_VDestroy(m->y);
+    SUNContext_Free(&m->sunctx);
+    free(m);
+}
+
+int plant_model_set_vertical(struct plant_model *m, const double *z, const double *zdot,
+                             struct ives_err *err)
+{
+    double *y = N_VGetArrayPointer(m->y);
+    for (int j = 0; j < m->ndof; j++) {
+        if (!ives_finite(z[j]) || !ives_finite(zdot[j]))
+            return ives_err_set(err, "plant: initial state of DOF %s is not finite",
+                                plant_dof_name(m->structure, j));
+        y[j] = z[j];
+        y[m->ndof + j] = zdot[j];
+    }
+    return 0;
+}
+
+static void plant_fill_record(struct plant_model *m, double t, const double *y,
+                              const struct plant_forces *f, struct plant_record *rec)
+{
+    double yd[PLANT_NMAX];
+    const int n = m->ndof;
+    plant_derivatives(m, y, f, yd);
+    const int ir = rotor_dof(m->structure), is = stator_dof(m->structure);
+    const int it = plant_tire_dof(m->structure);
+    rec->t_s = t;
+    rec->sma = yd[n + 0];
+    if (m->structure == PLANT_PASSIVE) {
+        rec->rs = y[PS_S] - y[PS_AMS];
+        rec->td = y[PS_MR] - y[PS_T];
+    } else {
+        rec->rs = y[DV_S] - y[DV_AX];
+        rec->td = y[DV_AX] - y[DV_T];
+    }
+    rec->ecc = y[is] - y[ir];
+    rec->u_n = m->structure == PLANT_ASS_DVAS ? m->u_n : 0.0;
+    rec->ftz_n = f->ftz_n;
+    rec->fu_n = f->fu_n;
+    rec->fx_n = f->fx_n;
+    rec->torque_nm = f->torque_nm;
+    rec->omega_radps = y[2 * n];
+    rec->v_mps = y[2 * n + 1];
+    rec->zr_m = f->zr_m;
+    (void)it;
+}
+
+int plant_step(struct plant_model *m, const struct ives_srm_block *srm,
+               const struct ives_tire_block *tire, const struct ives_control *ctrl,
+               int64_t t_to_ns, double record_dt_s, plant_record_fn record, void *user,
+               struct ives_err *err)
+{
+    if (t_to_ns <= m->t_ns)
+        return ives_err_set(err, "plant: step to %lld ns is not after the current time %lld ns",
+                            (long long)t_to_ns, (long long)m->t_ns);
+    double t_from = (double)m->t_ns * 1e-9, t_to = (double)t_to_ns * 1e-9;
+    if (tire) {
+        double t0 = (double)tire->t_ns * 1e-9;
+        double t1 = t0 + tire->dt_s * (tire->count - 1);
+        if (t0 > t_from + 1e-12 || t1 < t_to - 1e-12)
+            return ives_err_set(err, "plant: tyre block [%.6f, %.6f] s does not cover the step [%.6f, %.6f] s",
+                                t0, t1, t_from, t_to);
+    }
+    if (srm) {
+        double t0 = (double)srm->t_ns * 1e-9;
+        double t1 = t0 + srm->dt_s * (srm->count - 1);
+        if (t0 > t_from + 1e-12 || t1 < t_to - 1e-12)
+            return ives_err_set(err, "plant: SRM block [%.6f, %.6f] s does not cover the step [%.6f, %.6f] s",
+                                t0, t1, t_from, t_to);
+    }
+    double u = ctrl ? ctrl->u_n : 0.0;
+    if (!ives_finite(u))
+        return ives_err_set(err, "plant: control force is not finite");
+    m->srm = srm;
+    m->tire = tire;
+    m->u_n = u;
+    m->rhs_failed = false;
+
+    /* Every exchange point may bring a jump in an input: restart the
+     * multistep history there, with the last step size as a first guess. */
+    int rc = -1;
+    if (cvode_check(CVodeReInit(m->cvode, t_from, m->y), "CVodeReInit", err) < 0 ||
+        cvode_check(CVodeSetStopTime(m->cvode, t_to), "CVodeSetStopTime", err) < 0)
+        goto out_clear_inputs;
+    if (m->h_last > 0.0 &&
+        cvode_check(CVodeSetInitStep(m->cvode, fmin(m->h_last, t_to - t_from)), "CVodeSetInitStep", err) < 0)
+        goto out_clear_inputs;
+
+    int64_t rec_dt_ns = record ? (int64_t)llround(record_dt_s * 1e9) : 0;
+    int64_t next_rec = rec_dt_ns > 0 ? (m->t_ns / rec_dt_ns + 1) * rec_dt_ns : t_to_ns + 1;
+    for (;;) {
+        int64_t target_ns = next_rec <= t_to_ns ? next_rec : t_to_ns;
+        double tout = (double)target_ns * 1e-9, tret = t_from;
+        int flag = CVode(m->cvode, tout, m->y, &tret, CV_NORMAL);
+        if (flag < 0) {
+            if (m->rhs_failed)
+                ives_err_set(err, "plant: at t = %.6f s: %s", tret, m->rhs_err.msg);
+            else
+                cvode_check(flag, "CVode", err);
+            goto out_clear_inputs;
+        }
+        const double *y = N_VGetArrayPointer(m->y);
+        for (int j = 0; j < m->n; j++) {
+            if (!ives_finite(y[j])) {
+                ives_err_set(err, "plant: state %d is not finite at t = %.6f s", j, tout);
+                goto out_clear_inputs;
+            }
+        }
+        if (target_ns == next_rec) {
+            struct plant_forces f;
+            struct plant_record rec;
+            if (plant_coupling(m, tout, y, &f, err) < 0)
+                goto out_clear_inputs;
+            plant_fill_record(m, tout, y, &f, &rec);
+            if (record(user, &rec) < 0) {
+                ives_err_set(err, "plant: recording the sample at t = %.6f s failed", tout);
+                goto out_clear_inputs;
+            }
+            next_rec += rec_dt_ns;
+        }
+        if (target_ns == t_to_ns)
+            break;
+    }
+    {
+        sunrealtype h = 0.0;
+        long ns = 0, nr = 0, nj = 0;
+        if (CVodeGetLastStep(m->cvode, &h) == CV_SUCCESS && h > 0.0)
+            m->h_last = h;
+        CVodeGetNumSteps(m->cvode, &ns);
+        CVodeGetNumRhsEvals(m->cvode, &nr);
+        CVodeGetNumJacEvals(m->cvode, &nj);
+        m->n_steps += ns;
+        m->n_rhs += nr;
+        m->n_jac += nj;
+    }
+    m->t_ns = t_to_ns;
+    rc = 0;
+
+out_clear_inputs:
+    m->srm = NULL;
+    m->tire = NULL;
+    return rc;
+}
+
+void plant_output(const struct plant_model *m, struct ives_plant_state *out)
+{
+    const double *y = N_VGetArrayPointer(m->y);
+    const int n = m->ndof;
+    const int it = plant_tire_dof(m->structure);
+    memset(out, 0, sizeof *out);
+    out->t_ns = m->t_ns;
+    out->omega_radps = y[2 * n];
+    out->v_mps = y[2 * n + 1];
+    out->x_m = y[2 * n + 2];
+    out->z_t_m = y[it];
+    out->zdot_t_mps = y[n + it];
+    out->ecc_m = y[stator_dof(m->structure)] - y[rotor_dof(m->structure)];
+    if (m->structure != PLANT_PASSIVE) {
+        const double *z = y, *zd = y + n;
+        out->x22[0] = zd[DV_S];
+        out->x22[1] = zd[DV_MR];
+        out->x22[2] = zd[DV_MS];
+        out->x22[3] = zd[DV_AX];
+        out->x22[4] = zd[DV_T];
+        out->x22[5] = z[DV_AX] - z[DV_S];
+        out->x22[6] = z[DV_MS] - z[DV_MR];
+        out->x22[7] = z[DV_AX] - z[DV_MS];
+        out->x22[8] = z[DV_AX] - z[DV_T];
+    }
+}
+
+void plant_vertical_state(const struct plant_model *m, double *z, double *zdot)
+{
+    const double *y = N_VGetArrayPointer(m->y);
+    for (int j = 0; j < m->ndof; j++) {
+        z[j] = y[j];
+        zdot[j] = y[m->ndof + j];
+    }
+}
+
+void plant_stats(const struct plant_model *m, long *steps, long *rhs_evals, long *jac_evals)
+{
+    *steps = m->n_steps;
+    *rhs_evals = m->n_rhs;
+    *jac_evals = m->n_jac;
+}

@@ -1,0 +1,127 @@
+/*
+ * plant_model: the quarter-car structures of the paper (eqs. 19, 20, 21) and
+ * the wheel's rotation and the vehicle's forward motion (eq. 10), integrated
+ * with SUNDIALS CVODE (BDF, dense, analytic Jacobian).
+ *
+ * Displacements are measured from static equilibrium, up positive (m); the
+ * linear springs carry their static preload, so gravity cancels except in the
+ * tyre contact, which enters as (F_tz - static load). Sign conventions
+ * (docs/model.md): F_u is the UEMF on the stator, the rotor receives -F_u,
+ * F_u from eq. 9 with eps = z_rotor - z_stator; +u pushes the body up and the
+ * axle down.
+ */
+#ifndef PLANT_MODEL_H
+#define PLANT_MODEL_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "ives_err.h"
+#include "ives_signals.h"
+
+enum plant_structure { PLANT_PASSIVE, PLANT_DVAS, PLANT_ASS_DVAS };
+
+#define PLANT_MAX_DOF 5
+
+struct plant_params {
+    double m_s;    /* quarter sprung mass, kg */
+    double m_ams;  /* passive: stator + axle (eq. 19), kg */
+    double m_mr;   /* rotor, kg */
+    double m_ms;   /* DVAS: stator, kg */
+    double m_ax;   /* DVAS: axle, kg */
+    double m_t;    /* tyre ring, kg */
+    double k_s;    /* suspension stiffness, N/m */
+    double c_s;    /* suspension damping, N*s/m */
+    double k_b;    /* motor bearing stiffness, N/m */
+    double k_d;    /* DVAS stiffness, N/m */
+    double c_d;    /* DVAS damping, N*s/m */
+    double k_t;    /* tyre sidewall stiffness, N/m */
+    double c_t;    /* tyre damping, N*s/m */
+    double rtol;   /* CVODE relative tolerance, - */
+    double atol_m; /* CVODE absolute tolerance on displacements, m (velocities: x100 /s) */
+};
+
+struct wheel_params {
+    double r_t;          /* effective rolling radius R_t, m */
+    double mu_rr;        /* rolling resistance coefficient mu, - */
+    double i_t;          /* wheel rotational inertia I_t, kg*m^2 */
+    double m_quarter;    /* quarter vehicle mass (sum m) for the forward motion, kg */
+    double cda_m2;       /* drag area per quarter car (C_d A / 4), m^2 */
+    double rho_air;      /* air density, kg/m^3 */
+};
+
+/* One recorded sample of the plant outputs. */
+struct plant_record {
+    double t_s;
+    double sma;        /* sprung mass acceleration, m/s^2 */
+    double rs;         /* rattle space z_s - z_ax (passive: z_s - z_ams), m */
+    double td;         /* tyre deformation z_ax - z_t (passive: z_mr - z_t), m */
+    double ecc;        /* eccentricity z_stator - z_rotor, m */
+    double u_n;        /* applied actuator force, N */
+    double ftz_n;      /* contact force F_tz, N */
+    double fu_n;       /* UEMF on the stator, N */
+    double fx_n;       /* longitudinal tyre force, N */
+    double torque_nm;  /* motor torque, N*m */
+    double omega_radps;
+    double v_mps;
+    double zr_m;       /* road under the wheel centre, m */
+};
+
+typedef int (*plant_record_fn)(void *user, const struct plant_record *rec);
+
+struct plant_model;
+
+/* Number of vertical degrees of freedom of a structure (4 or 5). */
+int plant_dof(enum plant_structure s);
+/* Name of DOF j ("s", "ams", "mr", "ms", "ax", "t"). */
+const char *plant_dof_name(enum plant_structure s, int j);
+/* Index of the tyre ring DOF. */
+int plant_tire_dof(enum plant_structure s);
+
+/*
+ * Mass, stiffness and damping matrices (row-major ndof x ndof) of the
+ * structure's linear part, built independently of the right-hand side so the
+ * tests can check one against the other. The tyre-road contact is not in K.
+ */
+void plant_linear_matrices(enum plant_structure s, const struct plant_params *p,
+                           double *mass, double *stiff, double *damp);
+
+/*
+ * The eq. 23 design model of the ASS+DVAS structure in the eq. 22 state:
+ * A (9x9), B_w (9x2, w = [F_tz deviation (up), F_u]), B_u (9x1), all row-major,
+ * with this project's sign conventions.
+ */
+void plant_eq23_matrices(const struct plant_params *p, double *a, double *bw, double *bu);
+
+int plant_model_create(struct plant_model **out, enum plant_structure s,
+                       const struct plant_params *p, const struct wheel_params *w,
+                       bool uemf, double air_gap_m, double static_load_n,
+                       double v0_mps, int64_t t0_ns, struct ives_err *err);
+void plant_model_free(struct plant_model *m);
+
+/* Overrides the vertical state (tests): z and zdot of every DOF. */
+int plant_model_set_vertical(struct plant_model *m, const double *z, const double *zdot,
+                             struct ives_err *err);
+
+/*
+ * The plant's exchange step: integrates from its current time to t_to_ns with
+ * the held inputs (SRM block, tyre block, control), stopping exactly at
+ * t_to_ns, and calls record() at every multiple of record_dt_s after the
+ * current time up to and including t_to_ns. Any of srm/ctrl may be NULL
+ * (no UEMF, no torque / no control).
+ */
+int plant_step(struct plant_model *m, const struct ives_srm_block *srm,
+               const struct ives_tire_block *tire, const struct ives_control *ctrl,
+               int64_t t_to_ns, double record_dt_s, plant_record_fn record, void *user,
+               struct ives_err *err);
+
+/* The state the plant publishes at its current time. */
+void plant_output(const struct plant_model *m, struct ives_plant_state *out);
+
+/* Current vertical state (z then zdot, 2*ndof values). */
+void plant_vertical_state(const struct plant_model *m, double *z, double *zdot);
+
+/* CVODE statistics since creation. */
+void plant_stats(const struct plant_model *m, long *steps, long *rhs_evals, long *jac_evals);
+
+#endif

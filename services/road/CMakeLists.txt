@@ -1,0 +1,4 @@
+# road model: pure physics, no DDS, unit-tested on its own.
+add_library(ives_road STATIC road_model.c)
+target_include_directories(ives_road PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ives_road PUBLIC ives_common m)

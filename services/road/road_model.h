@@ -1,0 +1,86 @@
+/*
+ * road_model: road elevation profiles for the tyre (paper eq. 11).
+ *
+ * ISO 8608 classes A..H: G_d(n) = G_d(n0) (n / n0)^-2, n0 = 0.1 cycle/m.
+ * The profile is built in space by harmonic superposition,
+ *   z(x) = sum_k sqrt(2 G_d(n_k) dn) sin(2 pi n_k x + phi_k),
+ * which is eq. 11 written in spatial frequency (G_q(f) = G_d(n)/v, f = n v).
+ * The sum is sampled once on a grid of spacing dx_m over the run's range and
+ * read back by interpolation, so any position can be queried cheaply.
+ * Other profiles: sine (amplitude, frequency in time at the set speed),
+ * bump (half-sine), csv (distance, elevation, replayed with linear
+ * interpolation). Units: m, cycle/m, m^3 (PSD).
+ */
+#ifndef ROAD_MODEL_H
+#define ROAD_MODEL_H
+
+#include <stdint.h>
+
+#include "ives_err.h"
+#include "ives_signals.h"
+
+enum road_profile { ROAD_PROFILE_ISO, ROAD_PROFILE_SINE, ROAD_PROFILE_BUMP, ROAD_PROFILE_CSV };
+
+#define ROAD_PATH_MAX 1024
+
+struct road_params {
+    int profile;               /* enum road_profile */
+    int iso_class;             /* 0 = A ... 7 = H */
+    double n_min_cpm;          /* lowest spatial frequency of the band, cycle/m */
+    double n_max_cpm;          /* highest, cycle/m */
+    int harmonics;             /* M of eq. 11 */
+    int seed;                  /* seed of the random phases phi_k */
+    double dx_m;               /* grid spacing of the sampled profile and of the windows, m */
+    double sine_amplitude_m;   /* sine: amplitude, m */
+    double sine_frequency_hz;  /* sine: temporal frequency at the set speed, Hz */
+    double bump_height_m;      /* bump: height, m */
+    double bump_length_m;      /* bump: length, m */
+    double bump_start_m;       /* bump: position of its start, m */
+    char csv_path[ROAD_PATH_MAX]; /* csv: file of "distance_m,elevation_m" rows */
+    double window_back_m;      /* window extent behind the wheel, m */
+    double window_ahead_m;     /* window extent ahead of the wheel beyond the look-ahead, m */
+};
+
+struct road_model;
+
+/* G_d(n0) of ISO 8608 class (0 = A ... 7 = H), geometric mean, m^3. */
+double road_iso_gd0(int iso_class);
+/* G_d(n) of that class, m^3. */
+double road_iso_psd(int iso_class, double n_cpm);
+
+/* Variance of the ISO band [n_min, n_max] of that class, the integral of G_d:
+ * G_d(n0) n0^2 (1/n_min - 1/n_max), m^2. */
+double road_iso_band_variance(int iso_class, double n_min_cpm, double n_max_cpm);
+
+/* Fills p with the documented defaults (docs/model-road.md). */
+void road_params_default(struct road_params *p);
+
+/* Builds the profile for positions x_min_m .. x_max_m. speed_mps is the set
+ * speed (used by the sine profile). csv paths are opened as given. */
+int road_model_create(struct road_model **out, const struct road_params *p,
+                      double speed_mps, double x_min_m, double x_max_m,
+                      struct ives_err *err);
+void road_model_free(struct road_model *m);
+
+/* Elevation at x (any x inside the built range), m. Fails outside it. */
+int road_elevation(const struct road_model *m, double x_m, double *z_m, struct ives_err *err);
+
+/* Range the model was built for. */
+void road_range(const struct road_model *m, double *x_min_m, double *x_max_m);
+
+/* Harmonic k (0 .. harmonics-1) of an iso profile: spatial frequency n_k,
+ * amplitude sqrt(2 G_d(n_k) dn) and phase phi_k, so that callers (and tests)
+ * can evaluate eq. 11 independently. Fails for other profiles. */
+int road_iso_harmonic(const struct road_model *m, int k, double *n_cpm,
+                      double *amplitude_m, double *phase_rad, struct ives_err *err);
+
+/*
+ * The road's exchange step: a window of samples on the road grid covering
+ * [x - window_back_m, x + v * lookahead_s + window_ahead_m], stamped t_ns.
+ * lookahead_s is set by the exchange scheme (docs/architecture.md).
+ */
+int road_fill_window(const struct road_model *m, double x_m, double v_mps,
+                     double lookahead_s, int64_t t_ns,
+                     struct ives_road_window *out, struct ives_err *err);
+
+#endif

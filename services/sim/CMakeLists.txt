@@ -1,0 +1,8 @@
+# ives-sim: every model coupled in one process (the reference run).
+find_package(Threads REQUIRED)
+add_library(ives_sim STATIC sim_runner.c sim_report.c)
+target_include_directories(ives_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ives_sim PUBLIC ives_plant ives_tire ives_road ives_srm ives_controller
+  ives_common PkgConfig::FFTW3 PkgConfig::CJSON m)
+add_executable(ives-sim main.c)
+target_link_libraries(ives-sim PRIVATE ives_sim Threads::Threads)

@@ -1,0 +1,206 @@
+/*
+ * ives-sim: the single-process reference run. Loads a scenario, runs every
+ * case the paper's Tables 2 and 3 and Fig. 9 need with all models coupled in
+ * one process (the same exchange scheme as the distributed services), and
+ * prints the tables. Usage:
+ *   ives-sim SCENARIO.ini [--set section.key=value ...] [--json FILE] [--out DIR] [--jobs N]
+ */
+#include <errno.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "controller_model.h"
+#include "ives_err.h"
+#include "ives_scenario.h"
+#include "road_model.h"
+#include "sim_report.h"
+#include "sim_runner.h"
+
+#define SIM_MAX_SETS 256
+
+struct sim_work {
+    const struct ives_scenario *s;
+    const struct road_model *road;
+    const struct ives_run_spec *specs;
+    struct sim_run_result *results;
+    int n_runs;
+    int next;                  /* next run to take */
+    int failed_run;            /* first failed run, -1 if none */
+    struct ives_err err;
+    pthread_mutex_t lock;
+};
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: ives-sim SCENARIO.ini [--set section.key=value ...] [--json FILE] [--out DIR] [--jobs N]\n"
+            "  --set    override one scenario key (repeatable)\n"
+            "  --json   write the results as JSON (SI units)\n"
+            "  --out    write CSV time series, spectra and PNG figures into DIR\n"
+            "  --jobs   runs computed in parallel (default: the number of CPUs)\n"
+            "  --print-scenario  print the effective scenario and exit\n");
+}
+
+static void *sim_worker(void *arg)
+{
+    struct sim_work *w = arg;
+    for (;;) {
+        pthread_mutex_lock(&w->lock);
+        int i = w->failed_run < 0 && w->next < w->n_runs ? w->next++ : -1;
+        pthread_mutex_unlock(&w->lock);
+        if (i < 0)
+            return NULL;
+        struct ives_err err;
+        if (sim_run(w->s, w->road, &w->specs[i], &w->results[i], &err) < 0) {
+            pthread_mutex_lock(&w->lock);
+            if (w->failed_run < 0) {
+                w->failed_run = i;
+                w->err = err;
+            }
+            pthread_mutex_unlock(&w->lock);
+            return NULL;
+        }
+    }
+}
+
+int main(int argc, char **argv)
+{
+    const char *scenario = NULL, *json = NULL, *outdir = NULL;
+    const char *sets[SIM_MAX_SETS];
+    int n_sets = 0, jobs = (int)sysconf(_SC_NPROCESSORS_ONLN);
+    bool print_scenario = false;
+    if (jobs < 1)
+        jobs = 1;
+
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            return 0;
+        } else if ((strcmp(a, "--set") == 0 || strcmp(a, "--json") == 0 || strcmp(a, "--out") == 0 ||
+                    strcmp(a, "--jobs") == 0) && i + 1 >= argc) {
+            fprintf(stderr, "ives-sim: %s needs a value\n", a);
+            return 2;
+        } else if (strcmp(a, "--set") == 0) {
+            if (n_sets >= SIM_MAX_SETS) {
+                fprintf(stderr, "ives-sim: more than %d --set options\n", SIM_MAX_SETS);
+                return 2;
+            }
+            sets[n_sets++] = argv[++i];
+        } else if (strcmp(a, "--json") == 0) {
+            json = argv[++i];
+        } else if (strcmp(a, "--out") == 0) {
+            outdir = argv[++i];
+        } else if (strcmp(a, "--jobs") == 0) {
+            char *end = NULL;
+            long v = strtol(argv[++i], &end, 10);
+            if (!end || *end || v < 1 || v > 64) {
+                fprintf(stderr, "ives-sim: --jobs %s: expected an integer from 1 to 64\n", argv[i]);
+                return 2;
+            }
+            jobs = (int)v;
+        } else if (strcmp(a, "--print-scenario") == 0) {
+            print_scenario = true;
+        } else if (a[0] == '-') {
+            fprintf(stderr, "ives-sim: unknown option %s\n", a);
+            usage(stderr);
+            return 2;
+        } else if (!scenario) {
+            scenario = a;
+        } else {
+            fprintf(stderr, "ives-sim: more than one scenario file (%s, %s)\n", scenario, a);
+            return 2;
+        }
+    }
+    if (!scenario) {
+        usage(stderr);
+        return 2;
+    }
+
+    int rc = 1;
+    struct ives_err err = {{0}};
+    struct ives_scenario s;
+    if (ives_scenario_load(&s, scenario, sets, n_sets, &err) < 0) {
+        fprintf(stderr, "ives-sim: %s\n", err.msg);
+        return 1;
+    }
+    if (print_scenario) {
+        cfg_dump(ives_scenario_table(), &s, s.origins, stdout);
+        ives_scenario_free(&s);
+        return 0;
+    }
+
+    struct ives_run_spec specs[IVES_MAX_RUNS];
+    int n_runs = ives_scenario_runs(&s, specs, IVES_MAX_RUNS, &err);
+    if (n_runs < 0) {
+        fprintf(stderr, "ives-sim: %s\n", err.msg);
+        goto out_free_scenario;
+    }
+    /* Refuse bad gains files before any run starts. */
+    for (int c = 0; c < IVES_NCASES; c++) {
+        struct controller_gains g;
+        if (s.cases[c].gains[0] && controller_gains_load(s.cases[c].gains, &g, &err) < 0) {
+            fprintf(stderr, "ives-sim: case%d.gains: %s\n", c + 1, err.msg);
+            goto out_free_scenario;
+        }
+    }
+    double x_min, x_max;
+    sim_road_range(&s, &x_min, &x_max);
+    struct road_model *road = NULL;
+    if (road_model_create(&road, &s.road, s.run.speed_mps, x_min, x_max, &err) < 0) {
+        fprintf(stderr, "ives-sim: %s\n", err.msg);
+        goto out_free_scenario;
+    }
+    struct sim_run_result *results = calloc((size_t)n_runs, sizeof *results);
+    if (!results) {
+        fprintf(stderr, "ives-sim: out of memory\n");
+        goto out_free_road;
+    }
+
+    struct sim_work w = {.s = &s, .road = road, .specs = specs, .results = results,
+                         .n_runs = n_runs, .next = 0, .failed_run = -1};
+    pthread_mutex_init(&w.lock, NULL);
+    if (jobs > n_runs)
+        jobs = n_runs;
+    pthread_t threads[64];
+    int started = 0;
+    for (int i = 1; i < jobs; i++) {
+        if (pthread_create(&threads[started], NULL, sim_worker, &w) != 0)
+            break;
+        started++;
+    }
+    sim_worker(&w);
+    for (int i = 0; i < started; i++)
+        pthread_join(threads[i], NULL);
+    pthread_mutex_destroy(&w.lock);
+
+    if (w.failed_run >= 0) {
+        const struct ives_run_spec *f = &specs[w.failed_run];
+        fprintf(stderr, "ives-sim: run of case %d (tau %g ms, UEMF %s) failed: %s\n", f->case_no,
+                f->tau_ms, f->uemf ? "on" : "off", w.err.msg);
+        goto out_free_results;
+    }
+    if (json && sim_report_json(json, &s, results, n_runs, &err) < 0) {
+        fprintf(stderr, "ives-sim: %s\n", err.msg);
+        goto out_free_results;
+    }
+    if (outdir && sim_report_outdir(outdir, &s, results, n_runs, &err) < 0) {
+        fprintf(stderr, "ives-sim: %s\n", err.msg);
+        goto out_free_results;
+    }
+    sim_report_tables(stdout, &s, results, n_runs);
+    rc = 0;
+
+out_free_results:
+    for (int i = 0; i < n_runs; i++)
+        sim_run_result_free(&results[i]);
+    free(results);
+out_free_road:
+    road_model_free(road);
+out_free_scenario:
+    ives_scenario_free(&s);
+    return rc;
+}

@@ -1,0 +1,481 @@
+/*
+ * sim_report: the printed tables (Table 2, Table 3, Fig. 9), the results JSON,
+ * CSV time series, FFTW amplitude spectra and gnuplot figures of a set of runs.
+ * Units in files are SI (m/s^2, m, N); the printed tables use the paper's
+ * scaling (ECC in 1e-5 m, RS in 1e-3 m, TD in 1e-4 m).
+ */
+#include "sim_report.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cjson/cJSON.h>
+#include <fftw3.h>
+
+/* dir/stem suffix into buf; fails when it does not fit. */
+static int join_path(char *buf, size_t len, const char *dir, const char *stem, const char *suffix,
+                     struct ives_err *err)
+{
+    int n = snprintf(buf, len, "%s/%s%s", dir, stem, suffix);
+    if (n < 0 || (size_t)n >= len)
+        return ives_err_set(err, "%s/%s%s: path is too long", dir, stem, suffix);
+    return 0;
+}
+
+void sim_run_stem(const struct sim_run_result *r, char *buf, size_t len)
+{
+    snprintf(buf, len, "case%d_tau%gms_uemf%s", r->spec.case_no, r->spec.tau_ms,
+             r->spec.uemf ? "on" : "off");
+}
+
+static const struct sim_run_result *find_run(const struct sim_run_result *runs, int n,
+                                             int case_no, double tau_ms, int uemf)
+{
+    for (int i = 0; i < n; i++)
+        if (runs[i].spec.case_no == case_no && runs[i].spec.tau_ms == tau_ms &&
+            (uemf < 0 || (int)runs[i].spec.uemf == uemf))
+            return &runs[i];
+    return NULL;
+}
+
+static void fmt_change(char *buf, size_t len, double x, double ref, const char *down, const char *up)
+{
+    if (!(ref > 0.0)) {
+        snprintf(buf, len, "-");
+        return;
+    }
+    double pct = 100.0 * (x - ref) / ref;
+    snprintf(buf, len, "%s%.1f%%", pct <= 0 ? down : up, fabs(pct));
+}
+
+void sim_report_tables(FILE *out, const struct ives_scenario *s,
+                       const struct sim_run_result *runs, int n_runs)
+{
+    const struct ives_run_params *r = &s->run;
+    fprintf(out, "Scenario %s: ISO 8608 road, %.1f m/s, %.2f s, RMS over %.2f-%.2f s, exchange step %d us\n\n",
+            r->name, r->speed_mps, r->duration_s, r->rms_start_s, r->rms_end_s, r->exchange_us);
+
+    /* Table 2 */
+    const struct sim_run_result *ref = find_run(runs, n_runs, 1, 0.0, r->uemf);
+    fprintf(out, "Table 2. RMS values and decrement against case 1\n");
+    fprintf(out, "%-5s %-9s %-10s %6s | %-18s | %-18s | %-18s | %-18s | %8s\n", "case", "structure",
+            "controller", "tau_ms", "SMA (m/s^2)", "ECC (1e-5 m)", "RS (1e-3 m)", "TD (1e-4 m)", "max|u| N");
+    for (int c = 1; c <= IVES_NCASES; c++) {
+        double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
+        const struct sim_run_result *x = find_run(runs, n_runs, c, tau, r->uemf);
+        if (!x)
+            continue;
+        char d[4][24];
+        fmt_change(d[0], sizeof d[0], x->rms.sma, ref ? ref->rms.sma : 0, "v", "^");
+        fmt_change(d[1], sizeof d[1], x->rms.ecc, ref ? ref->rms.ecc : 0, "v", "^");
+        fmt_change(d[2], sizeof d[2], x->rms.rs, ref ? ref->rms.rs : 0, "v", "^");
+        fmt_change(d[3], sizeof d[3], x->rms.td, ref ? ref->rms.td : 0, "v", "^");
+        if (c == 1)
+            for (int k = 0; k < 4; k++)
+                snprintf(d[k], sizeof d[k], "-");
+        fprintf(out, "%-5d %-9s %-10s %6g | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.1f\n",
+                c, ives_structure_name(x->spec.structure), x->controller, x->spec.tau_ms,
+                x->rms.sma, d[0], x->rms.ecc * 1e5, d[1], x->rms.rs * 1e3, d[2], x->rms.td * 1e4, d[3],
+                x->u_max_abs);
+    }
+    fprintf(out, "(v = decrement, ^ = increment against case 1)\n\n");
+
+    /* Table 3 */
+    if (s->tables.table3_cases.count > 0 && s->tables.table3_tau_ms.count > 0) {
+        fprintf(out, "Table 3. RMS values with an extra loop delay, deterioration against the first delay\n");
+        fprintf(out, "%-5s %-10s %6s | %-18s | %-18s | %8s\n", "case", "controller", "tau_ms",
+                "SMA (m/s^2)", "ECC (1e-5 m)", "max|u| N");
+        for (int i = 0; i < s->tables.table3_cases.count; i++) {
+            int c = s->tables.table3_cases.v[i];
+            const struct sim_run_result *base =
+                find_run(runs, n_runs, c, s->tables.table3_tau_ms.v[0], r->uemf);
+            for (int j = 0; j < s->tables.table3_tau_ms.count; j++) {
+                const struct sim_run_result *x =
+                    find_run(runs, n_runs, c, s->tables.table3_tau_ms.v[j], r->uemf);
+                if (!x || !base)
+                    continue;
+                char d0[24], d1[24];
+                fmt_change(d0, sizeof d0, x->rms.sma, base->rms.sma, "v", "^");
+                fmt_change(d1, sizeof d1, x->rms.ecc, base->rms.ecc, "v", "^");
+                if (j == 0) {
+                    snprintf(d0, sizeof d0, "-");
+                    snprintf(d1, sizeof d1, "-");
+                }
+                fprintf(out, "%-5d %-10s %6g | %8.4f %-9s | %8.4f %-9s | %8.1f\n", c, x->controller,
+                        x->spec.tau_ms, x->rms.sma, d0, x->rms.ecc * 1e5, d1, x->u_max_abs);
+            }
+        }
+        fprintf(out, "\n");
+    }
+
+    /* Fig. 9 */
+    if (s->tables.fig9_case > 0) {
+        int c = s->tables.fig9_case;
+        double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
+        const struct sim_run_result *on = find_run(runs, n_runs, c, tau, 1);
+        const struct sim_run_result *off = find_run(runs, n_runs, c, tau, 0);
+        if (on && off) {
+            char d0[24], d1[24];
+            fmt_change(d0, sizeof d0, on->rms.sma, off->rms.sma, "v", "^");
+            fmt_change(d1, sizeof d1, on->rms.ecc, off->rms.ecc, "v", "^");
+            fprintf(out, "Fig. 9 comparison (case %d, %s): RMS with and without the UEMF\n", c,
+                    ives_structure_name(on->spec.structure));
+            fprintf(out, "%-10s | %-12s | %-12s\n", "UEMF", "SMA (m/s^2)", "ECC (1e-5 m)");
+            fprintf(out, "%-10s | %12.4f | %12.4f\n", "off", off->rms.sma, off->rms.ecc * 1e5);
+            fprintf(out, "%-10s | %12.4f | %12.4f\n", "on", on->rms.sma, on->rms.ecc * 1e5);
+            fprintf(out, "%-10s | %12s | %12s\n\n", "on vs off", d0, d1);
+        }
+    }
+}
+
+int sim_report_json(const char *path, const struct ives_scenario *s,
+                    const struct sim_run_result *runs, int n_runs, struct ives_err *err)
+{
+    int rc = -1;
+    char *text = NULL;
+    cJSON *root = cJSON_CreateObject();
+    if (!root)
+        return ives_err_set(err, "%s: out of memory", path);
+    cJSON_AddStringToObject(root, "scenario", s->run.name);
+    cJSON *arr = cJSON_AddArrayToObject(root, "runs");
+    for (int i = 0; i < n_runs && arr; i++) {
+        const struct sim_run_result *r = &runs[i];
+        cJSON *o = cJSON_CreateObject();
+        if (!o)
+            break;
+        cJSON_AddItemToArray(arr, o);
+        cJSON_AddNumberToObject(o, "case", r->spec.case_no);
+        cJSON_AddStringToObject(o, "structure", ives_structure_name(r->spec.structure));
+        cJSON_AddStringToObject(o, "controller", r->controller);
+        cJSON_AddNumberToObject(o, "tau_ms", r->spec.tau_ms);
+        cJSON_AddBoolToObject(o, "uemf", r->spec.uemf);
+        cJSON *rms = cJSON_AddObjectToObject(o, "rms");
+        if (rms) {
+            cJSON_AddNumberToObject(rms, "sma", r->rms.sma);
+            cJSON_AddNumberToObject(rms, "ecc", r->rms.ecc);
+            cJSON_AddNumberToObject(rms, "rs", r->rms.rs);
+            cJSON_AddNumberToObject(rms, "td", r->rms.td);
+        }
+        cJSON_AddNumberToObject(o, "u_max_abs", r->u_max_abs);
+    }
+    text = cJSON_Print(root);
+    if (!text) {
+        ives_err_set(err, "%s: out of memory", path);
+        goto out_free_json;
+    }
+    char tmp[CFG_PATH_MAX + 32];
+    snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
+    FILE *fp = fopen(tmp, "w");
+    if (!fp) {
+        ives_err_set(err, "%s: cannot write: %s", tmp, strerror(errno));
+        goto out_free_text;
+    }
+    int bad = fputs(text, fp) < 0 || fputc('\n', fp) < 0;
+    bad |= fclose(fp) != 0;
+    if (bad || rename(tmp, path) != 0) {
+        ives_err_set(err, "%s: cannot write: %s", path, strerror(errno));
+        remove(tmp);
+        goto out_free_text;
+    }
+    rc = 0;
+
+out_free_text:
+    cJSON_free(text);
+out_free_json:
+    cJSON_Delete(root);
+    return rc;
+}
+
+int sim_amplitude_spectrum(const double *y, int n, double dt, double *amp, struct ives_err *err)
+{
+    (void)dt;
+    if (n < 2)
+        return ives_err_set(err, "spectrum: needs at least 2 samples");
+    double *in = fftw_malloc(sizeof(double) * (size_t)n);
+    fftw_complex *outc = fftw_malloc(sizeof(fftw_complex) * (size_t)(n / 2 + 1));
+    if (!in || !outc) {
+        fftw_free(in);
+        fftw_free(outc);
+        return ives_err_set(err, "spectrum: out of memory");
+    }
+    double mean = 0.0;
+    for (int i = 0; i < n; i++)
+        mean += y[i];
+    mean /= n;
+    for (int i = 0; i < n; i++)
+        in[i] = y[i] - mean;
+    fftw_plan plan = fftw_plan_dft_r2c_1d(n, in, outc, FFTW_ESTIMATE);
+    fftw_execute(plan);
+    /* single-sided amplitude: a sine of amplitude A shows as A at its bin */
+    for (int k = 0; k <= n / 2; k++) {
+        double mag = hypot(outc[k][0], outc[k][1]) / n;
+        amp[k] = (k == 0 || (n % 2 == 0 && k == n / 2)) ? mag : 2.0 * mag;
+    }
+    fftw_destroy_plan(plan);
+    fftw_free(in);
+    fftw_free(outc);
+    return n / 2 + 1;
+}
+
+static int write_run_csv(const char *dir, const struct sim_run_result *r, struct ives_err *err)
+{
+    char stem[128], path[CFG_PATH_MAX + 160];
+    sim_run_stem(r, stem, sizeof stem);
+    if (join_path(path, sizeof path, dir, stem, ".csv", err) < 0)
+        return -1;
+    FILE *fp = fopen(path, "w");
+    if (!fp)
+        return ives_err_set(err, "%s: cannot write: %s", path, strerror(errno));
+    fprintf(fp, "t_s,sma_mps2,rs_m,td_m,ecc_m,u_n,ftz_n,fu_n,fx_n,torque_nm,omega_radps,v_mps,zr_m\n");
+    for (size_t i = 0; i < r->n_rec; i++) {
+        const struct plant_record *p = &r->rec[i];
+        fprintf(fp, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", p->t_s, p->sma,
+                p->rs, p->td, p->ecc, p->u_n, p->ftz_n, p->fu_n, p->fx_n, p->torque_nm, p->omega_radps,
+                p->v_mps, p->zr_m);
+    }
+    if (fclose(fp) != 0)
+        return ives_err_set(err, "%s: write failed", path);
+    return 0;
+}
+
+static int write_run_spectrum(const char *dir, const struct ives_scenario *s,
+                              const struct sim_run_result *r, struct ives_err *err)
+{
+    double slack = 0.5 * s->run.substep_us * 1e-6;
+    size_t i0 = 0, i1 = 0;
+    for (size_t i = 0; i < r->n_rec; i++) {
+        if (r->rec[i].t_s >= s->run.rms_start_s - slack && i0 == 0 && i1 == 0)
+            i0 = i, i1 = i;
+        if (r->rec[i].t_s <= s->run.rms_end_s + slack)
+            i1 = i + 1;
+    }
+    int n = (int)(i1 - i0);
+    if (n < 2)
+        return ives_err_set(err, "spectrum: the RMS window holds fewer than 2 samples");
+    int rc = -1;
+    double *buf = malloc(sizeof(double) * (size_t)n * 3);
+    if (!buf)
+        return ives_err_set(err, "spectrum: out of memory");
+    double *sma = buf, *ecc = buf + n, *amp_ecc = buf + 2 * n;
+    for (int i = 0; i < n; i++) {
+        sma[i] = r->rec[i0 + (size_t)i].sma;
+        ecc[i] = r->rec[i0 + (size_t)i].ecc;
+    }
+    double dt = s->run.substep_us * 1e-6;
+    char stem[128], path[CFG_PATH_MAX + 160];
+    sim_run_stem(r, stem, sizeof stem);
+    if (join_path(path, sizeof path, dir, stem, "_spectrum.csv", err) < 0)
+        goto out_free_buf;
+    if (sim_amplitude_spectrum(ecc, n, dt, amp_ecc, err) < 0 ||
+        sim_amplitude_spectrum(sma, n, dt, ecc, err) < 0)  /* ecc[] now holds the SMA amplitude */
+        goto out_free_buf;
+    FILE *fp = fopen(path, "w");
+    if (!fp) {
+        ives_err_set(err, "%s: cannot write: %s", path, strerror(errno));
+        goto out_free_buf;
+    }
+    fprintf(fp, "f_hz,sma_amp_mps2,ecc_amp_m\n");
+    for (int k = 0; k <= n / 2; k++)
+        fprintf(fp, "%.6f,%.9g,%.9g\n", k / (n * dt), ecc[k], amp_ecc[k]);
+    if (fclose(fp) != 0) {
+        ives_err_set(err, "%s: write failed", path);
+        goto out_free_buf;
+    }
+    rc = 0;
+
+out_free_buf:
+    free(buf);
+    return rc;
+}
+
+/* A 2x2 figure of SMA and ECC in time and frequency for the listed runs. */
+static void gnuplot_figure(FILE *gp, const char *png, const char *title,
+                           const struct sim_run_result *const *list, const char *const *labels, int n,
+                           const struct ives_scenario *s)
+{
+    fprintf(gp, "set terminal pngcairo size 1400,900 font 'Sans,10'\nset output '%s'\n", png);
+    fprintf(gp, "set datafile separator ','\nset key top right\nset grid\n");
+    fprintf(gp, "set multiplot layout 2,2 title '%s'\n", title);
+    const char *panels[4][4] = {
+        {"(a) SMA time response", "t (s)", "SMA (m/s^2)", "2"},
+        {"(b) SMA frequency response", "f (Hz)", "SMA amplitude (m/s^2)", "2"},
+        {"(c) ECC time response", "t (s)", "ECC (m)", "5"},
+        {"(d) ECC frequency response", "f (Hz)", "ECC amplitude (m)", "3"},
+    };
+    for (int p = 0; p < 4; p++) {
+        bool spec = p == 1 || p == 3;
+        fprintf(gp, "set title '%s'\nset xlabel '%s'\nset ylabel '%s'\n", panels[p][0], panels[p][1], panels[p][2]);
+        if (spec)
+            fprintf(gp, "set xrange [0:200]\n");
+        else
+            fprintf(gp, "set xrange [%g:%g]\n", s->run.rms_start_s, s->run.rms_end_s);
+        fprintf(gp, "plot ");
+        for (int i = 0; i < n; i++) {
+            char stem[128];
+            sim_run_stem(list[i], stem, sizeof stem);
+            fprintf(gp, "%s'%s%s.csv' every ::1 using 1:%s with lines title '%s'", i ? ", " : "",
+                    stem, spec ? "_spectrum" : "", panels[p][3], labels[i]);
+        }
+        fprintf(gp, "\n");
+    }
+    fprintf(gp, "unset multiplot\nunset output\n");
+}
+
+static int run_gnuplot(const char *dir, const char *script, struct ives_err *err)
+{
+    pid_t pid = fork();
+    if (pid < 0)
+        return ives_err_set(err, "gnuplot: fork failed: %s", strerror(errno));
+    if (pid == 0) {
+        if (chdir(dir) != 0)
+            _exit(126);
+        execlp("gnuplot", "gnuplot", script, (char *)NULL);
+        _exit(127);
+    }
+    int status = 0;
+    if (waitpid(pid, &status, 0) < 0)
+        return ives_err_set(err, "gnuplot: wait failed: %s", strerror(errno));
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        return ives_err_set(err, "gnuplot %s/%s failed (exit %d%s)", dir, script,
+                            WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+                            WIFEXITED(status) && WEXITSTATUS(status) == 127 ? ": gnuplot not found" : "");
+    return 0;
+}
+
+static int write_plots(const char *dir, const struct ives_scenario *s,
+                       const struct sim_run_result *runs, int n_runs, struct ives_err *err)
+{
+    char path[CFG_PATH_MAX + 64];
+    snprintf(path, sizeof path, "%s/figures.gp", dir);
+    FILE *gp = fopen(path, "w");
+    if (!gp)
+        return ives_err_set(err, "%s: cannot write: %s", path, strerror(errno));
+    int figures = 0;
+    if (s->tables.fig9_case > 0) {
+        int c = s->tables.fig9_case;
+        double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
+        const struct sim_run_result *list[2] = {find_run(runs, n_runs, c, tau, 0),
+                                                find_run(runs, n_runs, c, tau, 1)};
+        const char *labels[2] = {"without UEMF", "with UEMF"};
+        if (list[0] && list[1]) {
+            gnuplot_figure(gp, "fig9.png", "Fig. 9: coupling of SMA, ECC and the UEMF", list, labels, 2, s);
+            figures++;
+        }
+    }
+    {
+        const struct sim_run_result *list[IVES_NCASES];
+        char labels_buf[IVES_NCASES][32];
+        const char *labels[IVES_NCASES];
+        int n = 0;
+        for (int c = 1; c <= IVES_NCASES; c++) {
+            double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
+            const struct sim_run_result *x = find_run(runs, n_runs, c, tau, s->run.uemf);
+            if (!x)
+                continue;
+            snprintf(labels_buf[n], sizeof labels_buf[n], "Case %d", c);
+            labels[n] = labels_buf[n];
+            list[n++] = x;
+        }
+        if (n > 0) {
+            gnuplot_figure(gp, "fig11.png", "Fig. 11: responses of the four cases", list, labels, n, s);
+            figures++;
+        }
+    }
+    if (fclose(gp) != 0)
+        return ives_err_set(err, "%s: write failed", path);
+    if (figures == 0)
+        return 0;
+    return run_gnuplot(dir, "figures.gp", err);
+}
+
+static int make_dir(const char *dir, struct ives_err *err)
+{
+    char buf[CFG_PATH_MAX];
+    if (strlen(dir) >= sizeof buf)
+        return ives_err_set(err, "%s: path is too long", dir);
+    memcpy(buf, dir, strlen(dir) + 1);
+    for (char *p = buf + 1; *p; p++) {
+        if (*p == '/') {
+            *p = '\0';
+            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+                return ives_err_set(err, "%s: cannot create: %s", buf, strerror(errno));
+            *p = '/';
+        }
+    }
+    if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+        return ives_err_set(err, "%s: cannot create: %s", buf, strerror(errno));
+    return 0;
+}
+
+/* Moves every file of src into dst, then removes src. */
+static int move_files(const char *src, const char *dst, struct ives_err *err)
+{
+    DIR *d = opendir(src);
+    if (!d)
+        return ives_err_set(err, "%s: cannot open: %s", src, strerror(errno));
+    int rc = 0;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+            continue;
+        char a[CFG_PATH_MAX + 300], b[CFG_PATH_MAX + 300];
+        snprintf(a, sizeof a, "%s/%s", src, e->d_name);
+        snprintf(b, sizeof b, "%s/%s", dst, e->d_name);
+        if (rename(a, b) != 0) {
+            rc = ives_err_set(err, "%s: cannot move into %s: %s", a, dst, strerror(errno));
+            break;
+        }
+    }
+    closedir(d);
+    if (rc == 0)
+        rmdir(src);
+    return rc;
+}
+
+static void remove_tree_files(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+            continue;
+        char a[CFG_PATH_MAX + 300];
+        snprintf(a, sizeof a, "%s/%s", dir, e->d_name);
+        remove(a);
+    }
+    closedir(d);
+    rmdir(dir);
+}
+
+int sim_report_outdir(const char *dir, const struct ives_scenario *s,
+                      const struct sim_run_result *runs, int n_runs, struct ives_err *err)
+{
+    if (make_dir(dir, err) < 0)
+        return -1;
+    /* Everything goes to a private folder first, so a failure leaves no
+     * partial set of files behind. */
+    char tmp[CFG_PATH_MAX + 32];
+    snprintf(tmp, sizeof tmp, "%s/.partial%ld", dir, (long)getpid());
+    if (mkdir(tmp, 0777) != 0)
+        return ives_err_set(err, "%s: cannot create: %s", tmp, strerror(errno));
+    for (int i = 0; i < n_runs; i++) {
+        if (write_run_csv(tmp, &runs[i], err) < 0 || write_run_spectrum(tmp, s, &runs[i], err) < 0)
+            goto out_remove_tmp;
+    }
+    if (write_plots(tmp, s, runs, n_runs, err) < 0)
+        goto out_remove_tmp;
+    return move_files(tmp, dir, err);
+
+out_remove_tmp:
+    remove_tree_files(tmp);
+    return -1;
+}

@@ -1,0 +1,279 @@
+/*
+ * sim_runner: the multi-rate Jacobi exchange of docs/architecture.md, in one
+ * process. Every model M with period P_M (a whole number of base steps h):
+ *   at each of its boundaries t_n, reads the latest sample of each input
+ *   stamped <= t_n, and publishes its next sample stamped t_n + P_M.
+ * The plant runs at the base step. Nothing read at t_n was computed from
+ * data stamped t_n, so there is no algebraic loop and the order in which the
+ * models are stepped within a boundary does not matter.
+ */
+#include "sim_runner.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "controller_model.h"
+#include "srm_model.h"
+#include "tire_model.h"
+
+/* A model's output: the sample now visible and the one it will publish next. */
+struct sim_slot_road { struct ives_road_window cur, next; };
+struct sim_slot_srm { struct ives_srm_block cur, next; };
+struct sim_slot_tire { struct ives_tire_block cur, next; };
+struct sim_slot_ctrl { struct ives_control cur, next; };
+
+struct sim_context {
+    const struct ives_scenario *s;
+    const struct road_model *road;
+    struct srm_model *srm;
+    struct tire_model *tire;
+    struct controller_model *ctrl;
+    struct plant_model *plant;
+    struct sim_slot_road *road_slot;
+    struct sim_slot_srm *srm_slot;
+    struct sim_slot_tire *tire_slot;
+    struct sim_slot_ctrl ctrl_slot;
+    struct sim_run_result *res;
+};
+
+const char *sim_model_name(enum sim_model_id id)
+{
+    static const char *const names[SIM_NMODELS] = {"road", "srm", "tire", "controller", "plant"};
+    return id < SIM_NMODELS ? names[id] : "?";
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+double sim_road_lookahead_s(const struct ives_scenario *s)
+{
+    /* The tyre at t_k predicts up to t_k + 2 P_tire from a window computed at
+     * most 2 P_road - h earlier (docs/architecture.md). */
+    double h = s->run.exchange_us * 1e-6;
+    return 2.0 * h * (double)(s->road_period_steps + s->tire_period_steps);
+}
+
+void sim_road_range(const struct ives_scenario *s, double *x_min, double *x_max)
+{
+    double v = s->run.speed_mps;
+    *x_min = -(s->road.window_back_m + 1.0);
+    *x_max = 1.25 * v * s->run.duration_s + 1.5 * v * sim_road_lookahead_s(s) +
+             s->road.window_ahead_m + 1.0;
+}
+
+static int record_sample(void *user, const struct plant_record *rec)
+{
+    struct sim_run_result *res = user;
+    if (res->n_rec == res->cap_rec) {
+        size_t cap = res->cap_rec ? 2 * res->cap_rec : 4096;
+        struct plant_record *p = realloc(res->rec, cap * sizeof *p);
+        if (!p)
+            return -1;
+        res->rec = p;
+        res->cap_rec = cap;
+    }
+    res->rec[res->n_rec++] = *rec;
+    return 0;
+}
+
+void sim_compute_rms(const struct ives_scenario *s, struct sim_run_result *res)
+{
+    double sum[4] = {0, 0, 0, 0}, umax = 0.0;
+    size_t n = 0;
+    /* half a sample of slack so both window ends are included exactly */
+    double slack = 0.5 * s->run.substep_us * 1e-6;
+    for (size_t i = 0; i < res->n_rec; i++) {
+        const struct plant_record *r = &res->rec[i];
+        if (r->t_s < s->run.rms_start_s - slack || r->t_s > s->run.rms_end_s + slack)
+            continue;
+        sum[0] += r->sma * r->sma;
+        sum[1] += r->ecc * r->ecc;
+        sum[2] += r->rs * r->rs;
+        sum[3] += r->td * r->td;
+        umax = fmax(umax, fabs(r->u_n));
+        n++;
+    }
+    double dn = n ? (double)n : 1.0;
+    res->rms.sma = sqrt(sum[0] / dn);
+    res->rms.ecc = sqrt(sum[1] / dn);
+    res->rms.rs = sqrt(sum[2] / dn);
+    res->rms.td = sqrt(sum[3] / dn);
+    res->u_max_abs = umax;
+}
+
+static int tire_samples(const struct ives_scenario *s)
+{
+    return s->tire_period_steps * (s->run.exchange_us / s->run.substep_us) + 1;
+}
+
+/* The boundary work of every model but the plant, at step k (time t_k). */
+static int sim_boundary(struct sim_context *c, int64_t k, const struct ives_plant_state *ps,
+                        struct ives_err *err)
+{
+    const struct ives_scenario *s = c->s;
+    const int64_t h = ives_exchange_ns(s);
+    const int64_t t_k = k * h;
+    const double sub_s = s->run.substep_us * 1e-6;
+    double t0;
+
+    if (k % s->road_period_steps == 0) {
+        t0 = now_s();
+        int64_t stamp = t_k + s->road_period_steps * h;
+        if (road_fill_window(c->road, ps->x_m, ps->v_mps, sim_road_lookahead_s(s), stamp,
+                             &c->road_slot->next, err) < 0)
+            return ives_err_prefix(err, "road at t = %.6f s: ", t_k * 1e-9);
+        c->res->model_wall_s[SIM_ROAD] += now_s() - t0;
+    }
+    if (k % s->tire_period_steps == 0) {
+        t0 = now_s();
+        int64_t stamp = t_k + s->tire_period_steps * h;
+        if (tire_compute_block(c->tire, ps, &c->road_slot->cur, stamp, sub_s, tire_samples(s),
+                               &c->tire_slot->next, err) < 0)
+            return ives_err_prefix(err, "tire at t = %.6f s: ", t_k * 1e-9);
+        c->res->model_wall_s[SIM_TIRE] += now_s() - t0;
+    }
+    if (k % s->srm_period_steps == 0) {
+        t0 = now_s();
+        int64_t stamp = t_k + s->srm_period_steps * h;
+        if (srm_step(c->srm, ps->omega_radps, ps->v_mps, t_k, stamp, sub_s, &c->srm_slot->next, err) < 0)
+            return ives_err_prefix(err, "srm at t = %.6f s: ", t_k * 1e-9);
+        /* The block covers the drive's [t_k, t_k + P]; the plant applies it over
+         * the next period: stamp it for that period. */
+        c->srm_slot->next.t_ns = stamp;
+        c->res->model_wall_s[SIM_SRM] += now_s() - t0;
+    }
+    if (c->ctrl && k % s->controller.period_steps == 0) {
+        t0 = now_s();
+        int64_t stamp = t_k + s->controller.period_steps * h;
+        if (controller_step(c->ctrl, ps, stamp, &c->ctrl_slot.next, err) < 0)
+            return ives_err_prefix(err, "controller at t = %.6f s: ", t_k * 1e-9);
+        c->res->model_wall_s[SIM_CONTROLLER] += now_s() - t0;
+    }
+    return 0;
+}
+
+/* Makes every sample stamped <= t_k visible. */
+static void sim_promote(struct sim_context *c, int64_t t_k)
+{
+    if (c->road_slot->next.t_ns == t_k)
+        c->road_slot->cur = c->road_slot->next;
+    if (c->tire_slot->next.t_ns == t_k)
+        c->tire_slot->cur = c->tire_slot->next;
+    if (c->srm_slot->next.t_ns == t_k)
+        c->srm_slot->cur = c->srm_slot->next;
+    if (c->ctrl && c->ctrl_slot.next.t_ns == t_k)
+        c->ctrl_slot.cur = c->ctrl_slot.next;
+}
+
+int sim_run(const struct ives_scenario *s, const struct road_model *road,
+            const struct ives_run_spec *spec, struct sim_run_result *res, struct ives_err *err)
+{
+    int rc = -1;
+    double wall0 = now_s();
+    memset(res, 0, sizeof *res);
+    res->spec = *spec;
+    snprintf(res->controller, sizeof res->controller, "none");
+
+    struct sim_context c = {.s = s, .road = road, .res = res};
+    const int64_t h = ives_exchange_ns(s);
+    const int64_t n_steps = (int64_t)llround(s->run.duration_s * 1e9) / h;
+    const double sub_s = s->run.substep_us * 1e-6;
+    const double v0 = s->run.speed_mps;
+    const double omega0 = v0 / s->wheel.r_t;
+    const double load = ives_static_load(s, spec->structure);
+
+    c.road_slot = calloc(1, sizeof *c.road_slot);
+    c.srm_slot = calloc(1, sizeof *c.srm_slot);
+    c.tire_slot = calloc(1, sizeof *c.tire_slot);
+    if (!c.road_slot || !c.srm_slot || !c.tire_slot) {
+        ives_err_set(err, "sim: out of memory");
+        goto out_free_slots;
+    }
+    if (plant_model_create(&c.plant, spec->structure, &s->plant, &s->wheel, spec->uemf,
+                           s->srm.air_gap_m, load, v0, 0, err) < 0)
+        goto out_free_slots;
+    if (tire_model_create(&c.tire, &s->tire, s->plant.k_t, s->wheel.r_t, load, omega0, err) < 0)
+        goto out_free_plant;
+    if (srm_model_create(&c.srm, &s->srm, v0, 0, err) < 0)
+        goto out_free_tire;
+    if (spec->structure == PLANT_ASS_DVAS) {
+        struct controller_gains g;
+        if (controller_gains_load(spec->gains, &g, err) < 0)
+            goto out_free_srm;
+        double period_s = s->controller.period_steps * h * 1e-9;
+        if (controller_model_create(&c.ctrl, &g, spec->tau_ms * 1e-3, period_s,
+                                    s->controller.u_max_n, err) < 0)
+            goto out_free_srm;
+        snprintf(res->controller, sizeof res->controller, "%s", g.name);
+    }
+
+    /* Initial samples, stamped 0: road and tyre from the initial plant state,
+     * the drive not yet energised, no control force. */
+    {
+        struct ives_plant_state ps;
+        plant_output(c.plant, &ps);
+        if (road_fill_window(road, ps.x_m, ps.v_mps, sim_road_lookahead_s(s), 0, &c.road_slot->cur, err) < 0)
+            goto out_free_ctrl;
+        if (tire_compute_block(c.tire, &ps, &c.road_slot->cur, 0, sub_s, tire_samples(s),
+                               &c.tire_slot->cur, err) < 0)
+            goto out_free_ctrl;
+        struct ives_srm_block *b = &c.srm_slot->cur;
+        b->t_ns = 0;
+        b->dt_s = sub_s;
+        b->count = s->srm_period_steps * (s->run.exchange_us / s->run.substep_us) + 1;
+        c.ctrl_slot.cur.t_ns = 0;
+        c.road_slot->next.t_ns = -1;
+        c.tire_slot->next.t_ns = -1;
+        c.srm_slot->next.t_ns = -1;
+        c.ctrl_slot.next.t_ns = -1;
+    }
+
+    for (int64_t k = 0; k < n_steps; k++) {
+        const int64_t t_k = k * h;
+        sim_promote(&c, t_k);
+        struct ives_plant_state ps;
+        plant_output(c.plant, &ps);
+        if (sim_boundary(&c, k, &ps, err) < 0)
+            goto out_free_ctrl;
+        double t0 = now_s();
+        if (plant_step(c.plant, &c.srm_slot->cur, &c.tire_slot->cur, c.ctrl ? &c.ctrl_slot.cur : NULL,
+                       t_k + h, sub_s, record_sample, res, err) < 0)
+            goto out_free_ctrl;
+        res->model_wall_s[SIM_PLANT] += now_s() - t0;
+    }
+    plant_stats(c.plant, &res->cvode_steps, &res->cvode_rhs, &res->cvode_jac);
+    res->srm_peak_current_a = srm_peak_current(c.srm);
+    sim_compute_rms(s, res);
+    rc = 0;
+
+out_free_ctrl:
+    controller_model_free(c.ctrl);
+out_free_srm:
+    srm_model_free(c.srm);
+out_free_tire:
+    tire_model_free(c.tire);
+out_free_plant:
+    plant_model_free(c.plant);
+out_free_slots:
+    free(c.tire_slot);
+    free(c.srm_slot);
+    free(c.road_slot);
+    res->wall_s = now_s() - wall0;
+    if (rc < 0)
+        sim_run_result_free(res);
+    return rc;
+}
+
+void sim_run_result_free(struct sim_run_result *res)
+{
+    free(res->rec);
+    res->rec = NULL;
+    res->n_rec = 0;
+    res->cap_rec = 0;
+}

@@ -1,0 +1,8 @@
+# srm model: pure physics, no DDS, unit-tested on its own.
+add_library(ives_srm STATIC srm_model.c)
+target_include_directories(ives_srm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ives_srm PUBLIC ives_common m)
+
+# Fig. 3a,b: T_mean and T_std over the turn-on/turn-off angles.
+add_executable(ives-srm-sweep srm_sweep_main.c)
+target_link_libraries(ives-srm-sweep PRIVATE ives_srm ives_common)

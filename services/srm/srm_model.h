@@ -1,0 +1,104 @@
+/*
+ * srm_model: the 8/6 four-phase switched reluctance in-wheel motor
+ * (paper eqs. 1-9) and its drive (current chopping, speed loop).
+ *
+ * Inductance, eq. 1-2: L(theta, i) = L0(i) - L1(i) cos(Nr theta) + L2(i) cos(2 Nr theta)
+ * with L_a(i), L_m(i) polynomials and L_u constant; theta = 0 unaligned,
+ * theta = 30 deg aligned (per phase, mechanical). Flux linkage eq. 3, voltage
+ * eq. 4-5, torque from co-energy eq. 6-7, radial force eq. 8 with delta the
+ * pole overlap angle, vertical UEMF eq. 9. Units: H, A, V, Wb, N*m, rad, m, N.
+ */
+#ifndef SRM_MODEL_H
+#define SRM_MODEL_H
+
+#include <stdint.h>
+
+#include "ives_err.h"
+#include "ives_signals.h"
+
+#define SRM_NR 6           /* rotor poles */
+#define SRM_NS 8           /* stator poles */
+#define SRM_NPOLY 4        /* polynomial coefficients of L_a(i) and L_m(i) */
+
+struct srm_params {
+    double la_coef[SRM_NPOLY];  /* L_a(i) = sum a_n i^n, H/A^n (aligned) */
+    double lm_coef[SRM_NPOLY];  /* L_m(i) = sum b_n i^n, H/A^n (midway) */
+    double lu_h;                /* L_u, unaligned, H */
+    double r_phase_ohm;         /* phase resistance, ohm */
+    double v_dc_v;              /* DC-link voltage, V */
+    double i_max_a;             /* chopping current limit, A */
+    double i_band_a;            /* hysteresis band (full width), A */
+    double theta_on_deg;        /* turn-on angle, deg (mechanical, from unaligned) */
+    double theta_off_deg;       /* turn-off angle, deg */
+    double pole_arc_stator_deg; /* stator pole arc, deg */
+    double pole_arc_rotor_deg;  /* rotor pole arc, deg */
+    double air_gap_m;           /* nominal air gap l_g, m */
+    double dt_us;               /* internal integration step, us */
+    double speed_kp;            /* speed loop proportional gain, A/(m/s) */
+    double speed_ki;            /* speed loop integral gain, A/m */
+};
+
+struct srm_model;
+
+/* Chosen defaults (docs/model-srm.md): a 5 kW-class exterior-rotor 8/6 SRM;
+ * the paper gives none except i_max, theta_on/off and the air gap. */
+void srm_default_params(struct srm_params *p);
+
+/* Checks every field (finite, in range, L(theta, i) > 0 on a grid of
+ * theta in [0, 60 deg] and i in [0, 2 i_max]); messages name srm.<field>. */
+int srm_params_validate(const struct srm_params *p, struct ives_err *err);
+
+/* Phase structure angles beta_k of eq. 9, rad: 0, 45, 90, 135 deg. */
+double srm_beta(int phase);
+
+/* Per-phase rotor position (0 = unaligned, pi/6 = aligned), rad, in [0, pi/3). */
+double srm_phase_angle(double theta_mech_rad, int phase);
+
+double srm_inductance(const struct srm_params *p, double theta_rad, double i_a);     /* eq. 1, H */
+double srm_flux(const struct srm_params *p, double theta_rad, double i_a);           /* eq. 3, Wb */
+double srm_dflux_dtheta(const struct srm_params *p, double theta_rad, double i_a);   /* Wb/rad */
+double srm_phase_torque(const struct srm_params *p, double theta_rad, double i_a);   /* eq. 7, N*m */
+double srm_overlap(const struct srm_params *p, double theta_rad);                    /* delta, rad */
+/* Eq. 8: F_rk = -|T_k| delta / l_g, N (attractive, negative). */
+double srm_radial_force(const struct srm_params *p, double theta_rad, double i_a);
+
+/*
+ * Eq. 9: vertical UEMF on the stator, N, for the per-phase numerators
+ * radial_nm[k] = |T_k| delta_k and eccentricity eps = z_rotor - z_stator (m).
+ * dfu_deps (may be NULL) receives dF_u/d eps, N/m. Fails when the gap closes
+ * (|eps cos beta_k| >= 0.95 l_g).
+ */
+int srm_uemf_vertical(const double radial_nm[IVES_NPHASE], double eps_m, double air_gap_m,
+                      double *fu_n, double *dfu_deps, struct ives_err *err);
+
+/* Drive: rotor angle, four phase currents, chopper states, speed loop. */
+int srm_model_create(struct srm_model **out, const struct srm_params *p,
+                     double v_set_mps, int64_t t0_ns, struct ives_err *err);
+void srm_model_free(struct srm_model *m);
+
+/*
+ * Advances the drive from t_from_ns to t_to_ns at constant wheel speed omega
+ * and vehicle speed v (the held inputs), and fills out->radial_nm/torque_nm
+ * with count = (t_to - t_from)/dt + 1 samples at t_from + j dt_sample_s, each
+ * the average over [t_j - dt/2, t_j + dt/2]. out->t_ns is set to t_to_ns.
+ */
+int srm_step(struct srm_model *m, double omega_radps, double v_mps,
+             int64_t t_from_ns, int64_t t_to_ns, double dt_sample_s,
+             struct ives_srm_block *out, struct ives_err *err);
+
+/* Largest phase current reached since creation, A (for the chopping test). */
+double srm_peak_current(const struct srm_model *m);
+/* Phase current k now, A. */
+double srm_phase_current(const struct srm_model *m, int phase);
+
+/*
+ * Fig. 3a,b: runs the drive alone at constant omega with the current
+ * reference fixed at i_max (no speed loop) for `revolutions` after one
+ * revolution of settling, and returns the mean and standard deviation of the
+ * total torque for the given turn-on/off angles.
+ */
+int srm_torque_stats(const struct srm_params *p, double omega_radps,
+                     double theta_on_deg, double theta_off_deg, int revolutions,
+                     double *t_mean_nm, double *t_std_nm, struct ives_err *err);
+
+#endif

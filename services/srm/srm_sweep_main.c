@@ -1,0 +1,141 @@
+/*
+ * ives-srm-sweep: the paper's Fig. 3a,b. Mean and standard deviation of the
+ * total SRM torque (N*m) over turn-on angles 0..12 deg and turn-off angles
+ * 22..30 deg (step 1 deg, mechanical, from the unaligned position), with the
+ * drive at a constant wheel speed omega = speed / radius (rad/s) and the
+ * current reference held at i_max (srm_torque_stats). Uses the srm defaults
+ * (srm_default_params, docs/model-srm.md); reads no scenario file.
+ *
+ * Exit status: 0 ok, 1 model failure, 2 bad arguments.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ives_err.h"
+#include "srm_model.h"
+
+#define SWEEP_ON_MIN 0
+#define SWEEP_ON_MAX 12
+#define SWEEP_OFF_MIN 22
+#define SWEEP_OFF_MAX 30
+#define SWEEP_N_ON (SWEEP_ON_MAX - SWEEP_ON_MIN + 1)
+#define SWEEP_N_OFF (SWEEP_OFF_MAX - SWEEP_OFF_MIN + 1)
+#define SWEEP_MARK_ON 4
+#define SWEEP_MARK_OFF 28
+#define SWEEP_MAX_REVS 1000
+
+static void sweep_usage(FILE *f)
+{
+    fprintf(f, "usage: ives-srm-sweep [--speed MPS] [--radius M] [--revs N]\n"
+               "  --speed MPS  vehicle speed, m/s (default 40)\n"
+               "  --radius M   effective rolling radius R_t, m (default 0.316)\n"
+               "  --revs N     measured revolutions after one of settling (default 3)\n");
+}
+
+static int sweep_parse_double(const char *opt, const char *text, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double x = strtod(text, &end);
+    if (end == text || *end != '\0' || errno == ERANGE || !ives_finite(x) || x <= 0.0) {
+        fprintf(stderr, "ives-srm-sweep: %s '%s': expected a finite positive number\n", opt, text);
+        return -1;
+    }
+    *out = x;
+    return 0;
+}
+
+static int sweep_parse_int(const char *opt, const char *text, int lo, int hi, int *out)
+{
+    char *end = NULL;
+    errno = 0;
+    long x = strtol(text, &end, 10);
+    if (end == text || *end != '\0' || errno == ERANGE || x < lo || x > hi) {
+        fprintf(stderr, "ives-srm-sweep: %s '%s': expected an integer in [%d, %d]\n",
+                opt, text, lo, hi);
+        return -1;
+    }
+    *out = (int)x;
+    return 0;
+}
+
+static void sweep_print_table(const char *title, double table[SWEEP_N_ON][SWEEP_N_OFF])
+{
+    printf("\n%s\n", title);
+    printf("on\\off ");
+    for (int b = 0; b < SWEEP_N_OFF; b++)
+        printf(" %8d", SWEEP_OFF_MIN + b);
+    printf("\n");
+    for (int a = 0; a < SWEEP_N_ON; a++) {
+        printf("%6d ", SWEEP_ON_MIN + a);
+        for (int b = 0; b < SWEEP_N_OFF; b++) {
+            int marked = SWEEP_ON_MIN + a == SWEEP_MARK_ON && SWEEP_OFF_MIN + b == SWEEP_MARK_OFF;
+            printf(" %7.2f%c", table[a][b], marked ? '*' : ' ');
+        }
+        printf("\n");
+    }
+}
+
+int main(int argc, char **argv)
+{
+    double speed_mps = 40.0, radius_m = 0.316;
+    int revs = 3;
+    for (int a = 1; a < argc; a++) {
+        const char *opt = argv[a];
+        if (strcmp(opt, "--help") == 0 || strcmp(opt, "-h") == 0) {
+            sweep_usage(stdout);
+            return 0;
+        }
+        if (a + 1 >= argc) {
+            fprintf(stderr, "ives-srm-sweep: %s: missing value\n", opt);
+            sweep_usage(stderr);
+            return 2;
+        }
+        const char *val = argv[++a];
+        int rc;
+        if (strcmp(opt, "--speed") == 0)
+            rc = sweep_parse_double(opt, val, &speed_mps);
+        else if (strcmp(opt, "--radius") == 0)
+            rc = sweep_parse_double(opt, val, &radius_m);
+        else if (strcmp(opt, "--revs") == 0)
+            rc = sweep_parse_int(opt, val, 1, SWEEP_MAX_REVS, &revs);
+        else {
+            fprintf(stderr, "ives-srm-sweep: unknown option '%s'\n", opt);
+            sweep_usage(stderr);
+            return 2;
+        }
+        if (rc < 0)
+            return 2;
+    }
+    double omega = speed_mps / radius_m;
+    if (!ives_finite(omega) || omega <= 0.0) {
+        fprintf(stderr, "ives-srm-sweep: omega = speed / radius = %g rad/s is not usable\n", omega);
+        return 2;
+    }
+
+    struct srm_params p;
+    srm_default_params(&p);
+    static double mean[SWEEP_N_ON][SWEEP_N_OFF], stdev[SWEEP_N_ON][SWEEP_N_OFF];
+    struct ives_err err = { { 0 } };
+    for (int a = 0; a < SWEEP_N_ON; a++) {
+        for (int b = 0; b < SWEEP_N_OFF; b++) {
+            if (srm_torque_stats(&p, omega, SWEEP_ON_MIN + a, SWEEP_OFF_MIN + b, revs,
+                                 &mean[a][b], &stdev[a][b], &err) < 0) {
+                fprintf(stderr, "ives-srm-sweep: %s\n", err.msg);
+                return 1;
+            }
+        }
+    }
+    printf("# ives-srm-sweep: SRM torque vs turn-on/turn-off angle (paper Fig. 3a,b)\n");
+    printf("# speed %g m/s, radius %g m, omega %.4f rad/s, i_ref = i_max = %g A, "
+           "band %g A, V_dc %g V, dt %g us\n",
+           speed_mps, radius_m, omega, p.i_max_a, p.i_band_a, p.v_dc_v, p.dt_us);
+    printf("# %d revolution(s) measured after 1 of settling; rows theta_on (deg), "
+           "columns theta_off (deg); * marks (%d, %d)\n", revs, SWEEP_MARK_ON, SWEEP_MARK_OFF);
+    sweep_print_table("T_mean (N*m)", mean);
+    sweep_print_table("T_std (N*m)", stdev);
+    return 0;
+}

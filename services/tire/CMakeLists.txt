@@ -1,0 +1,4 @@
+# tire model: pure physics, no DDS, unit-tested on its own.
+add_library(ives_tire STATIC tire_model.c)
+target_include_directories(ives_tire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ives_tire PUBLIC ives_common m)

@@ -1,0 +1,29 @@
+/* ives_test: a minimal check harness for the unit tests (CTest runs each file). */
+#ifndef IVES_TEST_H
+#define IVES_TEST_H
+
+#include <stdio.h>
+
+extern int ives_test_failures;
+extern int ives_test_checks;
+
+#define CHECK(cond, ...) do { \
+    ives_test_checks++; \
+    if (!(cond)) { \
+        ives_test_failures++; \
+        fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, __LINE__, #cond); \
+        fprintf(stderr, __VA_ARGS__); \
+        fputc('\n', stderr); \
+    } \
+} while (0)
+
+/* |a - b| <= tol */
+#define CHECK_NEAR(a, b, tol, what) do { \
+    double ca_ = (a), cb_ = (b), ct_ = (tol); \
+    CHECK(fabs(ca_ - cb_) <= ct_, "%s: %.12g vs %.12g (tol %.3g)", what, ca_, cb_, ct_); \
+} while (0)
+
+/* Prints the summary line and returns the exit code for main(). */
+int ives_test_finish(const char *suite);
+
+#endif

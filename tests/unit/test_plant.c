@@ -1,0 +1,390 @@
+/*
+ * test_plant: physics checks of the quarter-car structures (eqs. 19-21) as
+ * integrated by CVODE: rest with zero input, undamped natural frequencies
+ * against the eigenfrequencies of (M, K) from LAPACKE, the UEMF as a negative
+ * stiffness, decay of free vibration, and the eq. 23 matrices against the
+ * right-hand side.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <lapacke.h>
+
+#include "ives_test.h"
+#include "plant_model.h"
+#include "srm_model.h"
+
+#define NDOF_MAX PLANT_MAX_DOF
+#define K_CONTACT 1.5e5   /* N/m, a linear tyre-road contact for the modal tests */
+
+static struct plant_params default_plant(void)
+{
+    struct plant_params p = {
+        .m_s = 332.0, .m_ams = 34.5, .m_mr = 22.5, .m_ms = 9.5, .m_ax = 25.0, .m_t = 6.15,
+        .k_s = 3.2e4, .c_s = 1.8e3, .k_b = 2.08e7, .k_d = 5.3e4, .c_d = 1.9e3,
+        .k_t = 1.8e6, .c_t = 510.0, .rtol = 1e-9, .atol_m = 1e-13,
+    };
+    return p;
+}
+
+static struct wheel_params default_wheel(void)
+{
+    struct wheel_params w = {.r_t = 0.316, .mu_rr = 0.0, .i_t = 0.546, .m_quarter = 389.0,
+                             .cda_m2 = 0.0, .rho_air = 1.2};
+    return w;
+}
+
+static double static_load(enum plant_structure s, const struct plant_params *p)
+{
+    return 9.81 * (s == PLANT_PASSIVE ? p->m_s + p->m_ams + p->m_mr + p->m_t
+                                      : p->m_s + p->m_mr + p->m_ms + p->m_ax + p->m_t);
+}
+
+/* A tyre block of a linear contact spring k_c about equilibrium, for [t0, t0 + span]. */
+static void linear_tire_block(struct ives_tire_block *b, int64_t t0_ns, double span_s, double load,
+                              double k_c)
+{
+    memset(b, 0, sizeof *b);
+    b->t_ns = t0_ns;
+    b->dt_s = span_s;
+    b->count = 2;
+    for (int j = 0; j < 2; j++) {
+        b->fz_n[j] = load;
+        b->dfz_dz[j] = -k_c;
+    }
+}
+
+/* A constant SRM block (no torque) with the given radial numerators. */
+static void constant_srm_block(struct ives_srm_block *b, int64_t t0_ns, double span_s,
+                               const double radial[IVES_NPHASE])
+{
+    memset(b, 0, sizeof *b);
+    b->t_ns = t0_ns;
+    b->dt_s = span_s;
+    b->count = 2;
+    for (int j = 0; j < 2; j++)
+        for (int k = 0; k < IVES_NPHASE; k++)
+            b->radial_nm[j][k] = radial[k];
+}
+
+struct trace {
+    double *t, *q;
+    size_t n, cap;
+    const double *weights; /* modal projection phi^T M */
+    struct plant_model *m;
+    int ndof;
+};
+
+static int trace_record(void *user, const struct plant_record *rec)
+{
+    struct trace *tr = user;
+    double z[NDOF_MAX], zd[NDOF_MAX];
+    plant_vertical_state(tr->m, z, zd);
+    if (tr->n == tr->cap)
+        return -1;
+    double q = 0.0;
+    for (int j = 0; j < tr->ndof; j++)
+        q += tr->weights[j] * z[j];
+    tr->t[tr->n] = rec->t_s;
+    tr->q[tr->n] = q;
+    tr->n++;
+    return 0;
+}
+
+/* Frequency from the zero crossings of q(t), Hz. */
+static double crossing_frequency(const struct trace *tr)
+{
+    double first = -1.0, last = -1.0;
+    int crossings = 0;
+    for (size_t i = 1; i < tr->n; i++) {
+        if ((tr->q[i - 1] < 0.0) != (tr->q[i] < 0.0)) {
+            double f = tr->q[i - 1] / (tr->q[i - 1] - tr->q[i]);
+            double tc = tr->t[i - 1] + f * (tr->t[i] - tr->t[i - 1]);
+            if (first < 0.0)
+                first = tc;
+            last = tc;
+            crossings++;
+        }
+    }
+    if (crossings < 3)
+        return -1.0;
+    return (crossings - 1) / (2.0 * (last - first));
+}
+
+/* Generalised symmetric eigenproblem K phi = w^2 M phi; phi columns M-orthonormal. */
+static int modes(int n, const double *mass, const double *stiff, double *w2, double *phi)
+{
+    double b[NDOF_MAX * NDOF_MAX];
+    memcpy(phi, stiff, sizeof(double) * (size_t)(n * n));
+    memcpy(b, mass, sizeof(double) * (size_t)(n * n));
+    return LAPACKE_dsygv(LAPACK_ROW_MAJOR, 1, 'V', 'U', n, phi, n, b, n, w2);
+}
+
+/* Simulates a free vibration along mode `mode` and returns its frequency. */
+static double simulate_mode(enum plant_structure s, const struct plant_params *p, const double *phi,
+                            const double *mass, int mode, double f_expected, bool uemf,
+                            const double radial[IVES_NPHASE])
+{
+    const int n = plant_dof(s);
+    struct wheel_params w = default_wheel();
+    struct ives_err err;
+    struct plant_model *m = NULL;
+    double load = static_load(s, p);
+    if (plant_model_create(&m, s, p, &w, uemf, 0.8e-3, load, 40.0, 0, &err) < 0) {
+        CHECK(0, "plant_model_create: %s", err.msg);
+        return -1.0;
+    }
+    double z[NDOF_MAX], zd[NDOF_MAX] = {0};
+    double scale = 0.0;
+    for (int j = 0; j < n; j++)
+        scale = fmax(scale, fabs(phi[j * n + mode]));
+    for (int j = 0; j < n; j++)
+        z[j] = 1e-5 * phi[j * n + mode] / scale;  /* 10 um, small amplitude */
+    plant_model_set_vertical(m, z, zd, &err);
+
+    double weights[NDOF_MAX];
+    for (int j = 0; j < n; j++)
+        weights[j] = phi[j * n + mode] * mass[j * n + j];
+
+    double periods = 30.0;
+    double duration = periods / f_expected;
+    double rec_dt = 1.0 / (f_expected * 200.0);
+    int64_t step_ns = 1000000;  /* 1 ms exchange steps */
+    size_t cap = (size_t)(duration / rec_dt) + 1000;
+    struct trace tr = {.t = malloc(cap * sizeof(double)), .q = malloc(cap * sizeof(double)),
+                       .cap = cap, .weights = weights, .m = m, .ndof = n};
+    int64_t end_ns = (int64_t)ceil(duration * 1e3) * step_ns;
+    for (int64_t t = 0; t < end_ns; t += step_ns) {
+        struct ives_tire_block tb;
+        struct ives_srm_block sb;
+        linear_tire_block(&tb, t, step_ns * 1e-9, load, K_CONTACT);
+        constant_srm_block(&sb, t, step_ns * 1e-9, radial);
+        if (plant_step(m, &sb, &tb, NULL, t + step_ns, rec_dt, trace_record, &tr, &err) < 0) {
+            CHECK(0, "plant_step: %s", err.msg);
+            break;
+        }
+    }
+    double f = crossing_frequency(&tr);
+    free(tr.t);
+    free(tr.q);
+    plant_model_free(m);
+    return f;
+}
+
+static void test_natural_frequencies(enum plant_structure s)
+{
+    struct plant_params p = default_plant();
+    p.c_s = p.c_d = p.c_t = 0.0;
+    const int n = plant_dof(s);
+    double mass[NDOF_MAX * NDOF_MAX], stiff[NDOF_MAX * NDOF_MAX], damp[NDOF_MAX * NDOF_MAX];
+    plant_linear_matrices(s, &p, mass, stiff, damp);
+    stiff[plant_tire_dof(s) * n + plant_tire_dof(s)] += K_CONTACT;
+    double w2[NDOF_MAX], phi[NDOF_MAX * NDOF_MAX];
+    CHECK(modes(n, mass, stiff, w2, phi) == 0, "dsygv failed");
+    double radial[IVES_NPHASE] = {0, 0, 0, 0};
+    for (int i = 0; i < n; i++) {
+        double f_eig = sqrt(w2[i]) / (2.0 * M_PI);
+        double f_sim = simulate_mode(s, &p, phi, mass, i, f_eig, false, radial);
+        printf("  %-8s mode %d: eigen %.4f Hz, simulated %.4f Hz\n", s == PLANT_PASSIVE ? "passive" : "dvas",
+               i, f_eig, f_sim);
+        CHECK(fabs(f_sim - f_eig) <= 0.01 * f_eig, "structure %d mode %d: %.5f Hz vs %.5f Hz",
+              (int)s, i, f_sim, f_eig);
+    }
+}
+
+/* With constant radial numerators, eq. 9 adds a negative stiffness k_u between
+ * rotor and stator: the eccentricity mode must drop to the eigenfrequency of
+ * K with k_b - k_u. */
+static void test_uemf_negative_stiffness(void)
+{
+    enum plant_structure s = PLANT_DVAS;
+    struct plant_params p = default_plant();
+    p.c_s = p.c_d = p.c_t = 0.0;
+    const int n = plant_dof(s);
+    double radial[IVES_NPHASE] = {2.0, 1.0, 0.5, 1.5}; /* N*m*rad */
+    const double lg = 0.8e-3;
+    double ku = 0.0;
+    for (int k = 0; k < IVES_NPHASE; k++)
+        ku += 2.0 * radial[k] * pow(cos(srm_beta(k)), 2) / (lg * lg);
+    double fu, dfu;
+    struct ives_err err;
+    CHECK(srm_uemf_vertical(radial, 0.0, lg, &fu, &dfu, &err) == 0, "uemf: %s", err.msg);
+    CHECK_NEAR(dfu, -ku, 1e-9 * ku, "dF_u/d eps at 0 equals -k_u");
+
+    double mass[NDOF_MAX * NDOF_MAX], stiff[NDOF_MAX * NDOF_MAX], damp[NDOF_MAX * NDOF_MAX];
+    struct plant_params pu = p;
+    pu.k_b = p.k_b - ku;
+    plant_linear_matrices(s, &pu, mass, stiff, damp);
+    stiff[plant_tire_dof(s) * n + plant_tire_dof(s)] += K_CONTACT;
+    double w2[NDOF_MAX], phi[NDOF_MAX * NDOF_MAX];
+    CHECK(modes(n, mass, stiff, w2, phi) == 0, "dsygv failed");
+    int top = n - 1; /* the rotor-stator mode is the highest */
+    double f_eig = sqrt(w2[top]) / (2.0 * M_PI);
+    double f_sim = simulate_mode(s, &p, phi, mass, top, f_eig, true, radial);
+    double f_plain = 0.0;
+    {
+        double st2[NDOF_MAX * NDOF_MAX], w2b[NDOF_MAX], phib[NDOF_MAX * NDOF_MAX];
+        plant_linear_matrices(s, &p, mass, st2, damp);
+        st2[plant_tire_dof(s) * n + plant_tire_dof(s)] += K_CONTACT;
+        modes(n, mass, st2, w2b, phib);
+        f_plain = sqrt(w2b[top]) / (2.0 * M_PI);
+    }
+    printf("  UEMF k_u = %.4g N/m: ECC mode %.3f Hz without, %.3f Hz expected with, %.3f Hz simulated\n",
+           ku, f_plain, f_eig, f_sim);
+    CHECK(fabs(f_sim - f_eig) <= 0.01 * f_eig, "UEMF mode %.4f vs %.4f Hz", f_sim, f_eig);
+    CHECK(f_sim < f_plain, "the UEMF must lower the ECC mode (negative stiffness)");
+}
+
+struct energy_trace {
+    struct plant_model *m;
+    const double *mass, *stiff;
+    int n;
+    double e0, e_last, e_max_rise;
+    int samples;
+};
+
+static double energy(const struct energy_trace *et)
+{
+    double z[NDOF_MAX], zd[NDOF_MAX];
+    plant_vertical_state(et->m, z, zd);
+    double e = 0.0;
+    for (int i = 0; i < et->n; i++) {
+        e += 0.5 * et->mass[i * et->n + i] * zd[i] * zd[i];
+        for (int j = 0; j < et->n; j++)
+            e += 0.5 * z[i] * et->stiff[i * et->n + j] * z[j];
+    }
+    return e;
+}
+
+static int energy_record(void *user, const struct plant_record *rec)
+{
+    (void)rec;
+    struct energy_trace *et = user;
+    double e = energy(et);
+    if (et->samples > 0 && e > et->e_last)
+        et->e_max_rise = fmax(et->e_max_rise, (e - et->e_last) / et->e0);
+    et->e_last = e;
+    et->samples++;
+    return 0;
+}
+
+static void test_rest_and_decay(enum plant_structure s)
+{
+    struct plant_params p = default_plant();
+    struct wheel_params w = default_wheel();
+    const int n = plant_dof(s);
+    double load = static_load(s, &p);
+    struct ives_err err;
+    struct plant_model *m = NULL;
+    CHECK(plant_model_create(&m, s, &p, &w, true, 0.8e-3, load, 40.0, 0, &err) == 0, "create: %s", err.msg);
+    if (!m)
+        return;
+    /* rest: zero input (contact at its static load, no UEMF numerators, no control) */
+    double radial[IVES_NPHASE] = {0, 0, 0, 0};
+    struct ives_control ctrl = {.t_ns = 0, .u_n = 0.0};
+    for (int64_t t = 0; t < 500000000; t += 1000000) {
+        struct ives_tire_block tb;
+        struct ives_srm_block sb;
+        linear_tire_block(&tb, t, 1e-3, load, K_CONTACT);
+        constant_srm_block(&sb, t, 1e-3, radial);
+        if (plant_step(m, &sb, &tb, &ctrl, t + 1000000, 0.0, NULL, NULL, &err) < 0) {
+            CHECK(0, "plant_step: %s", err.msg);
+            break;
+        }
+    }
+    double z[NDOF_MAX], zd[NDOF_MAX], worst = 0.0;
+    plant_vertical_state(m, z, zd);
+    for (int j = 0; j < n; j++)
+        worst = fmax(worst, fmax(fabs(z[j]), fabs(zd[j])));
+    CHECK(worst == 0.0, "structure %d moved at rest: %g", (int)s, worst);
+    plant_model_free(m);
+
+    /* decay: lift the body 1 cm, release, energy (with the contact spring) falls */
+    CHECK(plant_model_create(&m, s, &p, &w, false, 0.8e-3, load, 40.0, 0, &err) == 0, "create: %s", err.msg);
+    double mass[NDOF_MAX * NDOF_MAX], stiff[NDOF_MAX * NDOF_MAX], damp[NDOF_MAX * NDOF_MAX];
+    plant_linear_matrices(s, &p, mass, stiff, damp);
+    stiff[plant_tire_dof(s) * n + plant_tire_dof(s)] += K_CONTACT;
+    /* static deflection shape of a 1 cm body lift: solve K z = f with f on the body */
+    double kz[NDOF_MAX * NDOF_MAX], f[NDOF_MAX] = {0};
+    lapack_int ipiv[NDOF_MAX];
+    memcpy(kz, stiff, sizeof kz);
+    f[0] = 1.0;
+    LAPACKE_dgesv(LAPACK_ROW_MAJOR, n, 1, kz, n, ipiv, f, 1);
+    double zi[NDOF_MAX], zdi[NDOF_MAX] = {0};
+    for (int j = 0; j < n; j++)
+        zi[j] = 0.01 * f[j] / f[0];
+    plant_model_set_vertical(m, zi, zdi, &err);
+    struct energy_trace et = {.m = m, .mass = mass, .stiff = stiff, .n = n};
+    et.e0 = energy(&et);
+    et.e_last = et.e0;
+    for (int64_t t = 0; t < 5000000000LL; t += 1000000) {
+        struct ives_tire_block tb;
+        linear_tire_block(&tb, t, 1e-3, load, K_CONTACT);
+        if (plant_step(m, NULL, &tb, NULL, t + 1000000, 1e-3, energy_record, &et, &err) < 0) {
+            CHECK(0, "plant_step: %s", err.msg);
+            break;
+        }
+    }
+    printf("  %-8s decay: energy %.4g J -> %.4g J after 5 s, largest rise between samples %.2g of E0\n",
+           s == PLANT_PASSIVE ? "passive" : "dvas", et.e0, et.e_last, et.e_max_rise);
+    CHECK(et.e_last < 1e-3 * et.e0, "structure %d: energy did not decay (%g of E0)", (int)s, et.e_last / et.e0);
+    CHECK(et.e_max_rise < 1e-6, "structure %d: energy rose by %g of E0 with only dampers", (int)s, et.e_max_rise);
+    plant_model_free(m);
+}
+
+/* Eq. 23's A, B_w, B_u against the right-hand side of eq. 21. */
+static void test_eq23_matches_rhs(void)
+{
+    enum plant_structure s = PLANT_ASS_DVAS;
+    struct plant_params p = default_plant();
+    struct wheel_params w = default_wheel();
+    double a[81], bw[18], bu[9];
+    plant_eq23_matrices(&p, a, bw, bu);
+    double load = static_load(s, &p);
+    const double z[5] = {1e-3, -2e-4, 3e-4, -5e-4, 2e-4}, zd[5] = {0.01, -0.03, 0.02, 0.04, -0.05};
+    const double u = 120.0, dftz = 35.0;
+    /* state of eq. 22 */
+    double x[9] = {zd[0], zd[1], zd[2], zd[3], zd[4], z[3] - z[0], z[2] - z[1], z[3] - z[2], z[3] - z[4]};
+    /* x' predicted by eq. 23 with w = [dF_tz, 0] */
+    double xd[9];
+    for (int i = 0; i < 9; i++) {
+        xd[i] = bu[i] * u + bw[i * 2] * dftz;
+        for (int j = 0; j < 9; j++)
+            xd[i] += a[i * 9 + j] * x[j];
+    }
+    /* the plant integrated over a short step from that state, by finite difference */
+    struct ives_err err;
+    struct plant_model *m = NULL;
+    CHECK(plant_model_create(&m, s, &p, &w, false, 0.8e-3, load, 40.0, 0, &err) == 0, "create: %s", err.msg);
+    if (!m)
+        return;
+    plant_model_set_vertical(m, z, zd, &err);
+    struct ives_tire_block tb;
+    linear_tire_block(&tb, 0, 1e-6, load + dftz, 0.0);
+    struct ives_control ctrl = {.t_ns = 0, .u_n = u};
+    const int64_t dt_ns = 100;  /* 0.1 us: forward difference error ~ 1e-4 */
+    CHECK(plant_step(m, NULL, &tb, &ctrl, dt_ns, 0.0, NULL, NULL, &err) == 0, "step: %s", err.msg);
+    double z1[5], zd1[5];
+    plant_vertical_state(m, z1, zd1);
+    double x1[9] = {zd1[0], zd1[1], zd1[2], zd1[3], zd1[4], z1[3] - z1[0], z1[2] - z1[1], z1[3] - z1[2],
+                    z1[3] - z1[4]};
+    for (int i = 0; i < 9; i++) {
+        double fd = (x1[i] - x[i]) / (dt_ns * 1e-9);
+        CHECK(fabs(fd - xd[i]) <= 1e-3 * fmax(1.0, fabs(xd[i])), "eq. 23 row %d: %.6g vs plant %.6g", i,
+              xd[i], fd);
+    }
+    plant_model_free(m);
+}
+
+int main(void)
+{
+    test_natural_frequencies(PLANT_PASSIVE);
+    test_natural_frequencies(PLANT_DVAS);
+    test_uemf_negative_stiffness();
+    test_rest_and_decay(PLANT_PASSIVE);
+    test_rest_and_decay(PLANT_DVAS);
+    test_rest_and_decay(PLANT_ASS_DVAS);
+    test_eq23_matches_rhs();
+    return ives_test_finish("plant");
+}
