@@ -121,8 +121,8 @@ static const struct cfg_key scenario_keys[] = {
     KD("plant", "c_d", plant.c_d, 1.9e3, 0.0, 1e7, "N*s/m", "DVAS damping"),
     KD("plant", "k_t", plant.k_t, 1.8e6, 1.0, 1e10, "N/m", "tyre sidewall stiffness"),
     KD("plant", "c_t", plant.c_t, 510.0, 0.0, 1e7, "N*s/m", "tyre damping"),
-    KD("plant", "rtol", plant.rtol, 1e-7, 1e-12, 1e-2, "", "CVODE relative tolerance"),
-    KD("plant", "atol_m", plant.atol_m, 1e-10, 1e-15, 1e-3, "m", "CVODE absolute tolerance"),
+    KD("plant", "rtol", plant.rtol, 1e-6, 1e-12, 1e-2, "", "CVODE relative tolerance"),
+    KD("plant", "atol_m", plant.atol_m, 1e-9, 1e-15, 1e-3, "m", "CVODE absolute tolerance"),
 
     /* controller */
     KD("controller", "tau_ms", controller.tau_ms, 0.0, 0.0, 1000.0, "ms", "extra pure delay of the Table 2 runs"),
@@ -232,10 +232,7 @@ static int scenario_cross_check(struct ives_scenario *s, struct ives_err *err)
     for (int c = 0; c < IVES_NCASES; c++) {
         char sec[16];
         snprintf(sec, sizeof sec, "case%d", c + 1);
-        bool active = s->cases[c].structure == PLANT_ASS_DVAS;
-        if (active && s->cases[c].gains[0] == '\0')
-            return ives_err_set(err, "%s: an ass_dvas case needs a gains file", WHERE(sec, "gains"));
-        if (!active && s->cases[c].gains[0] != '\0')
+        if (s->cases[c].structure != PLANT_ASS_DVAS && s->cases[c].gains[0] != '\0')
             return ives_err_set(err, "%s: only an ass_dvas case has a controller", WHERE(sec, "gains"));
     }
     for (int i = 0; i < s->tables.table3_cases.count; i++) {
@@ -306,6 +303,14 @@ int ives_scenario_runs(const struct ives_scenario *s, struct ives_run_spec *runs
                        struct ives_err *err)
 {
     int n = 0;
+    /* Checked here rather than at load, so that the defaults alone form a
+     * valid scenario for tools that run no case (ives-srm-sweep, tests). */
+    for (int c = 0; c < IVES_NCASES; c++) {
+        char sec[16];
+        snprintf(sec, sizeof sec, "case%d", c + 1);
+        if (s->cases[c].structure == PLANT_ASS_DVAS && s->cases[c].gains[0] == '\0')
+            return ives_err_set(err, "%s: an ass_dvas case needs a gains file", WHERE(sec, "gains"));
+    }
     for (int c = 1; c <= IVES_NCASES; c++) {
         double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
         if (add_run(runs, &n, max_runs, s, c, tau, s->run.uemf, err) < 0)

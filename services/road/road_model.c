@@ -137,26 +137,6 @@ double road_iso_band_variance(int iso_class, double n_min_cpm, double n_max_cpm)
            (1.0 / n_min_cpm - 1.0 / n_max_cpm);
 }
 
-void road_params_default(struct road_params *p)
-{
-    memset(p, 0, sizeof *p);
-    p->profile = ROAD_PROFILE_ISO;
-    p->iso_class = 1;          /* B, the paper's road */
-    p->n_min_cpm = 0.011;      /* ISO 8608 range of spatial frequencies */
-    p->n_max_cpm = 2.83;
-    p->harmonics = 1000;
-    p->seed = 1;
-    p->dx_m = 0.005;
-    p->sine_amplitude_m = 0.01;
-    p->sine_frequency_hz = 5.0;
-    p->bump_height_m = 0.05;
-    p->bump_length_m = 0.5;
-    p->bump_start_m = 10.0;
-    p->csv_path[0] = '\0';
-    p->window_back_m = 0.3;
-    p->window_ahead_m = 0.3;
-}
-
 /* ---------- parameter checks ---------- */
 
 static int road_check_finite(const char *key, double v, struct ives_err *err)

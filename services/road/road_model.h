@@ -52,8 +52,6 @@ double road_iso_psd(int iso_class, double n_cpm);
  * G_d(n0) n0^2 (1/n_min - 1/n_max), m^2. */
 double road_iso_band_variance(int iso_class, double n_min_cpm, double n_max_cpm);
 
-/* Fills p with the documented defaults (docs/model-road.md). */
-void road_params_default(struct road_params *p);
 
 /* Builds the profile for positions x_min_m .. x_max_m. speed_mps is the set
  * speed (used by the sine profile). csv paths are opened as given. */

@@ -149,28 +149,6 @@ static void srm_phase_trig(double c, double s, int k, double *ck, double *sk)
     }
 }
 
-void srm_default_params(struct srm_params *p)
-{
-    static const double la[SRM_NPOLY] = { 0.080, -2.0e-3, 1.6e-5, 0.0 };
-    static const double lm[SRM_NPOLY] = { 0.035, -6.0e-4, 5.0e-6, 0.0 };
-    memset(p, 0, sizeof *p);
-    memcpy(p->la_coef, la, sizeof la);
-    memcpy(p->lm_coef, lm, sizeof lm);
-    p->lu_h = 0.006;
-    p->r_phase_ohm = 0.5;
-    p->v_dc_v = 600.0;
-    p->i_max_a = 23.0;
-    p->i_band_a = 1.0;
-    p->theta_on_deg = 4.0;
-    p->theta_off_deg = 28.0;
-    p->pole_arc_stator_deg = 20.0;
-    p->pole_arc_rotor_deg = 22.0;
-    p->air_gap_m = 0.8e-3;
-    p->dt_us = 2.0;
-    p->speed_kp = 200.0;
-    p->speed_ki = 400.0;
-}
-
 int srm_params_validate(const struct srm_params *p, struct ives_err *err)
 {
     if (!p)
@@ -631,7 +609,11 @@ int srm_step(struct srm_model *m, double omega_radps, double v_mps,
         return ives_err_set(err, "srm_step: wheel speed omega = %g rad/s is not finite", omega_radps);
     if (!ives_finite(v_mps))
         return ives_err_set(err, "srm_step: vehicle speed v = %g m/s is not finite", v_mps);
-    if (fabs(omega_radps) * m->p.dt_us * 1e-6 > SRM_MAX_ROT_PER_STEP_RAD)
+    if (omega_radps < 0.0)
+        return ives_err_set(err, "srm_step: omega = %g rad/s is negative: the drive commutates "
+                            "for forward rotation only (theta_on/theta_off from unaligned)",
+                            omega_radps);
+    if (omega_radps * m->p.dt_us * 1e-6 > SRM_MAX_ROT_PER_STEP_RAD)
         return ives_err_set(err, "srm_step: omega = %g rad/s turns the rotor more than 0.5 deg "
                             "per internal step srm.dt_us = %g us", omega_radps, m->p.dt_us);
     if (!ives_finite(dt_sample_s) || dt_sample_s <= 0.0)
@@ -695,9 +677,11 @@ int srm_step(struct srm_model *m, double omega_radps, double v_mps,
         out->torque_nm[j] = acc_t / window_s;
     }
     for (int k = 0; k < IVES_NPHASE; k++) {
-        if (!ives_finite(m->i_a[k]))
-            return ives_err_set(err, "srm_step: phase %d current became %g A at t = %lld ns "
-                                "(the model state is lost)", k, m->i_a[k], (long long)t_to_ns);
+        if (!ives_finite(m->i_a[k]) || m->i_a[k] > 2.0 * m->p.i_max_a)
+            return ives_err_set(err, "srm_step: phase %d current %g A at t = %lld ns is beyond "
+                                "2 srm.i_max_a = %g A, where the inductance fit was checked "
+                                "(regenerative runaway at omega = %g rad/s?)", k, m->i_a[k],
+                                (long long)t_to_ns, 2.0 * m->p.i_max_a, omega_radps);
         m->last_radial[k] = out->radial_nm[count - 1][k];
     }
     m->last_torque = out->torque_nm[count - 1];
@@ -768,6 +752,13 @@ int srm_torque_stats(const struct srm_params *p, double omega_radps,
         double d = t - mean;
         mean += d / (double)(n + 1);
         m2 += d * (t - mean);
+    }
+    if (m->peak_a > 2.0 * q.i_max_a) {
+        rc = ives_err_set(err, "srm_torque_stats: peak phase current %g A is beyond 2 srm.i_max_a "
+                          "= %g A, where the inductance fit was checked (theta_on = %g deg, "
+                          "theta_off = %g deg, omega = %g rad/s)", m->peak_a, 2.0 * q.i_max_a,
+                          theta_on_deg, theta_off_deg, omega_radps);
+        goto out_free_model;
     }
     if (!ives_finite(mean) || !ives_finite(m2)) {
         rc = ives_err_set(err, "srm_torque_stats: torque became non-finite at theta_on = %g deg, "

@@ -40,9 +40,6 @@ struct srm_params {
 
 struct srm_model;
 
-/* Chosen defaults (docs/model-srm.md): a 5 kW-class exterior-rotor 8/6 SRM;
- * the paper gives none except i_max, theta_on/off and the air gap. */
-void srm_default_params(struct srm_params *p);
 
 /* Checks every field (finite, in range, L(theta, i) > 0 on a grid of
  * theta in [0, 60 deg] and i in [0, 2 i_max]); messages name srm.<field>. */
@@ -81,6 +78,10 @@ void srm_model_free(struct srm_model *m);
  * and vehicle speed v (the held inputs), and fills out->radial_nm/torque_nm
  * with count = (t_to - t_from)/dt + 1 samples at t_from + j dt_sample_s, each
  * the average over [t_j - dt/2, t_j + dt/2]. out->t_ns is set to t_to_ns.
+ * The first call must start at t0; later calls must continue at the previous
+ * t_to with the same dt (sample 0 then repeats the previous last sample).
+ * omega >= 0 (forward rotation); the speed loop updates i_ref once per call
+ * from the held v. Fails if a phase current exceeds 2 i_max.
  */
 int srm_step(struct srm_model *m, double omega_radps, double v_mps,
              int64_t t_from_ns, int64_t t_to_ns, double dt_sample_s,

@@ -3,8 +3,9 @@
  * total SRM torque (N*m) over turn-on angles 0..12 deg and turn-off angles
  * 22..30 deg (step 1 deg, mechanical, from the unaligned position), with the
  * drive at a constant wheel speed omega = speed / radius (rad/s) and the
- * current reference held at i_max (srm_torque_stats). Uses the srm defaults
- * (srm_default_params, docs/model-srm.md); reads no scenario file.
+ * current reference held at i_max (srm_torque_stats). The motor, the speed
+ * (run.speed_mps) and the radius (wheel.r_t) come from a scenario file and
+ * its --set overrides, or from the scenario defaults when none is given.
  *
  * Exit status: 0 ok, 1 model failure, 2 bad arguments.
  */
@@ -15,6 +16,7 @@
 #include <string.h>
 
 #include "ives_err.h"
+#include "ives_scenario.h"
 #include "srm_model.h"
 
 #define SWEEP_ON_MIN 0
@@ -29,23 +31,11 @@
 
 static void sweep_usage(FILE *f)
 {
-    fprintf(f, "usage: ives-srm-sweep [--speed MPS] [--radius M] [--revs N]\n"
-               "  --speed MPS  vehicle speed, m/s (default 40)\n"
-               "  --radius M   effective rolling radius R_t, m (default 0.316)\n"
-               "  --revs N     measured revolutions after one of settling (default 3)\n");
-}
-
-static int sweep_parse_double(const char *opt, const char *text, double *out)
-{
-    char *end = NULL;
-    errno = 0;
-    double x = strtod(text, &end);
-    if (end == text || *end != '\0' || errno == ERANGE || !ives_finite(x) || x <= 0.0) {
-        fprintf(stderr, "ives-srm-sweep: %s '%s': expected a finite positive number\n", opt, text);
-        return -1;
-    }
-    *out = x;
-    return 0;
+    fprintf(f, "usage: ives-srm-sweep [SCENARIO.ini] [--set section.key=value ...] [--revs N]\n"
+               "  SCENARIO.ini  motor (srm.*), speed (run.speed_mps) and radius (wheel.r_t);\n"
+               "                the scenario defaults when omitted\n"
+               "  --set         override one scenario key (repeatable)\n"
+               "  --revs N      measured revolutions after one of settling (default 3)\n");
 }
 
 static int sweep_parse_int(const char *opt, const char *text, int lo, int hi, int *out)
@@ -81,13 +71,22 @@ static void sweep_print_table(const char *title, double table[SWEEP_N_ON][SWEEP_
 
 int main(int argc, char **argv)
 {
-    double speed_mps = 40.0, radius_m = 0.316;
-    int revs = 3;
+    const char *path = NULL;
+    const char *sets[128];
+    int n_sets = 0, revs = 3;
     for (int a = 1; a < argc; a++) {
         const char *opt = argv[a];
         if (strcmp(opt, "--help") == 0 || strcmp(opt, "-h") == 0) {
             sweep_usage(stdout);
             return 0;
+        }
+        if (opt[0] != '-') {
+            if (path) {
+                fprintf(stderr, "ives-srm-sweep: more than one scenario file\n");
+                return 2;
+            }
+            path = opt;
+            continue;
         }
         if (a + 1 >= argc) {
             fprintf(stderr, "ives-srm-sweep: %s: missing value\n", opt);
@@ -95,31 +94,32 @@ int main(int argc, char **argv)
             return 2;
         }
         const char *val = argv[++a];
-        int rc;
-        if (strcmp(opt, "--speed") == 0)
-            rc = sweep_parse_double(opt, val, &speed_mps);
-        else if (strcmp(opt, "--radius") == 0)
-            rc = sweep_parse_double(opt, val, &radius_m);
-        else if (strcmp(opt, "--revs") == 0)
-            rc = sweep_parse_int(opt, val, 1, SWEEP_MAX_REVS, &revs);
-        else {
+        if (strcmp(opt, "--set") == 0) {
+            if (n_sets >= 128) {
+                fprintf(stderr, "ives-srm-sweep: too many --set options\n");
+                return 2;
+            }
+            sets[n_sets++] = val;
+        } else if (strcmp(opt, "--revs") == 0) {
+            if (sweep_parse_int(opt, val, 1, SWEEP_MAX_REVS, &revs) < 0)
+                return 2;
+        } else {
             fprintf(stderr, "ives-srm-sweep: unknown option '%s'\n", opt);
             sweep_usage(stderr);
             return 2;
         }
-        if (rc < 0)
-            return 2;
     }
-    double omega = speed_mps / radius_m;
-    if (!ives_finite(omega) || omega <= 0.0) {
-        fprintf(stderr, "ives-srm-sweep: omega = speed / radius = %g rad/s is not usable\n", omega);
-        return 2;
-    }
-
-    struct srm_params p;
-    srm_default_params(&p);
-    static double mean[SWEEP_N_ON][SWEEP_N_OFF], stdev[SWEEP_N_ON][SWEEP_N_OFF];
     struct ives_err err = { { 0 } };
+    struct ives_scenario sc;
+    if (ives_scenario_load(&sc, path, sets, n_sets, &err) < 0) {
+        fprintf(stderr, "ives-srm-sweep: %s\n", err.msg);
+        return 1;
+    }
+    double speed_mps = sc.run.speed_mps, radius_m = sc.wheel.r_t;
+    double omega = speed_mps / radius_m;
+    struct srm_params p = sc.srm;
+    ives_scenario_free(&sc);
+    static double mean[SWEEP_N_ON][SWEEP_N_OFF], stdev[SWEEP_N_ON][SWEEP_N_OFF];
     for (int a = 0; a < SWEEP_N_ON; a++) {
         for (int b = 0; b < SWEEP_N_OFF; b++) {
             if (srm_torque_stats(&p, omega, SWEEP_ON_MIN + a, SWEEP_OFF_MIN + b, revs,

@@ -43,25 +43,6 @@ struct tire_model {
     double *road_offset_m; /* d_i - x = sqrt(R_t^2 - sigma_c^2) tan alpha_i, m */
 };
 
-void tire_params_default(struct tire_params *p)
-{
-    memset(p, 0, sizeof *p);
-    p->model = TIRE_FCT;
-    p->q_v1 = 8.5352e-8;      /* Table 1 */
-    p->q_v2 = 8.81e-4;        /* Table 1 prints 8.81e4 (READING-NOTES) */
-    p->q_fz1 = 1.4389e5;      /* Table 1 */
-    p->q_fz2 = 4.5090e6;      /* Table 1 */
-    p->n_tr = 20;             /* chosen, the paper gives none */
-    p->sigma_c_m = 0.06;
-    p->k_trd = 2000.0;
-    p->c_trd = 10.0;
-    p->damping_ramp_m = 0.5e-3;
-    p->mf_b = 10.0;           /* Pacejka dry-road longitudinal set */
-    p->mf_c = 1.9;
-    p->mf_d = 1.0;
-    p->mf_e = 0.97;
-}
-
 void tire_rrm_coefficients(const struct tire_params *p, double k_t, double omega_radps,
                            double q[3])
 {

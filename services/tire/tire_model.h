@@ -42,8 +42,6 @@ struct tire_params {
 
 struct tire_model;
 
-/* The defaults documented in docs/model-tire.md (Table 1 where it gives a value). */
-void tire_params_default(struct tire_params *p);
 
 /* The contact state the force depends on. */
 struct tire_contact_input {

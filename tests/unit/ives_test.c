@@ -1,6 +1,10 @@
 /* ives_test: summary and exit code of a unit-test executable. */
 #include "ives_test.h"
 
+#include <stdlib.h>
+
+#include "ives_scenario.h"
+
 int ives_test_failures = 0;
 int ives_test_checks = 0;
 
@@ -12,4 +16,19 @@ int ives_test_finish(const char *suite)
         return 1;
     }
     return ives_test_failures == 0 ? 0 : 1;
+}
+
+const struct ives_scenario *ives_test_defaults(void)
+{
+    static struct ives_scenario s;
+    static int loaded = 0;
+    if (!loaded) {
+        struct ives_err err;
+        if (ives_scenario_load(&s, NULL, NULL, 0, &err) < 0) {
+            fprintf(stderr, "scenario defaults: %s\n", err.msg);
+            exit(1);
+        }
+        loaded = 1;
+    }
+    return &s;
 }

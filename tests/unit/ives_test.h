@@ -23,6 +23,10 @@ extern int ives_test_checks;
     CHECK(fabs(ca_ - cb_) <= ct_, "%s: %.12g vs %.12g (tol %.3g)", what, ca_, cb_, ct_); \
 } while (0)
 
+/* The scenario defaults (ives_scenario.c): the one source of every default value. */
+struct ives_scenario;
+const struct ives_scenario *ives_test_defaults(void);
+
 /* Prints the summary line and returns the exit code for main(). */
 int ives_test_finish(const char *suite);
 

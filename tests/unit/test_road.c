@@ -14,6 +14,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "ives_scenario.h"
 #include "ives_test.h"
 #include "road_model.h"
 
@@ -54,7 +55,7 @@ static double catmull_rom_bound(double h, double d3, double d4)
 static void test_iso_psd(void)
 {
     struct road_params p;
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     p.dx_m = 0.05;  /* Nyquist 10 cycle/m, well above n_max = 2.83 */
     double dn = (p.n_max_cpm - p.n_min_cpm) / p.harmonics;
     /* Eight repeat lengths 1/dn: every difference frequency n_k - n_l is a
@@ -163,7 +164,7 @@ static void test_iso_psd(void)
 static void test_iso_direct_sum(void)
 {
     struct road_params p;
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     struct road_model *m = NULL;
     struct ives_err err = {""};
     double t0 = now_s();
@@ -238,7 +239,7 @@ static void test_iso_direct_sum(void)
 static void test_seed(void)
 {
     struct road_params p;
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     struct road_model *a = NULL, *b = NULL, *c = NULL;
     struct ives_err err = {""};
     CHECK(road_model_create(&a, &p, 40.0, 0.0, 50.0, &err) == 0, "a: %s", err.msg);
@@ -309,7 +310,7 @@ static void test_simple_profiles(void)
     struct ives_err err = {""};
     double z = 0.0;
 
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     p.profile = ROAD_PROFILE_SINE;
     p.sine_amplitude_m = 0.02;
     p.sine_frequency_hz = 5.0;  /* at 20 m/s: wavelength 4 m */
@@ -330,7 +331,7 @@ static void test_simple_profiles(void)
     CHECK(road_model_create(&m, &p, 0.0, 0.0, 100.0, &err) < 0 && strstr(err.msg, "speed"),
           "sine at zero speed: '%s'", err.msg);
 
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     p.profile = ROAD_PROFILE_BUMP;
     p.bump_start_m = 10.0;
     p.bump_length_m = 0.5;
@@ -366,7 +367,7 @@ static void test_simple_profiles(void)
     write_file(bad2, "0,0\n1,0.01\n2,abc\n");
     write_file(one, "# only one row\n0,0\n");
 
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     p.profile = ROAD_PROFILE_CSV;
     snprintf(p.csv_path, sizeof p.csv_path, "%s", good);
     CHECK(road_model_create(&m, &p, 20.0, 0.0, 4.0, &err) == 0, "csv: %s", err.msg);
@@ -426,37 +427,37 @@ static void expect_reject(struct road_params *p, double x_min, double x_max, con
 static void test_validation(void)
 {
     struct road_params p;
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     p.n_min_cpm = 0.0;
     expect_reject(&p, 0.0, 10.0, "road.n_min_cpm");
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     p.n_min_cpm = NAN;
     expect_reject(&p, 0.0, 10.0, "road.n_min_cpm");
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     p.n_max_cpm = 0.01;
     expect_reject(&p, 0.0, 10.0, "road.n_max_cpm");
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     p.harmonics = 0;
     expect_reject(&p, 0.0, 10.0, "road.harmonics");
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     p.dx_m = 0.0;
     expect_reject(&p, 0.0, 10.0, "road.dx_m");
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     p.dx_m = 0.2;  /* 1/(2 * 2.83) = 0.177 m */
     expect_reject(&p, 0.0, 10.0, "road.dx_m");
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     p.iso_class = 8;
     expect_reject(&p, 0.0, 10.0, "road.iso_class");
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     p.window_back_m = -1.0;
     expect_reject(&p, 0.0, 10.0, "road.window_back_m");
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     expect_reject(&p, 10.0, 10.0, "range");
     expect_reject(&p, 0.0, INFINITY, "x_max");
     p.profile = ROAD_PROFILE_BUMP;
     p.bump_length_m = 0.0;
     expect_reject(&p, 0.0, 10.0, "road.bump_length_m");
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     p.profile = ROAD_PROFILE_CSV;
     expect_reject(&p, 0.0, 10.0, "road.csv_path");
     p.profile = 9;
@@ -467,7 +468,7 @@ static void test_validation(void)
 static void test_window(void)
 {
     struct road_params p;
-    road_params_default(&p);
+    p = ives_test_defaults()->road;
     struct road_model *m = NULL;
     struct ives_err err = {""};
     CHECK(road_model_create(&m, &p, 40.0, 0.0, 130.0, &err) == 0, "create: %s", err.msg);

@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "ives_scenario.h"
 #include "ives_test.h"
 #include "srm_model.h"
 
@@ -232,13 +233,13 @@ static void test_params(void)
 {
     struct srm_params p;
     struct ives_err err;
-    srm_default_params(&p);
+    p = ives_test_defaults()->srm;
     CHECK(srm_params_validate(&p, &err) == 0, "defaults valid: %s", err.msg);
     /* each case spoils one field; the message must name it */
     const char *keys[] = { "srm.lu_h", "srm.theta_on_deg", "srm.la_coef[1]", "inductance",
                            "srm.air_gap_m", "srm.dt_us" };
     for (size_t c = 0; c < sizeof keys / sizeof keys[0]; c++) {
-        srm_default_params(&p);
+        p = ives_test_defaults()->srm;
         switch (c) {
         case 0: p.lu_h = -0.006; break;
         case 1: p.theta_on_deg = 29.0; break;
@@ -265,10 +266,16 @@ static void test_chopping(const struct srm_params *p)
     CHECK(srm_model_create(&m, p, 40.0, 0, &err) == 0, "create: %s", err.msg);
     if (!m)
         return;
-    double min_i = 0.0, max_i = 0.0;
+    double min_i = 0.0, max_i = 0.0, min_n = 0.0, max_n = 0.0;
     int ok = 1;
     for (int b = 0; b < 200 && ok; b++) {
         ok = srm_step(m, omega, 0.0, b * 1000000LL, (b + 1) * 1000000LL, 1e-4, &blk_a, &err) == 0;
+        for (int j = 0; j < blk_a.count; j++) {
+            for (int k = 0; k < IVES_NPHASE; k++) {
+                min_n = fmin(min_n, blk_a.radial_nm[j][k]);
+                max_n = fmax(max_n, blk_a.radial_nm[j][k]);
+            }
+        }
         for (int k = 0; k < IVES_NPHASE; k++) {
             double i = srm_phase_current(m, k);
             min_i = fmin(min_i, i);
@@ -279,8 +286,14 @@ static void test_chopping(const struct srm_params *p)
     CHECK_NEAR(blk_a.i_ref_a, p->i_max_a, 0.0, "i_ref saturated at i_max");
     CHECK(srm_peak_current(m) <= p->i_max_a + p->i_band_a, "peak %g A <= i_max + band",
           srm_peak_current(m));
+    /* the thresholds are located within the step, so the overshoot is far
+     * below the one-step bound */
+    CHECK(srm_peak_current(m) <= p->i_max_a + 0.5 * p->i_band_a + 0.01,
+          "peak %g A <= i_max + band/2 + 0.01 A", srm_peak_current(m));
     CHECK(srm_peak_current(m) >= p->i_max_a, "chopping reached (peak %g A)", srm_peak_current(m));
     CHECK(min_i >= 0.0, "currents never negative (%g)", min_i);
+    /* N_k = |T_k| delta_k: the pull is attractive also in the tail past alignment */
+    CHECK(min_n >= 0.0 && max_n > 0.0, "radial numerators in [0, %g], min %g", max_n, min_n);
     srm_model_free(m);
 }
 
@@ -325,7 +338,7 @@ static void test_blocks(const struct srm_params *p)
         goto out_free;
     }
     /* a: 1 ms blocks of 100 us samples; b: 0.5 ms blocks of 20 us samples */
-    static double a_t[40][11], a_r[40][11][IVES_NPHASE];
+    static double a_t[40][11];
     static double b_t[80][26];
     double prev_last = NAN, prev_last_r[IVES_NPHASE];
     int contiguous = 1;
@@ -339,10 +352,8 @@ static void test_blocks(const struct srm_params *p)
                 contiguous &= blk_a.radial_nm[0][ph] == prev_last_r[ph];
         }
         prev_last = blk_a.torque_nm[10];
-        for (int j = 0; j < 11; j++) {
+        for (int j = 0; j < 11; j++)
             a_t[k][j] = blk_a.torque_nm[j];
-            memcpy(a_r[k][j], blk_a.radial_nm[j], sizeof a_r[k][j]);
-        }
         memcpy(prev_last_r, blk_a.radial_nm[10], sizeof prev_last_r);
     }
     CHECK(contiguous, "last sample of block n == first sample of block n+1");
@@ -408,6 +419,14 @@ static void test_torque_stats(const struct srm_params *p)
     CHECK(mean < bound, "T_mean %g below the co-energy bound %g N*m", mean, bound);
     printf("T_mean(4, 28) = %.3f N*m, T_std = %.3f N*m at %.2f rad/s (bound %.1f)\n",
            mean, sd, omega, bound);
+    /* commutation and chopping instants are located inside the step: a 5x
+     * coarser step must give nearly the same torque */
+    struct srm_params coarse = *p;
+    coarse.dt_us = 5.0 * p->dt_us;
+    double mean_c = NAN, sd_c = NAN;
+    CHECK(srm_torque_stats(&coarse, omega, 4.0, 28.0, 2, &mean_c, &sd_c, &err) == 0, "coarse: %s", err.msg);
+    CHECK_NEAR(mean_c, mean, 5e-4 * mean, "T_mean independent of dt_us");
+    CHECK_NEAR(sd_c, sd, 5e-4 * sd, "T_std independent of dt_us");
     CHECK(srm_torque_stats(p, omega, 28.0, 4.0, 2, &mean, &sd, &err) < 0, "theta_on > theta_off rejected");
     CHECK(srm_torque_stats(p, -1.0, 4.0, 28.0, 2, &mean, &sd, &err) < 0, "omega <= 0 rejected");
 }
@@ -415,7 +434,7 @@ static void test_torque_stats(const struct srm_params *p)
 int main(void)
 {
     struct srm_params p;
-    srm_default_params(&p);
+    p = ives_test_defaults()->srm;
     test_inductance_profile(&p);
     test_flux(&p);
     test_torque(&p);

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ives_scenario.h"
 #include "ives_test.h"
 #include "tire_model.h"
 
@@ -37,7 +38,7 @@ static void window_sine(struct ives_road_window *w, double amp, double wavelengt
 static struct tire_model *make_model(int kind, double omega0)
 {
     struct tire_params p;
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     p.model = kind;
     struct tire_model *m = NULL;
     struct ives_err err = {{0}};
@@ -86,7 +87,7 @@ static void test_static_equilibrium(void)
             if (kinds[k] == TIRE_SPRING) {
                 struct tire_params p;
                 double q[3];
-                tire_params_default(&p);
+                p = ives_test_defaults()->tire;
                 tire_rrm_coefficients(&p, K_T, 0.0, q);
                 CHECK_NEAR(rho0, STATIC_LOAD / q[0], 1e-12, "spring rho0 = W / q_Fzr1(0)");
             }
@@ -98,7 +99,7 @@ static void test_static_equilibrium(void)
     struct tire_model *m1 = make_model(TIRE_RRM, 126.0);
     if (m0 && m1) {
         struct tire_params p;
-        tire_params_default(&p);
+        p = ives_test_defaults()->tire;
         CHECK(tire_static_deflection(m1) < tire_static_deflection(m0) - 0.5 * p.q_v1 * 126.0 * 126.0,
               "rho0 at speed (%g) smaller than at rest (%g)", tire_static_deflection(m1),
               tire_static_deflection(m0));
@@ -113,7 +114,7 @@ static void test_static_equilibrium(void)
 static void test_rrm_series_inversion(void)
 {
     struct tire_params p;
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     const double omegas[2] = {0.0, 150.0};
     for (int o = 0; o < 2; o++) {
         double q[3];
@@ -154,7 +155,7 @@ static void sweep_continuity(const struct tire_model *m, const struct ives_road_
 {
     struct tire_params p;
     double q[3];
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     tire_rrm_coefficients(&p, K_T, omega, q);
     double rho0 = tire_static_deflection(m);
     double z_lo = -0.006, z_hi = rho0 + p.q_v1 * omega * omega + 0.012;
@@ -214,7 +215,7 @@ static void test_continuity_and_liftoff(void)
 
     /* Exactly zero force and derivatives once the ring is clear of the road. */
     struct tire_params p;
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     double clear = tire_static_deflection(m) + p.q_v1 * 50.0 * 50.0 + 1e-6;
     struct tire_contact_input in = {0.0, clear, -0.5, 15.0, 50.0};
     double f = -1.0, dz = -1.0, dzd = -1.0, zr = -1.0;
@@ -240,7 +241,7 @@ out:
 static void test_rrm_speed(void)
 {
     struct tire_params p;
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     struct ives_road_window *flat = window_new(-1.0, 0.01, 201);
     struct tire_model *m0 = make_model(TIRE_RRM, 0.0);
     const double omega = 110.0;
@@ -278,7 +279,7 @@ out:
 static void test_frm_road_rate(void)
 {
     struct tire_params p;
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     struct tire_model *m = make_model(TIRE_FCT, 0.0);
     struct ives_road_window *ramp = window_new(-1.0, 0.01, 201);
     if (!m || !ramp) {
@@ -310,7 +311,7 @@ static void test_spring_linear(void)
     struct ives_road_window *flat = window_new(-1.0, 0.01, 201);
     struct tire_params p;
     double q[3];
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     tire_rrm_coefficients(&p, K_T, 0.0, q);
     if (!m || !flat) {
         CHECK(0, "setup");
@@ -388,7 +389,7 @@ static double kink_distance(const struct tire_model *m, const struct ives_road_w
                             double x, double z, double zdot, double v)
 {
     struct tire_params p;
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     double alpha_c = asin(p.sigma_c_m / R_T);
     double chord = sqrt(R_T * R_T - p.sigma_c_m * p.sigma_c_m);
     double ring = R_T - tire_static_deflection(m) + z;
@@ -415,7 +416,7 @@ static double frm_replica(const struct tire_model *m, const struct ives_road_win
                           double x, double z, double zdot, double v)
 {
     struct tire_params p;
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     double alpha_c = asin(p.sigma_c_m / R_T);
     double f = 0.0;
     for (int i = 0; i < p.n_tr; i++) {
@@ -503,7 +504,7 @@ static void test_derivatives(void)
 
     /* Edge elements inside the damping ramp, compressing. */
     struct tire_params p;
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     double alpha0 = -asin(p.sigma_c_m / R_T) * (1.0 - 1.0 / p.n_tr);
     double rho0 = tire_static_deflection(fct);
     double z_ramp = rho0 - R_T + (R_T - 0.5 * p.damping_ramp_m) * cos(alpha0);
@@ -526,7 +527,7 @@ out:
 static void test_magic_formula(void)
 {
     struct tire_params p;
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     double dmu;
     CHECK(tire_mf_mu(&p, 0.0, &dmu) == 0.0, "mu(0) = 0");
     CHECK(dmu > 0.0, "mu rises through 0");
@@ -625,7 +626,7 @@ static void test_block(void)
 
     double k = tire_slip(m, ref.omega_radps, ref.v_mps);
     struct tire_params p;
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     CHECK_NEAR(blk->mu_x, tire_mf_mu(&p, k, NULL), 1e-15, "mu_x at the reference slip");
     double hw = 1e-4, hv = 1e-5;
     double fd_w = (tire_mf_mu(&p, tire_slip(m, ref.omega_radps + hw, ref.v_mps), NULL) -
@@ -668,7 +669,7 @@ static void test_errors(void)
     struct tire_params p;
     struct tire_model *m = NULL;
     struct ives_err err = {{0}};
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     CHECK(tire_model_create(&m, &p, 1.0e5, R_T, STATIC_LOAD, 0.0, &err) < 0 && !m,
           "k_t below q_Fz1 rejected");
     CHECK(strstr(err.msg, "k_t") != NULL, "message names k_t: %s", err.msg);
@@ -679,11 +680,11 @@ static void test_errors(void)
     CHECK(tire_model_create(&m, &p, K_T, R_T, 1e9, 0.0, &err) < 0, "absurd load rejected");
     p.n_tr = 0;
     CHECK(tire_model_create(&m, &p, K_T, R_T, STATIC_LOAD, 0.0, &err) < 0, "n_tr 0 rejected");
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     p.sigma_c_m = 0.4;
     CHECK(tire_model_create(&m, &p, K_T, R_T, STATIC_LOAD, 0.0, &err) < 0,
           "sigma_c beyond R_t rejected");
-    tire_params_default(&p);
+    p = ives_test_defaults()->tire;
     CHECK(tire_model_create(&m, &p, K_T, R_T, STATIC_LOAD, 0.0, &err) == 0, "%s", err.msg);
     struct ives_road_window *flat = window_new(-1.0, 0.01, 201);
     if (m && flat) {
