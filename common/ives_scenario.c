@@ -77,7 +77,7 @@ static const struct cfg_key scenario_keys[] = {
     KD("srm", "pole_arc_stator_deg", srm.pole_arc_stator_deg, 20.0, 1.0, 45.0, "deg", "stator pole arc"),
     KD("srm", "pole_arc_rotor_deg", srm.pole_arc_rotor_deg, 22.0, 1.0, 60.0, "deg", "rotor pole arc"),
     KD("srm", "air_gap_m", srm.air_gap_m, 0.8e-3, 1e-5, 0.01, "m", "nominal air gap l_g"),
-    KD("srm", "dt_us", srm.dt_us, 2.0, 0.01, 50.0, "us", "internal integration step"),
+    KD("srm", "dt_us", srm.dt_us, 5.0, 0.01, 50.0, "us", "internal integration step"),
     KD("srm", "speed_kp", srm.speed_kp, 200.0, 0.0, 1e5, "A/(m/s)", "speed loop proportional gain"),
     KD("srm", "speed_ki", srm.speed_ki, 400.0, 0.0, 1e6, "A/m", "speed loop integral gain"),
     KI("srm", "period_steps", srm_period_steps, 1, 1, 1000, "steps", "SRM period in base steps"),

@@ -419,14 +419,14 @@ static void test_torque_stats(const struct srm_params *p)
     CHECK(mean < bound, "T_mean %g below the co-energy bound %g N*m", mean, bound);
     printf("T_mean(4, 28) = %.3f N*m, T_std = %.3f N*m at %.2f rad/s (bound %.1f)\n",
            mean, sd, omega, bound);
-    /* commutation and chopping instants are located inside the step: a 5x
-     * coarser step must give nearly the same torque */
+    /* commutation and chopping instants are located inside the step, so the
+     * default step must give nearly the torque of a 5x finer one */
     struct srm_params coarse = *p;
-    coarse.dt_us = 5.0 * p->dt_us;
+    coarse.dt_us = p->dt_us / 5.0;
     double mean_c = NAN, sd_c = NAN;
     CHECK(srm_torque_stats(&coarse, omega, 4.0, 28.0, 2, &mean_c, &sd_c, &err) == 0, "coarse: %s", err.msg);
-    CHECK_NEAR(mean_c, mean, 5e-4 * mean, "T_mean independent of dt_us");
-    CHECK_NEAR(sd_c, sd, 5e-4 * sd, "T_std independent of dt_us");
+    CHECK_NEAR(mean_c, mean, 5e-4 * mean, "T_mean of the default step vs a 5x finer one");
+    CHECK_NEAR(sd_c, sd, 5e-4 * sd, "T_std of the default step vs a 5x finer one");
     CHECK(srm_torque_stats(p, omega, 28.0, 4.0, 2, &mean, &sd, &err) < 0, "theta_on > theta_off rejected");
     CHECK(srm_torque_stats(p, -1.0, 4.0, 28.0, 2, &mean, &sd, &err) < 0, "omega <= 0 rejected");
 }
