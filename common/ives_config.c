@@ -187,6 +187,21 @@ static int cfg_store(const struct cfg_key *k, void *base, const char *value_in,
         char *save = NULL;
         char list[CFG_PATH_MAX];
         memcpy(list, value, strlen(value) + 1);
+        /* strtok_r would skip an empty item ("1,,2"): refuse it instead */
+        for (const char *c = list; *c; c++) {
+            const char *n = c + 1;
+            while (*n == ' ' || *n == '\t')
+                n++;
+            if (*c == ',' && (*n == ',' || *n == '\0'))
+                return ives_err_set(err, "%s: empty item in the list '%s'", where, value);
+        }
+        {
+            const char *first = value;
+            while (*first == ' ' || *first == '\t')
+                first++;
+            if (*first == ',')
+                return ives_err_set(err, "%s: empty item in the list '%s'", where, value);
+        }
         for (char *tok = strtok_r(list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
             const char *item = trim(tok);
             int count = k->type == CFG_DOUBLE_LIST ? dl.count : il.count;

@@ -10,6 +10,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+_Static_assert(ROAD_PATH_MAX == CFG_PATH_MAX, "road.csv_path is stored through the config table");
+_Static_assert(CONTROLLER_NAME_MAX <= CFG_PATH_MAX, "gains names fit a config string");
+
 #define OFF(f) offsetof(struct ives_scenario, f)
 #define KD(sec, nm, f, d, lo, hi, u, h) {sec, nm, CFG_DOUBLE, OFF(f), d, lo, hi, u, NULL, NULL, h}
 #define KI(sec, nm, f, d, lo, hi, u, h) {sec, nm, CFG_INT, OFF(f), d, lo, hi, u, NULL, NULL, h}
@@ -197,7 +200,7 @@ static int scenario_cross_check(struct ives_scenario *s, struct ives_err *err)
         {"srm", s->srm_period_steps}, {"tire", s->tire_period_steps},
     };
     for (size_t i = 0; i < 2; i++) {
-        int samples = periods[i].steps * (r->exchange_us / r->substep_us) + 1;
+        int samples = ives_block_samples(periods[i].steps, r->exchange_us, r->substep_us);
         if (samples > IVES_BLOCK_MAX)
             return ives_err_set(err, "%s: a block of %d samples exceeds %d (raise run.substep_us)",
                                 WHERE(periods[i].sec, "period_steps"), samples, IVES_BLOCK_MAX);

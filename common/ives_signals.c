@@ -37,16 +37,33 @@ int ives_road_window_slope(const struct ives_road_window *w, double x_m,
     return 0;
 }
 
+void ives_block_locate(int count, double t0_s, double dt_s, double t_s, int *j0, int *j1,
+                       double *frac)
+{
+    double s = count > 1 && dt_s > 0.0 ? (t_s - t0_s) / dt_s : 0.0;
+    /* !(s > 0) also catches a NaN time, which must not reach the cast */
+    if (!(s > 0.0)) {
+        *j0 = *j1 = 0;
+        *frac = 0.0;
+    } else if (s >= (double)(count - 1)) {
+        *j0 = *j1 = count - 1;
+        *frac = 0.0;
+    } else {
+        *j0 = (int)s;
+        *j1 = *j0 + 1;
+        *frac = s - (double)*j0;
+    }
+}
+
 double ives_block_interp(const double *y, int count, double t0_s, double dt_s, double t_s)
 {
-    if (count <= 1)
-        return y[0];
-    double s = (t_s - t0_s) / dt_s;
-    if (s <= 0.0)
-        return y[0];
-    if (s >= (double)(count - 1))
-        return y[count - 1];
-    int i = (int)s;
-    double f = s - (double)i;
-    return y[i] + f * (y[i + 1] - y[i]);
+    int j0, j1;
+    double f;
+    ives_block_locate(count, t0_s, dt_s, t_s, &j0, &j1, &f);
+    return y[j0] + f * (y[j1] - y[j0]);
+}
+
+int ives_block_samples(int period_steps, int exchange_us, int substep_us)
+{
+    return period_steps * (exchange_us / substep_us) + 1;
 }

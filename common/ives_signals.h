@@ -105,8 +105,16 @@ int ives_road_window_elevation(const struct ives_road_window *w, double x_m,
 int ives_road_window_slope(const struct ives_road_window *w, double x_m,
                            double *slope, struct ives_err *err);
 
-/* Linear interpolation of block channel `y` (count samples spaced dt_s from
- * t0) at time t; clamps to the end samples. */
+/* Where time t falls in a block of count samples spaced dt_s from t0: the
+ * samples j0, j1 around it and the fraction between them, clamped to the end
+ * samples (a NaN time gives the first sample). */
+void ives_block_locate(int count, double t0_s, double dt_s, double t_s, int *j0, int *j1,
+                       double *frac);
+
+/* Linear interpolation of block channel `y` at time t (ives_block_locate). */
 double ives_block_interp(const double *y, int count, double t0_s, double dt_s, double t_s);
+
+/* Samples in the block of a model with the given period: both ends included. */
+int ives_block_samples(int period_steps, int exchange_us, int substep_us);
 
 #endif

@@ -367,11 +367,13 @@ int controller_model_create(struct controller_model **out, const struct controll
                                 g->name, i, controller_state_names[i]);
     }
     if (!ives_finite(period_s) || !(period_s > 0.0))
-        return ives_err_set(err, "controller: period = %g ms, must be finite and > 0",
+        return ives_err_set(err, "controller: period (controller.period_steps x run.exchange_us) = %g ms, "
+                            "must be finite and > 0",
                             period_s * 1e3);
     double period_ns_real = period_s * 1e9;
     if (period_ns_real > 1e15 || period_ns_real < 0.5)
-        return ives_err_set(err, "controller: period = %g ms is outside 1 ns .. 1e6 s",
+        return ives_err_set(err, "controller: period (controller.period_steps x run.exchange_us) = %g ms "
+                            "is outside 1 ns .. 1e6 s",
                             period_s * 1e3);
     int64_t period_ns = (int64_t)llround(period_ns_real);
     if (fabs(period_ns_real - (double)period_ns) > 1e-6 * period_ns_real)

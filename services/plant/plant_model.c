@@ -236,18 +236,10 @@ static int plant_coupling(struct plant_model *m, double t, const double *y,
         double t0 = (double)sb->t_ns * 1e-9;
         f->torque_nm = ives_block_interp(sb->torque_nm, sb->count, t0, sb->dt_s, t);
         if (m->uemf) {
-            /* Same piecewise-linear rule as ives_block_interp, on all phases. */
             double radial[IVES_NPHASE];
-            double s = sb->count > 1 ? (t - t0) / sb->dt_s : 0.0;
-            int j0 = 0;
-            double frac = 0.0;
-            if (s >= (double)(sb->count - 1)) {
-                j0 = sb->count - 1;
-            } else if (s > 0.0) {
-                j0 = (int)s;
-                frac = s - (double)j0;
-            }
-            int j1 = j0 + 1 < sb->count ? j0 + 1 : j0;
+            int j0, j1;
+            double frac;
+            ives_block_locate(sb->count, t0, sb->dt_s, t, &j0, &j1, &frac);
             for (int k = 0; k < IVES_NPHASE; k++)
                 radial[k] = sb->radial_nm[j0][k] + frac * (sb->radial_nm[j1][k] - sb->radial_nm[j0][k]);
             double eps = y[rotor_dof(m->structure)] - y[stator_dof(m->structure)];
@@ -383,6 +375,14 @@ static int cvode_check(int flag, const char *call, struct ives_err *err)
     return 0;
 }
 
+#if SUNDIALS_VERSION_MAJOR < 7
+static void plant_quiet_errors(int error_code, const char *module, const char *function, char *msg,
+                               void *user)
+{
+    (void)error_code; (void)module; (void)function; (void)msg; (void)user;
+}
+#endif
+
 static int plant_validate(const struct plant_params *p, const struct wheel_params *w,
                           enum plant_structure s, struct ives_err *err)
 {
@@ -416,9 +416,12 @@ int plant_model_create(struct plant_model **out, enum plant_structure s,
     *out = NULL;
     if (plant_validate(p, w, s, err) < 0)
         return -1;
-    if (!ives_finite(v0_mps) || !ives_finite(static_load_n) || !(static_load_n > 0.0) ||
-        !ives_finite(air_gap_m) || !(air_gap_m > 0.0))
-        return ives_err_set(err, "plant: invalid initial speed, static load or air gap");
+    if (!ives_finite(v0_mps))
+        return ives_err_set(err, "plant: initial speed %g m/s is not finite", v0_mps);
+    if (!ives_finite(static_load_n) || !(static_load_n > 0.0))
+        return ives_err_set(err, "plant: static tyre load %g N must be finite and positive", static_load_n);
+    if (!ives_finite(air_gap_m) || !(air_gap_m > 0.0))
+        return ives_err_set(err, "srm.air_gap_m = %g m: must be finite and positive", air_gap_m);
 
     struct plant_model *m = calloc(1, sizeof *m);
     if (!m)
@@ -477,6 +480,14 @@ int plant_model_create(struct plant_model **out, enum plant_structure s,
         ives_err_set(err, "plant: CVodeCreate failed");
         goto out_free_vector;
     }
+    /* Failures reach the user through err, with the time and the call that
+     * failed; SUNDIALS' own printing to stderr would only duplicate them. */
+#if SUNDIALS_VERSION_MAJOR >= 7
+    SUNContext_ClearErrHandlers(m->sunctx);
+#else
+    if (cvode_check(CVodeSetErrHandlerFn(m->cvode, plant_quiet_errors, NULL), "CVodeSetErrHandlerFn", err) < 0)
+        goto out_free_cvode;
+#endif
     double t0 = (double)t0_ns * 1e-9;
     if (cvode_check(CVodeInit(m->cvode, plant_rhs, t0, m->y), "CVodeInit", err) < 0 ||
         cvode_check(CVodeSetUserData(m->cvode, m), "CVodeSetUserData", err) < 0)
@@ -565,7 +576,6 @@ static void plant_fill_record(struct plant_model *m, double t, const double *y,
     const int n = m->ndof;
     plant_derivatives(m, y, f, yd);
     const int ir = rotor_dof(m->structure), is = stator_dof(m->structure);
-    const int it = plant_tire_dof(m->structure);
     rec->t_s = t;
     rec->sma = yd[n + 0];
     if (m->structure == PLANT_PASSIVE) {
@@ -584,7 +594,36 @@ static void plant_fill_record(struct plant_model *m, double t, const double *y,
     rec->omega_radps = y[2 * n];
     rec->v_mps = y[2 * n + 1];
     rec->zr_m = f->zr_m;
-    (void)it;
+}
+
+/* Inputs cross a process boundary later on: refuse NaN and Inf here. */
+static int plant_check_blocks(const struct ives_srm_block *srm, const struct ives_tire_block *tire,
+                              struct ives_err *err)
+{
+    if (tire) {
+        if (tire->count < 1 || tire->count > IVES_BLOCK_MAX || !(tire->dt_s > 0.0))
+            return ives_err_set(err, "plant: tyre block has %d samples at %g s", tire->count, tire->dt_s);
+        for (int j = 0; j < tire->count; j++)
+            if (!ives_finite(tire->fz_n[j]) || !ives_finite(tire->dfz_dz[j]) ||
+                !ives_finite(tire->dfz_dzdot[j]) || !ives_finite(tire->z_ref_m[j]) ||
+                !ives_finite(tire->zdot_ref_mps[j]) || !ives_finite(tire->zr_m[j]))
+                return ives_err_set(err, "plant: tyre block sample %d is not finite", j);
+        if (!ives_finite(tire->mu_x) || !ives_finite(tire->dmu_domega) || !ives_finite(tire->dmu_dv) ||
+            !ives_finite(tire->omega_ref) || !ives_finite(tire->v_ref))
+            return ives_err_set(err, "plant: tyre block longitudinal coefficients are not finite");
+    }
+    if (srm) {
+        if (srm->count < 1 || srm->count > IVES_BLOCK_MAX || !(srm->dt_s > 0.0))
+            return ives_err_set(err, "plant: SRM block has %d samples at %g s", srm->count, srm->dt_s);
+        for (int j = 0; j < srm->count; j++) {
+            if (!ives_finite(srm->torque_nm[j]))
+                return ives_err_set(err, "plant: SRM block torque sample %d is not finite", j);
+            for (int k = 0; k < IVES_NPHASE; k++)
+                if (!ives_finite(srm->radial_nm[j][k]))
+                    return ives_err_set(err, "plant: SRM block radial sample %d of phase %d is not finite", j, k);
+        }
+    }
+    return 0;
 }
 
 int plant_step(struct plant_model *m, const struct ives_srm_block *srm,
@@ -613,6 +652,10 @@ int plant_step(struct plant_model *m, const struct ives_srm_block *srm,
     double u = ctrl ? ctrl->u_n : 0.0;
     if (!ives_finite(u))
         return ives_err_set(err, "plant: control force is not finite");
+    if (record && !(ives_finite(record_dt_s) && record_dt_s > 0.0))
+        return ives_err_set(err, "plant: record interval %g s must be finite and positive", record_dt_s);
+    if (plant_check_blocks(srm, tire, err) < 0)
+        return -1;
     m->srm = srm;
     m->tire = tire;
     m->u_n = u;

@@ -149,7 +149,7 @@ static int road_check_finite(const char *key, double v, struct ives_err *err)
 static int road_check_params(const struct road_params *p, double speed_mps,
                              double x_min_m, double x_max_m, struct ives_err *err)
 {
-    if (road_check_finite("road speed", speed_mps, err) < 0 ||
+    if (road_check_finite("run.speed_mps (the road's set speed)", speed_mps, err) < 0 ||
         road_check_finite("road range start x_min", x_min_m, err) < 0 ||
         road_check_finite("road range end x_max", x_max_m, err) < 0 ||
         road_check_finite("road.dx_m", p->dx_m, err) < 0 ||
@@ -466,12 +466,6 @@ static int road_csv_load(struct road_model *m, struct ives_err *err)
                      path, n);
         goto out_free_line;
     }
-    if (m->csv_x_m[0] > m->x_min_m || m->csv_x_m[n - 1] < m->x_max_m) {
-        ives_err_set(err, "%s: covers [%g, %g] m but the run needs the road over [%g, %g] m "
-                     "(including the window behind and ahead of the wheel)",
-                     path, m->csv_x_m[0], m->csv_x_m[n - 1], m->x_min_m, m->x_max_m);
-        goto out_free_line;
-    }
     rc = 0;
 out_free_line:
     free(line);
@@ -479,8 +473,22 @@ out_free_line:
     return rc;
 }
 
-static double road_csv_eval(const struct road_model *m, double x_m)
+/*
+ * Before the first row the road is flat at the first elevation, so a file
+ * that starts at the wheel's start position still gives the window behind
+ * the wheel. Past the last row there is no road: the run fails there, rather
+ * than at creation, so a file needs to be only as long as the distance the
+ * run actually drives.
+ */
+static int road_csv_eval(const struct road_model *m, double x_m, double *z_m, struct ives_err *err)
 {
+    if (x_m <= m->csv_x_m[0]) {
+        *z_m = m->csv_z_m[0];
+        return 0;
+    }
+    if (x_m > m->csv_x_m[m->csv_count - 1])
+        return ives_err_set(err, "%s: the run needs the road at %.3f m, past its last row at %g m",
+                            m->p.csv_path, x_m, m->csv_x_m[m->csv_count - 1]);
     /* Binary search for the last row with distance <= x. */
     long long lo = 0, hi = m->csv_count - 1;
     while (hi - lo > 1) {
@@ -492,7 +500,8 @@ static double road_csv_eval(const struct road_model *m, double x_m)
     }
     double xa = m->csv_x_m[lo], xb = m->csv_x_m[hi];
     double f = (x_m - xa) / (xb - xa);
-    return m->csv_z_m[lo] + f * (m->csv_z_m[hi] - m->csv_z_m[lo]);
+    *z_m = m->csv_z_m[lo] + f * (m->csv_z_m[hi] - m->csv_z_m[lo]);
+    return 0;
 }
 
 /* ---------- public ---------- */
@@ -561,8 +570,7 @@ int road_elevation(const struct road_model *m, double x_m, double *z_m, struct i
         break;
     }
     case ROAD_PROFILE_CSV:
-        *z_m = road_csv_eval(m, x_m);
-        break;
+        return road_csv_eval(m, x_m, z_m, err);
     default:
         return ives_err_set(err, "road.profile %d is not one of iso, sine, bump, csv", m->p.profile);
     }

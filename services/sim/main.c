@@ -6,7 +6,6 @@
  *   ives-sim SCENARIO.ini [--set section.key=value ...] [--json FILE] [--out DIR] [--jobs N]
  */
 #include <errno.h>
-#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,18 +20,6 @@
 
 #define SIM_MAX_SETS 256
 
-struct sim_work {
-    const struct ives_scenario *s;
-    const struct road_model *road;
-    const struct ives_run_spec *specs;
-    struct sim_run_result *results;
-    int n_runs;
-    int next;                  /* next run to take */
-    int failed_run;            /* first failed run, -1 if none */
-    struct ives_err err;
-    pthread_mutex_t lock;
-};
-
 static void usage(FILE *out)
 {
     fprintf(out,
@@ -42,28 +29,6 @@ static void usage(FILE *out)
             "  --out    write CSV time series, spectra and PNG figures into DIR\n"
             "  --jobs   runs computed in parallel (default: the number of CPUs)\n"
             "  --print-scenario  print the effective scenario and exit\n");
-}
-
-static void *sim_worker(void *arg)
-{
-    struct sim_work *w = arg;
-    for (;;) {
-        pthread_mutex_lock(&w->lock);
-        int i = w->failed_run < 0 && w->next < w->n_runs ? w->next++ : -1;
-        pthread_mutex_unlock(&w->lock);
-        if (i < 0)
-            return NULL;
-        struct ives_err err;
-        if (sim_run(w->s, w->road, &w->specs[i], &w->results[i], &err) < 0) {
-            pthread_mutex_lock(&w->lock);
-            if (w->failed_run < 0) {
-                w->failed_run = i;
-                w->err = err;
-            }
-            pthread_mutex_unlock(&w->lock);
-            return NULL;
-        }
-    }
 }
 
 int main(int argc, char **argv)
@@ -97,8 +62,8 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--jobs") == 0) {
             char *end = NULL;
             long v = strtol(argv[++i], &end, 10);
-            if (!end || *end || v < 1 || v > 64) {
-                fprintf(stderr, "ives-sim: --jobs %s: expected an integer from 1 to 64\n", argv[i]);
+            if (!end || *end || v < 1 || v > SIM_MAX_JOBS) {
+                fprintf(stderr, "ives-sim: --jobs %s: expected an integer from 1 to %d\n", argv[i], SIM_MAX_JOBS);
                 return 2;
             }
             jobs = (int)v;
@@ -139,13 +104,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "ives-sim: %s\n", err.msg);
         goto out_free_scenario;
     }
-    /* Refuse bad gains files before any run starts. */
-    for (int c = 0; c < IVES_NCASES; c++) {
-        struct controller_gains g;
-        if (s.cases[c].gains[0] && controller_gains_load(s.cases[c].gains, &g, &err) < 0) {
-            fprintf(stderr, "ives-sim: case%d.gains: %s\n", c + 1, err.msg);
-            goto out_free_scenario;
-        }
+    /* Every gains file is read once, here, before any run starts. */
+    struct controller_gains gains[IVES_NCASES];
+    if (sim_load_gains(&s, gains, &err) < 0) {
+        fprintf(stderr, "ives-sim: %s\n", err.msg);
+        goto out_free_scenario;
     }
     double x_min, x_max;
     sim_road_range(&s, &x_min, &x_max);
@@ -159,28 +122,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "ives-sim: out of memory\n");
         goto out_free_road;
     }
-
-    struct sim_work w = {.s = &s, .road = road, .specs = specs, .results = results,
-                         .n_runs = n_runs, .next = 0, .failed_run = -1};
-    pthread_mutex_init(&w.lock, NULL);
-    if (jobs > n_runs)
-        jobs = n_runs;
-    pthread_t threads[64];
-    int started = 0;
-    for (int i = 1; i < jobs; i++) {
-        if (pthread_create(&threads[started], NULL, sim_worker, &w) != 0)
-            break;
-        started++;
-    }
-    sim_worker(&w);
-    for (int i = 0; i < started; i++)
-        pthread_join(threads[i], NULL);
-    pthread_mutex_destroy(&w.lock);
-
-    if (w.failed_run >= 0) {
-        const struct ives_run_spec *f = &specs[w.failed_run];
-        fprintf(stderr, "ives-sim: run of case %d (tau %g ms, UEMF %s) failed: %s\n", f->case_no,
-                f->tau_ms, f->uemf ? "on" : "off", w.err.msg);
+    if (sim_run_all(&s, road, specs, gains, results, n_runs, jobs, &err) < 0) {
+        fprintf(stderr, "ives-sim: %s\n", err.msg);
         goto out_free_results;
     }
     if (json && sim_report_json(json, &s, results, n_runs, &err) < 0) {

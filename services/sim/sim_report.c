@@ -171,7 +171,11 @@ int sim_report_json(const char *path, const struct ives_scenario *s,
         goto out_free_json;
     }
     char tmp[CFG_PATH_MAX + 32];
-    snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
+    int len = snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
+    if (len < 0 || (size_t)len >= sizeof tmp) {
+        ives_err_set(err, "%s: path is too long", path);
+        goto out_free_text;
+    }
     FILE *fp = fopen(tmp, "w");
     if (!fp) {
         ives_err_set(err, "%s: cannot write: %s", tmp, strerror(errno));
@@ -193,9 +197,8 @@ out_free_json:
     return rc;
 }
 
-int sim_amplitude_spectrum(const double *y, int n, double dt, double *amp, struct ives_err *err)
+int sim_amplitude_spectrum(const double *y, int n, double *amp, struct ives_err *err)
 {
-    (void)dt;
     if (n < 2)
         return ives_err_set(err, "spectrum: needs at least 2 samples");
     double *in = fftw_malloc(sizeof(double) * (size_t)n);
@@ -212,6 +215,11 @@ int sim_amplitude_spectrum(const double *y, int n, double dt, double *amp, struc
     for (int i = 0; i < n; i++)
         in[i] = y[i] - mean;
     fftw_plan plan = fftw_plan_dft_r2c_1d(n, in, outc, FFTW_ESTIMATE);
+    if (!plan) {
+        fftw_free(in);
+        fftw_free(outc);
+        return ives_err_set(err, "spectrum: FFTW could not plan a transform of %d samples", n);
+    }
     fftw_execute(plan);
     /* single-sided amplitude: a sine of amplitude A shows as A at its bin */
     for (int k = 0; k <= n / 2; k++) {
@@ -248,14 +256,14 @@ static int write_run_csv(const char *dir, const struct sim_run_result *r, struct
 static int write_run_spectrum(const char *dir, const struct ives_scenario *s,
                               const struct sim_run_result *r, struct ives_err *err)
 {
+    /* the samples of the RMS window, both ends included (as sim_compute_rms) */
     double slack = 0.5 * s->run.substep_us * 1e-6;
-    size_t i0 = 0, i1 = 0;
-    for (size_t i = 0; i < r->n_rec; i++) {
-        if (r->rec[i].t_s >= s->run.rms_start_s - slack && i0 == 0 && i1 == 0)
-            i0 = i, i1 = i;
-        if (r->rec[i].t_s <= s->run.rms_end_s + slack)
-            i1 = i + 1;
-    }
+    size_t i0 = 0;
+    while (i0 < r->n_rec && r->rec[i0].t_s < s->run.rms_start_s - slack)
+        i0++;
+    size_t i1 = i0;
+    while (i1 < r->n_rec && r->rec[i1].t_s <= s->run.rms_end_s + slack)
+        i1++;
     int n = (int)(i1 - i0);
     if (n < 2)
         return ives_err_set(err, "spectrum: the RMS window holds fewer than 2 samples");
@@ -273,8 +281,8 @@ static int write_run_spectrum(const char *dir, const struct ives_scenario *s,
     sim_run_stem(r, stem, sizeof stem);
     if (join_path(path, sizeof path, dir, stem, "_spectrum.csv", err) < 0)
         goto out_free_buf;
-    if (sim_amplitude_spectrum(ecc, n, dt, amp_ecc, err) < 0 ||
-        sim_amplitude_spectrum(sma, n, dt, ecc, err) < 0)  /* ecc[] now holds the SMA amplitude */
+    if (sim_amplitude_spectrum(ecc, n, amp_ecc, err) < 0 ||
+        sim_amplitude_spectrum(sma, n, ecc, err) < 0)  /* ecc[] now holds the SMA amplitude */
         goto out_free_buf;
     FILE *fp = fopen(path, "w");
     if (!fp) {
@@ -312,8 +320,10 @@ static void gnuplot_figure(FILE *gp, const char *png, const char *title,
     for (int p = 0; p < 4; p++) {
         bool spec = p == 1 || p == 3;
         fprintf(gp, "set title '%s'\nset xlabel '%s'\nset ylabel '%s'\n", panels[p][0], panels[p][1], panels[p][2]);
+        /* SMA lives below the wheel-hop modes; the ECC spectrum reaches the
+         * SRM stroke frequency (N_r q omega / 2 pi, 484 Hz at 40 m/s). */
         if (spec)
-            fprintf(gp, "set xrange [0:200]\n");
+            fprintf(gp, "set xrange [0:%d]\n", p == 1 ? 100 : 600);
         else
             fprintf(gp, "set xrange [%g:%g]\n", s->run.rms_start_s, s->run.rms_end_s);
         fprintf(gp, "plot ");
@@ -353,7 +363,8 @@ static int write_plots(const char *dir, const struct ives_scenario *s,
                        const struct sim_run_result *runs, int n_runs, struct ives_err *err)
 {
     char path[CFG_PATH_MAX + 64];
-    snprintf(path, sizeof path, "%s/figures.gp", dir);
+    if (join_path(path, sizeof path, dir, "figures.gp", "", err) < 0)
+        return -1;
     FILE *gp = fopen(path, "w");
     if (!gp)
         return ives_err_set(err, "%s: cannot write: %s", path, strerror(errno));
@@ -426,8 +437,11 @@ static int move_files(const char *src, const char *dst, struct ives_err *err)
         if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
             continue;
         char a[CFG_PATH_MAX + 300], b[CFG_PATH_MAX + 300];
-        snprintf(a, sizeof a, "%s/%s", src, e->d_name);
-        snprintf(b, sizeof b, "%s/%s", dst, e->d_name);
+        if (join_path(a, sizeof a, src, e->d_name, "", err) < 0 ||
+            join_path(b, sizeof b, dst, e->d_name, "", err) < 0) {
+            rc = -1;
+            break;
+        }
         if (rename(a, b) != 0) {
             rc = ives_err_set(err, "%s: cannot move into %s: %s", a, dst, strerror(errno));
             break;
@@ -449,8 +463,8 @@ static void remove_tree_files(const char *dir)
         if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
             continue;
         char a[CFG_PATH_MAX + 300];
-        snprintf(a, sizeof a, "%s/%s", dir, e->d_name);
-        remove(a);
+        if (join_path(a, sizeof a, dir, e->d_name, "", NULL) == 0)
+            remove(a);
     }
     closedir(d);
     rmdir(dir);
@@ -463,8 +477,10 @@ int sim_report_outdir(const char *dir, const struct ives_scenario *s,
         return -1;
     /* Everything goes to a private folder first, so a failure leaves no
      * partial set of files behind. */
-    char tmp[CFG_PATH_MAX + 32];
-    snprintf(tmp, sizeof tmp, "%s/.partial%ld", dir, (long)getpid());
+    char tmp[CFG_PATH_MAX + 32], stem[32];
+    snprintf(stem, sizeof stem, ".partial%ld", (long)getpid());
+    if (join_path(tmp, sizeof tmp, dir, stem, "", err) < 0)
+        return -1;
     if (mkdir(tmp, 0777) != 0)
         return ives_err_set(err, "%s: cannot create: %s", tmp, strerror(errno));
     for (int i = 0; i < n_runs; i++) {

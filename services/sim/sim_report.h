@@ -24,9 +24,10 @@ int sim_report_json(const char *path, const struct ives_scenario *s,
 int sim_report_outdir(const char *dir, const struct ives_scenario *s,
                       const struct sim_run_result *runs, int n_runs, struct ives_err *err);
 
-/* One-sided amplitude spectrum of y (n samples at dt) with FFTW: amp[k] at
- * k / (n dt) Hz for k = 0..n/2, after removing the mean. Returns n/2 + 1. */
-int sim_amplitude_spectrum(const double *y, int n, double dt, double *amp, struct ives_err *err);
+/* One-sided amplitude spectrum of y (n samples spaced dt) with FFTW: amp[k]
+ * is the amplitude at k / (n dt) Hz for k = 0..n/2, after removing the mean.
+ * Returns n/2 + 1. */
+int sim_amplitude_spectrum(const double *y, int n, double *amp, struct ives_err *err);
 
 /* A short file-name stem for run i, e.g. "case4_tau15ms_uemf". */
 void sim_run_stem(const struct sim_run_result *r, char *buf, size_t len);

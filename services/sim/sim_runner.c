@@ -12,9 +12,10 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
+#include <pthread.h>
 
 #include "controller_model.h"
+#include "ives_clock.h"
 #include "srm_model.h"
 #include "tire_model.h"
 
@@ -42,13 +43,6 @@ const char *sim_model_name(enum sim_model_id id)
 {
     static const char *const names[SIM_NMODELS] = {"road", "srm", "tire", "controller", "plant"};
     return id < SIM_NMODELS ? names[id] : "?";
-}
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 double sim_road_lookahead_s(const struct ives_scenario *s)
@@ -82,7 +76,7 @@ static int record_sample(void *user, const struct plant_record *rec)
     return 0;
 }
 
-void sim_compute_rms(const struct ives_scenario *s, struct sim_run_result *res)
+int sim_compute_rms(const struct ives_scenario *s, struct sim_run_result *res, struct ives_err *err)
 {
     double sum[4] = {0, 0, 0, 0}, umax = 0.0;
     size_t n = 0;
@@ -99,17 +93,16 @@ void sim_compute_rms(const struct ives_scenario *s, struct sim_run_result *res)
         umax = fmax(umax, fabs(r->u_n));
         n++;
     }
-    double dn = n ? (double)n : 1.0;
+    if (n == 0)
+        return ives_err_set(err, "sim: no sample in the RMS window [%g, %g] s", s->run.rms_start_s,
+                            s->run.rms_end_s);
+    double dn = (double)n;
     res->rms.sma = sqrt(sum[0] / dn);
     res->rms.ecc = sqrt(sum[1] / dn);
     res->rms.rs = sqrt(sum[2] / dn);
     res->rms.td = sqrt(sum[3] / dn);
     res->u_max_abs = umax;
-}
-
-static int tire_samples(const struct ives_scenario *s)
-{
-    return s->tire_period_steps * (s->run.exchange_us / s->run.substep_us) + 1;
+    return 0;
 }
 
 /* The boundary work of every model but the plant, at step k (time t_k). */
@@ -123,37 +116,37 @@ static int sim_boundary(struct sim_context *c, int64_t k, const struct ives_plan
     double t0;
 
     if (k % s->road_period_steps == 0) {
-        t0 = now_s();
+        t0 = ives_clock_s();
         int64_t stamp = t_k + s->road_period_steps * h;
         if (road_fill_window(c->road, ps->x_m, ps->v_mps, sim_road_lookahead_s(s), stamp,
                              &c->road_slot->next, err) < 0)
             return ives_err_prefix(err, "road at t = %.6f s: ", t_k * 1e-9);
-        c->res->model_wall_s[SIM_ROAD] += now_s() - t0;
+        c->res->model_wall_s[SIM_ROAD] += ives_clock_s() - t0;
     }
     if (k % s->tire_period_steps == 0) {
-        t0 = now_s();
+        t0 = ives_clock_s();
         int64_t stamp = t_k + s->tire_period_steps * h;
-        if (tire_compute_block(c->tire, ps, &c->road_slot->cur, stamp, sub_s, tire_samples(s),
+        if (tire_compute_block(c->tire, ps, &c->road_slot->cur, stamp, sub_s, ives_block_samples(s->tire_period_steps, s->run.exchange_us, s->run.substep_us),
                                &c->tire_slot->next, err) < 0)
             return ives_err_prefix(err, "tire at t = %.6f s: ", t_k * 1e-9);
-        c->res->model_wall_s[SIM_TIRE] += now_s() - t0;
+        c->res->model_wall_s[SIM_TIRE] += ives_clock_s() - t0;
     }
     if (k % s->srm_period_steps == 0) {
-        t0 = now_s();
+        t0 = ives_clock_s();
         int64_t stamp = t_k + s->srm_period_steps * h;
         if (srm_step(c->srm, ps->omega_radps, ps->v_mps, t_k, stamp, sub_s, &c->srm_slot->next, err) < 0)
             return ives_err_prefix(err, "srm at t = %.6f s: ", t_k * 1e-9);
         /* The block covers the drive's [t_k, t_k + P]; the plant applies it over
          * the next period: stamp it for that period. */
         c->srm_slot->next.t_ns = stamp;
-        c->res->model_wall_s[SIM_SRM] += now_s() - t0;
+        c->res->model_wall_s[SIM_SRM] += ives_clock_s() - t0;
     }
     if (c->ctrl && k % s->controller.period_steps == 0) {
-        t0 = now_s();
+        t0 = ives_clock_s();
         int64_t stamp = t_k + s->controller.period_steps * h;
         if (controller_step(c->ctrl, ps, stamp, &c->ctrl_slot.next, err) < 0)
             return ives_err_prefix(err, "controller at t = %.6f s: ", t_k * 1e-9);
-        c->res->model_wall_s[SIM_CONTROLLER] += now_s() - t0;
+        c->res->model_wall_s[SIM_CONTROLLER] += ives_clock_s() - t0;
     }
     return 0;
 }
@@ -172,10 +165,11 @@ static void sim_promote(struct sim_context *c, int64_t t_k)
 }
 
 int sim_run(const struct ives_scenario *s, const struct road_model *road,
-            const struct ives_run_spec *spec, struct sim_run_result *res, struct ives_err *err)
+            const struct ives_run_spec *spec, const struct controller_gains *gains,
+            struct sim_run_result *res, struct ives_err *err)
 {
     int rc = -1;
-    double wall0 = now_s();
+    double wall0 = ives_clock_s();
     memset(res, 0, sizeof *res);
     res->spec = *spec;
     snprintf(res->controller, sizeof res->controller, "none");
@@ -203,14 +197,15 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
     if (srm_model_create(&c.srm, &s->srm, v0, 0, err) < 0)
         goto out_free_tire;
     if (spec->structure == PLANT_ASS_DVAS) {
-        struct controller_gains g;
-        if (controller_gains_load(spec->gains, &g, err) < 0)
+        if (!gains) {
+            ives_err_set(err, "sim: case %d is ass_dvas but has no gains", spec->case_no);
             goto out_free_srm;
+        }
         double period_s = s->controller.period_steps * h * 1e-9;
-        if (controller_model_create(&c.ctrl, &g, spec->tau_ms * 1e-3, period_s,
+        if (controller_model_create(&c.ctrl, gains, spec->tau_ms * 1e-3, period_s,
                                     s->controller.u_max_n, err) < 0)
             goto out_free_srm;
-        snprintf(res->controller, sizeof res->controller, "%s", g.name);
+        snprintf(res->controller, sizeof res->controller, "%s", gains->name);
     }
 
     /* Initial samples, stamped 0: road and tyre from the initial plant state,
@@ -220,13 +215,13 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
         plant_output(c.plant, &ps);
         if (road_fill_window(road, ps.x_m, ps.v_mps, sim_road_lookahead_s(s), 0, &c.road_slot->cur, err) < 0)
             goto out_free_ctrl;
-        if (tire_compute_block(c.tire, &ps, &c.road_slot->cur, 0, sub_s, tire_samples(s),
+        if (tire_compute_block(c.tire, &ps, &c.road_slot->cur, 0, sub_s, ives_block_samples(s->tire_period_steps, s->run.exchange_us, s->run.substep_us),
                                &c.tire_slot->cur, err) < 0)
             goto out_free_ctrl;
         struct ives_srm_block *b = &c.srm_slot->cur;
         b->t_ns = 0;
         b->dt_s = sub_s;
-        b->count = s->srm_period_steps * (s->run.exchange_us / s->run.substep_us) + 1;
+        b->count = ives_block_samples(s->srm_period_steps, s->run.exchange_us, s->run.substep_us);
         c.ctrl_slot.cur.t_ns = 0;
         c.road_slot->next.t_ns = -1;
         c.tire_slot->next.t_ns = -1;
@@ -241,15 +236,16 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
         plant_output(c.plant, &ps);
         if (sim_boundary(&c, k, &ps, err) < 0)
             goto out_free_ctrl;
-        double t0 = now_s();
+        double t0 = ives_clock_s();
         if (plant_step(c.plant, &c.srm_slot->cur, &c.tire_slot->cur, c.ctrl ? &c.ctrl_slot.cur : NULL,
                        t_k + h, sub_s, record_sample, res, err) < 0)
             goto out_free_ctrl;
-        res->model_wall_s[SIM_PLANT] += now_s() - t0;
+        res->model_wall_s[SIM_PLANT] += ives_clock_s() - t0;
     }
     plant_stats(c.plant, &res->cvode_steps, &res->cvode_rhs, &res->cvode_jac);
     res->srm_peak_current_a = srm_peak_current(c.srm);
-    sim_compute_rms(s, res);
+    if (sim_compute_rms(s, res, err) < 0)
+        goto out_free_ctrl;
     rc = 0;
 
 out_free_ctrl:
@@ -264,7 +260,7 @@ out_free_slots:
     free(c.tire_slot);
     free(c.srm_slot);
     free(c.road_slot);
-    res->wall_s = now_s() - wall0;
+    res->wall_s = ives_clock_s() - wall0;
     if (rc < 0)
         sim_run_result_free(res);
     return rc;
@@ -276,4 +272,85 @@ void sim_run_result_free(struct sim_run_result *res)
     res->rec = NULL;
     res->n_rec = 0;
     res->cap_rec = 0;
+}
+
+struct sim_pool {
+    const struct ives_scenario *s;
+    const struct road_model *road;
+    const struct ives_run_spec *specs;
+    const struct controller_gains *gains;
+    struct sim_run_result *results;
+    int n_runs;
+    int next;        /* next run to take */
+    int failed_run;  /* first failed run, -1 if none */
+    struct ives_err err;
+    pthread_mutex_t lock;
+};
+
+static void *sim_pool_worker(void *arg)
+{
+    struct sim_pool *p = arg;
+    for (;;) {
+        pthread_mutex_lock(&p->lock);
+        int i = p->failed_run < 0 && p->next < p->n_runs ? p->next++ : -1;
+        pthread_mutex_unlock(&p->lock);
+        if (i < 0)
+            return NULL;
+        const struct ives_run_spec *spec = &p->specs[i];
+        const struct controller_gains *g =
+            spec->structure == PLANT_ASS_DVAS ? &p->gains[spec->case_no - 1] : NULL;
+        struct ives_err err;
+        if (sim_run(p->s, p->road, spec, g, &p->results[i], &err) < 0) {
+            pthread_mutex_lock(&p->lock);
+            if (p->failed_run < 0) {
+                p->failed_run = i;
+                p->err = err;
+            }
+            pthread_mutex_unlock(&p->lock);
+            return NULL;
+        }
+    }
+}
+
+int sim_run_all(const struct ives_scenario *s, const struct road_model *road,
+                const struct ives_run_spec *specs, const struct controller_gains *gains,
+                struct sim_run_result *results, int n_runs, int jobs, struct ives_err *err)
+{
+    struct sim_pool p = {.s = s, .road = road, .specs = specs, .gains = gains, .results = results,
+                         .n_runs = n_runs, .next = 0, .failed_run = -1};
+    if (pthread_mutex_init(&p.lock, NULL) != 0)
+        return ives_err_set(err, "sim: pthread_mutex_init failed");
+    if (jobs > n_runs)
+        jobs = n_runs;
+    if (jobs > SIM_MAX_JOBS)
+        jobs = SIM_MAX_JOBS;
+    pthread_t threads[SIM_MAX_JOBS];
+    int started = 0;
+    for (int i = 1; i < jobs; i++) {
+        if (pthread_create(&threads[started], NULL, sim_pool_worker, &p) != 0)
+            break; /* fewer threads: still correct, only slower */
+        started++;
+    }
+    sim_pool_worker(&p);
+    for (int i = 0; i < started; i++)
+        pthread_join(threads[i], NULL);
+    pthread_mutex_destroy(&p.lock);
+    if (p.failed_run >= 0) {
+        const struct ives_run_spec *f = &specs[p.failed_run];
+        for (int i = 0; i < n_runs; i++)
+            sim_run_result_free(&results[i]);
+        return ives_err_set(err, "run of case %d (tau %g ms, UEMF %s) failed: %s", f->case_no,
+                            f->tau_ms, f->uemf ? "on" : "off", p.err.msg);
+    }
+    return 0;
+}
+
+int sim_load_gains(const struct ives_scenario *s, struct controller_gains gains[IVES_NCASES],
+                   struct ives_err *err)
+{
+    memset(gains, 0, sizeof(struct controller_gains) * IVES_NCASES);
+    for (int c = 0; c < IVES_NCASES; c++)
+        if (s->cases[c].gains[0] && controller_gains_load(s->cases[c].gains, &gains[c], err) < 0)
+            return ives_err_prefix(err, "case%d.gains: ", c + 1);
+    return 0;
 }

@@ -9,6 +9,7 @@
 
 #include <stddef.h>
 
+#include "controller_model.h"
 #include "ives_err.h"
 #include "ives_scenario.h"
 #include "plant_model.h"
@@ -45,12 +46,27 @@ void sim_road_range(const struct ives_scenario *s, double *x_min, double *x_max)
 /* Look-ahead of the road window, s (docs/architecture.md). */
 double sim_road_lookahead_s(const struct ives_scenario *s);
 
-/* Runs one run. The road model is shared between runs (read only). */
+#define SIM_MAX_JOBS 64
+
+/* Runs one run. The road model is shared between runs (read only); gains are
+ * those of the run's case (NULL unless ass_dvas). */
 int sim_run(const struct ives_scenario *s, const struct road_model *road,
-            const struct ives_run_spec *spec, struct sim_run_result *res, struct ives_err *err);
+            const struct ives_run_spec *spec, const struct controller_gains *gains,
+            struct sim_run_result *res, struct ives_err *err);
 void sim_run_result_free(struct sim_run_result *res);
 
-/* RMS of the records with rms_start <= t <= rms_end. */
-void sim_compute_rms(const struct ives_scenario *s, struct sim_run_result *res);
+/* Runs every spec on `jobs` threads. gains[c - 1] holds the gains of case c
+ * (read only, loaded once by the caller). The results do not depend on jobs.
+ * On failure every result is freed and err names the failed run. */
+int sim_run_all(const struct ives_scenario *s, const struct road_model *road,
+                const struct ives_run_spec *specs, const struct controller_gains *gains,
+                struct sim_run_result *results, int n_runs, int jobs, struct ives_err *err);
+
+/* Reads the gains file of every case that has one, once, before any run. */
+int sim_load_gains(const struct ives_scenario *s, struct controller_gains gains[IVES_NCASES],
+                   struct ives_err *err);
+
+/* RMS of the records with rms_start <= t <= rms_end; fails on an empty window. */
+int sim_compute_rms(const struct ives_scenario *s, struct sim_run_result *res, struct ives_err *err);
 
 #endif

@@ -154,10 +154,11 @@ int srm_params_validate(const struct srm_params *p, struct ives_err *err)
     if (!p)
         return ives_err_set(err, "srm: params are NULL");
     for (int n = 0; n < SRM_NPOLY; n++) {
+        /* the scenario keys are srm.la0..la3 and srm.lm0..lm3 */
         if (!ives_finite(p->la_coef[n]))
-            return ives_err_set(err, "srm.la_coef[%d] = %g: not finite", n, p->la_coef[n]);
+            return ives_err_set(err, "srm.la%d = %g H/A^%d: not finite", n, p->la_coef[n], n);
         if (!ives_finite(p->lm_coef[n]))
-            return ives_err_set(err, "srm.lm_coef[%d] = %g: not finite", n, p->lm_coef[n]);
+            return ives_err_set(err, "srm.lm%d = %g H/A^%d: not finite", n, p->lm_coef[n], n);
     }
     struct {
         const char *key;
@@ -229,7 +230,7 @@ int srm_params_validate(const struct srm_params *p, struct ives_err *err)
             double i = 2.0 * p->i_max_a * b / n_i;
             double l = srm_eval_l(&c, cx, c2x, i);
             if (!(l > 0.0))
-                return ives_err_set(err, "srm.la_coef/srm.lm_coef/srm.lu_h: inductance "
+                return ives_err_set(err, "srm.la0..la3/srm.lm0..lm3/srm.lu_h: inductance "
                                     "L(theta = %.1f deg, i = %.2f A) = %g H is not positive "
                                     "(checked for i up to 2 srm.i_max_a)",
                                     theta / SRM_DEG, i, l);
@@ -245,7 +246,7 @@ double srm_beta(int phase)
     return phase * 45.0 * SRM_DEG;
 }
 
-/* cos(beta_k) exactly, so that phase 3 (90 deg) contributes nothing */
+/* cos(beta_k) exactly, so that the third phase (index 2, 90 deg) contributes nothing */
 static const double srm_cos_beta[IVES_NPHASE] = { 1.0, 0.70710678118654752440, 0.0,
                                                   -0.70710678118654752440 };
 
@@ -322,8 +323,9 @@ int srm_uemf_vertical(const double radial_nm[IVES_NPHASE], double eps_m, double 
         double e = eps_m * cb;
         if (fabs(e) >= SRM_GAP_CLOSED_FRAC * air_gap_m)
             return ives_err_set(err, "srm uemf: rotor-stator gap closed: phase %d, "
-                                "|eps cos beta| = %g m >= 0.95 l_g = %g m (eps = %g m)",
-                                k, fabs(e), SRM_GAP_CLOSED_FRAC * air_gap_m, eps_m);
+                                "|eps cos beta| = %g m >= %g l_g = %g m (eps = %g m)",
+                                k, fabs(e), SRM_GAP_CLOSED_FRAC, SRM_GAP_CLOSED_FRAC * air_gap_m,
+                                eps_m);
         double closing = air_gap_m - e;  /* gap under the pole at beta_k + 180 deg */
         double opening = air_gap_m + e;  /* gap under the pole at beta_k */
         fu += (-n / closing + n / opening) * cb;

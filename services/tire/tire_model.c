@@ -215,13 +215,13 @@ static int tire_check_params(const struct tire_params *p, double k_t, double r_t
                              double static_load_n, double omega0_radps, struct ives_err *err)
 {
     if (p->model != TIRE_SPRING && p->model != TIRE_RRM && p->model != TIRE_FCT)
-        return ives_err_set(err, "tire: model %d is not spring, rrm or fct", p->model);
+        return ives_err_set(err, "tire.model %d is not spring, rrm or fct", p->model);
     if (!(ives_finite(k_t) && k_t > 0.0))
-        return ives_err_set(err, "tire: sidewall stiffness k_t = %g N/m must be positive", k_t);
+        return ives_err_set(err, "plant.k_t (tyre sidewall stiffness) = %g N/m must be finite and positive", k_t);
     if (!(ives_finite(r_t) && r_t > 0.0))
-        return ives_err_set(err, "tire: rolling radius R_t = %g m must be positive", r_t);
+        return ives_err_set(err, "wheel.r_t (rolling radius) = %g m must be finite and positive", r_t);
     if (!(ives_finite(static_load_n) && static_load_n > 0.0))
-        return ives_err_set(err, "tire: static load %g N must be positive", static_load_n);
+        return ives_err_set(err, "tire: static load %g N must be finite and positive", static_load_n);
     if (!ives_finite(omega0_radps))
         return ives_err_set(err, "tire: initial wheel speed %g rad/s is not finite",
                             omega0_radps);
@@ -230,30 +230,30 @@ static int tire_check_params(const struct tire_params *p, double k_t, double r_t
     if (!(ives_finite(p->q_v2) && p->q_v2 >= 0.0))
         return ives_err_set(err, "tire.q_v2 = %g s must be finite and >= 0", p->q_v2);
     if (!(ives_finite(p->q_fz1) && p->q_fz1 > 0.0))
-        return ives_err_set(err, "tire.q_fz1 = %g N/m must be positive", p->q_fz1);
+        return ives_err_set(err, "tire.q_fz1 = %g N/m must be finite and positive", p->q_fz1);
     if (!(ives_finite(p->q_fz2) && p->q_fz2 >= 0.0))
         return ives_err_set(err, "tire.q_fz2 = %g N/m^2 must be finite and >= 0", p->q_fz2);
     if (!(p->q_fz1 < k_t))
         return ives_err_set(err,
-            "tire.q_fz1 = %g N/m must be below the sidewall stiffness k_t = %g N/m (eq. 14)",
+            "tire.q_fz1 = %g N/m must be below the sidewall stiffness plant.k_t = %g N/m (eq. 14)",
             p->q_fz1, k_t);
     if (!ives_finite(p->mf_b) || !ives_finite(p->mf_c) || !ives_finite(p->mf_d) ||
         !ives_finite(p->mf_e))
-        return ives_err_set(err, "tire: magic formula B, C, D, E (%g, %g, %g, %g) not finite",
+        return ives_err_set(err, "tire.mf_b, mf_c, mf_d, mf_e (%g, %g, %g, %g): not all finite",
                             p->mf_b, p->mf_c, p->mf_d, p->mf_e);
     if (p->model != TIRE_FCT)
         return 0;
     if (p->n_tr < 1 || p->n_tr > TIRE_N_TR_MAX)
         return ives_err_set(err, "tire.n_tr = %d must be in 1..%d", p->n_tr, TIRE_N_TR_MAX);
     if (!(ives_finite(p->sigma_c_m) && p->sigma_c_m > 0.0 && p->sigma_c_m < r_t))
-        return ives_err_set(err, "tire.sigma_c = %g m must be in (0, R_t = %g m)",
+        return ives_err_set(err, "tire.sigma_c_m = %g m must be in (0, wheel.r_t = %g m)",
                             p->sigma_c_m, r_t);
     if (!(ives_finite(p->k_trd) && p->k_trd >= 0.0))
         return ives_err_set(err, "tire.k_trd = %g N/m must be finite and >= 0", p->k_trd);
     if (!(ives_finite(p->c_trd) && p->c_trd >= 0.0))
         return ives_err_set(err, "tire.c_trd = %g N*s/m must be finite and >= 0", p->c_trd);
     if (!(ives_finite(p->damping_ramp_m) && p->damping_ramp_m > 0.0))
-        return ives_err_set(err, "tire.damping_ramp = %g m must be positive",
+        return ives_err_set(err, "tire.damping_ramp_m = %g m must be finite and positive",
                             p->damping_ramp_m);
     return 0;
 }
@@ -330,9 +330,9 @@ int tire_model_create(struct tire_model **out, const struct tire_params *p,
                       double k_t, double r_t, double static_load_n, double omega0_radps,
                       struct ives_err *err)
 {
+    if (!out || !p)
+        return ives_err_set(err, "tire: output pointer or parameters are missing");
     *out = NULL;
-    if (!p)
-        return ives_err_set(err, "tire: parameters are missing");
     if (tire_check_params(p, k_t, r_t, static_load_n, omega0_radps, err) < 0)
         return -1;
     struct tire_model *m = calloc(1, sizeof *m);
@@ -453,9 +453,9 @@ int tire_compute_block(const struct tire_model *m, const struct ives_plant_state
     out->count = count;
     double lead_s = (double)(t_start_ns - ref->t_ns) * 1e-9;
     for (int j = 0; j < count; j++) {
-        double tau = lead_s + j * dt_s;  /* time since the reference state */
-        double x = ref->x_m + ref->v_mps * tau;
-        double z = ref->z_t_m + ref->zdot_t_mps * tau;
+        double since_ref_s = lead_s + j * dt_s;
+        double x = ref->x_m + ref->v_mps * since_ref_s;
+        double z = ref->z_t_m + ref->zdot_t_mps * since_ref_s;
         struct tire_force_parts parts;
         if (tire_force_core(m, m->rho0_m, z, ref->zdot_t_mps, x, ref->v_mps,
                             ref->omega_radps, road, &parts, err) < 0)

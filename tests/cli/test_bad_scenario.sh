@@ -2,12 +2,7 @@
 # Bad scenario input must be refused with a message naming the file, line,
 # key and reason, a non-zero exit, and no output files.
 set -u
-sim="$IVES_BIN/ives-sim"
-paper="$IVES_SOURCE_DIR/deploy/scenarios/paper.ini"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fails=0
-passes=0
+. "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
 # expect_error NAME EXPECTED_SUBSTRING ives-sim-args...
 expect_error() {
@@ -81,5 +76,4 @@ printf '{"name": "x", "K": [1, 2, 3]}\n' >"$tmp/short.json"
 expect_error short_gains "'K'" "$paper" --set "case4.gains=$tmp/short.json" --set run.duration_s=0.1 \
     --set run.rms_start_s=0 --set run.rms_end_s=0.1
 
-echo "$passes passed, $fails failed"
-[ "$fails" -eq 0 ]
+finish

@@ -3,15 +3,7 @@
 # and finite values, --out writes the CSVs, spectra and PNG figures, and the
 # numbers do not depend on how many runs go in parallel or on the order.
 set -u
-sim="$IVES_BIN/ives-sim"
-paper="$IVES_SOURCE_DIR/deploy/scenarios/paper.ini"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fails=0
-passes=0
-check() { # NAME CONDITION-EXIT-STATUS
-    if [ "$2" -eq 0 ]; then echo "ok   $1"; passes=$((passes + 1)); else echo "FAIL $1"; fails=$((fails + 1)); fi
-}
+. "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 short="--set run.duration_s=0.4 --set run.rms_start_s=0.2 --set run.rms_end_s=0.4"
 
 # shellcheck disable=SC2086
@@ -38,6 +30,9 @@ for png in fig9.png fig11.png; do
     [ -s "$tmp/out/$png" ] && head -c 4 "$tmp/out/$png" | grep -q PNG
     check "$png is a PNG" $?
 done
+bins=$(wc -l <"$tmp/out/case1_tau0ms_uemfon_spectrum.csv")
+[ "$bins" -eq 1002 ]
+check "spectrum covers the 0.2-0.4 s window only: 2001 samples, 1001 bins ($bins lines)" $?
 rows=$(wc -l <"$tmp/out/case1_tau0ms_uemfon.csv")
 [ "$rows" -eq 4001 ]
 check "time series has one row per 100 us ($rows lines)" $?
@@ -55,5 +50,4 @@ check "same tables with --jobs 1 and --jobs 2" $?
 ! cmp -s "$tmp/a.json" "$tmp/c.json"
 check "another road seed changes the results" $?
 
-echo "$passes passed, $fails failed"
-[ "$fails" -eq 0 ]
+finish

@@ -1,8 +1,6 @@
 /* ives_test: summary and exit code of a unit-test executable. */
 #include "ives_test.h"
 
-#include <stdlib.h>
-
 #include "ives_scenario.h"
 
 int ives_test_failures = 0;
@@ -24,9 +22,11 @@ const struct ives_scenario *ives_test_defaults(void)
     static int loaded = 0;
     if (!loaded) {
         struct ives_err err;
+        /* A failure leaves the zeroed struct, which every model refuses,
+         * and counts as a failed check. */
         if (ives_scenario_load(&s, NULL, NULL, 0, &err) < 0) {
             fprintf(stderr, "scenario defaults: %s\n", err.msg);
-            exit(1);
+            ives_test_failures++;
         }
         loaded = 1;
     }

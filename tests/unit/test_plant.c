@@ -11,6 +11,7 @@
 
 #include <lapacke.h>
 
+#include "ives_scenario.h"
 #include "ives_test.h"
 #include "plant_model.h"
 #include "srm_model.h"
@@ -18,27 +19,29 @@
 #define NDOF_MAX PLANT_MAX_DOF
 #define K_CONTACT 1.5e5   /* N/m, a linear tyre-road contact for the modal tests */
 
+/* The scenario defaults (Table 1), with tighter tolerances for the modal checks. */
 static struct plant_params default_plant(void)
 {
-    struct plant_params p = {
-        .m_s = 332.0, .m_ams = 34.5, .m_mr = 22.5, .m_ms = 9.5, .m_ax = 25.0, .m_t = 6.15,
-        .k_s = 3.2e4, .c_s = 1.8e3, .k_b = 2.08e7, .k_d = 5.3e4, .c_d = 1.9e3,
-        .k_t = 1.8e6, .c_t = 510.0, .rtol = 1e-9, .atol_m = 1e-13,
-    };
+    struct plant_params p = ives_test_defaults()->plant;
+    p.rtol = 1e-9;
+    p.atol_m = 1e-13;
     return p;
 }
 
+/* No rolling resistance, so the wheel states stay out of the vertical checks. */
 static struct wheel_params default_wheel(void)
 {
-    struct wheel_params w = {.r_t = 0.316, .mu_rr = 0.0, .i_t = 0.546, .m_quarter = 389.0,
-                             .cda_m2 = 0.0, .rho_air = 1.2};
+    struct wheel_params w = ives_test_defaults()->wheel;
+    w.mu_rr = 0.0;
     return w;
 }
 
+/* Static load of a structure with the plant parameters p. */
 static double static_load(enum plant_structure s, const struct plant_params *p)
 {
-    return 9.81 * (s == PLANT_PASSIVE ? p->m_s + p->m_ams + p->m_mr + p->m_t
-                                      : p->m_s + p->m_mr + p->m_ms + p->m_ax + p->m_t);
+    struct ives_scenario sc = *ives_test_defaults();
+    sc.plant = *p;
+    return ives_static_load(&sc, s);
 }
 
 /* A tyre block of a linear contact spring k_c about equilibrium, for [t0, t0 + span]. */
@@ -186,8 +189,8 @@ static void test_natural_frequencies(enum plant_structure s)
     for (int i = 0; i < n; i++) {
         double f_eig = sqrt(w2[i]) / (2.0 * M_PI);
         double f_sim = simulate_mode(s, &p, phi, mass, i, f_eig, false, radial);
-        printf("  %-8s mode %d: eigen %.4f Hz, simulated %.4f Hz\n", s == PLANT_PASSIVE ? "passive" : "dvas",
-               i, f_eig, f_sim);
+        printf("  %-8s mode %d: eigen %.4f Hz, simulated %.4f Hz\n", ives_structure_name(s), i, f_eig,
+               f_sim);
         CHECK(fabs(f_sim - f_eig) <= 0.01 * f_eig, "structure %d mode %d: %.5f Hz vs %.5f Hz",
               (int)s, i, f_sim, f_eig);
     }
@@ -327,7 +330,7 @@ static void test_rest_and_decay(enum plant_structure s)
         }
     }
     printf("  %-8s decay: energy %.4g J -> %.4g J after 5 s, largest rise between samples %.2g of E0\n",
-           s == PLANT_PASSIVE ? "passive" : "dvas", et.e0, et.e_last, et.e_max_rise);
+           ives_structure_name(s), et.e0, et.e_last, et.e_max_rise);
     CHECK(et.e_last < 1e-3 * et.e0, "structure %d: energy did not decay (%g of E0)", (int)s, et.e_last / et.e0);
     CHECK(et.e_max_rise < 1e-6, "structure %d: energy rose by %g of E0 with only dampers", (int)s, et.e_max_rise);
     plant_model_free(m);

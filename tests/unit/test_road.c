@@ -51,6 +51,38 @@ static double catmull_rom_bound(double h, double d3, double d4)
     return h * h * h * d3 / 24.0 + h * h * h * h * d4 / 384.0;
 }
 
+/* road_elevation, or NaN (which fails every comparison) when the read fails,
+ * so that a check cannot pass on a value left over from an earlier read. */
+static double elevation(const struct road_model *m, double x)
+{
+    struct ives_err err = {""};
+    double z;
+    if (road_elevation(m, x, &z, &err) < 0) {
+        fprintf(stderr, "road_elevation(%g): %s\n", x, err.msg);
+        return NAN;
+    }
+    return z;
+}
+
+/* The larger of two errors; a NaN (a failed read) sticks, so the check fails. */
+static double worst_of(double worst, double err)
+{
+    return isnan(worst) || isnan(err) ? NAN : fmax(worst, err);
+}
+
+/* Eq. 11 summed directly from the model's harmonics, m. */
+static double eq11_direct_sum(const struct road_model *m, int harmonics, double x)
+{
+    double z = 0.0;
+    for (int k = 0; k < harmonics; k++) {
+        double n, a, phi;
+        if (road_iso_harmonic(m, k, &n, &a, &phi, NULL) < 0)
+            return NAN;
+        z += a * sin(TWO_PI * n * x + phi);
+    }
+    return z;
+}
+
 /* 1. PSD of an ISO class B profile against G_d, band by band, and variance. */
 static void test_iso_psd(void)
 {
@@ -197,15 +229,10 @@ static void test_iso_direct_sum(void)
     double worst = 0.0;
     for (int i = 0; i < 600; i++) {
         double x = 130.0 * (i + 0.37) / 600.0;  /* mostly between grid points */
-        double z = 0.0, direct = 0.0;
+        double z = 0.0;
         CHECK(road_elevation(m, x, &z, &err) == 0, "elevation: %s", err.msg);
-        for (int k = 0; k < p.harmonics; k++) {
-            double n, a, phi;
-            road_iso_harmonic(m, k, &n, &a, &phi, NULL);
-            direct += a * sin(TWO_PI * n * x + phi);
-        }
-        if (fabs(z - direct) > worst)
-            worst = fabs(z - direct);
+        double direct = eq11_direct_sum(m, p.harmonics, x);
+        worst = worst_of(worst, fabs(z - direct));
     }
     CHECK(worst <= bound, "grid vs direct eq. 11 sum: %.3g m > bound %.3g m", worst, bound);
     printf("iso grid vs direct sum: max %.3g m (Catmull-Rom bound %.3g m)\n", worst, bound);
@@ -214,15 +241,8 @@ static void test_iso_direct_sum(void)
     double worst_grid = 0.0;
     for (int i = 0; i < 200; i++) {
         double x = 0.005 * (double)(i * 127 + 3);
-        double z = 0.0, direct = 0.0;
-        road_elevation(m, x, &z, NULL);
-        for (int k = 0; k < p.harmonics; k++) {
-            double n, a, phi;
-            road_iso_harmonic(m, k, &n, &a, &phi, NULL);
-            direct += a * sin(TWO_PI * n * x + phi);
-        }
-        if (fabs(z - direct) > worst_grid)
-            worst_grid = fabs(z - direct);
+        double z = elevation(m, x), direct = eq11_direct_sum(m, p.harmonics, x);
+        worst_grid = worst_of(worst_grid, fabs(z - direct));
     }
     CHECK(worst_grid < 1e-11, "recurrence vs direct sum on grid points: %.3g m", worst_grid);
 
@@ -250,13 +270,10 @@ static void test_seed(void)
         goto out_free_models;
     int identical = 1;
     double max_diff = 0.0;
-    for (int i = 0; i <= 5000; i++) {
-        double x = 0.01 * i + 0.0013;
-        double za, zb, zc;
-        road_elevation(a, x, &za, NULL);
-        road_elevation(b, x, &zb, NULL);
-        road_elevation(c, x, &zc, NULL);
-        if (memcmp(&za, &zb, sizeof za) != 0)
+    for (int i = 0; i < 5000; i++) {
+        double x = 0.01 * i + 0.0013;  /* up to 49.99 m, inside the built [0, 50] m */
+        double za = elevation(a, x), zb = elevation(b, x), zc = elevation(c, x);
+        if (isnan(za) || memcmp(&za, &zb, sizeof za) != 0)
             identical = 0;
         if (fabs(za - zc) > max_diff)
             max_diff = fabs(za - zc);
@@ -316,13 +333,13 @@ static void test_simple_profiles(void)
     p.sine_frequency_hz = 5.0;  /* at 20 m/s: wavelength 4 m */
     CHECK(road_model_create(&m, &p, 20.0, 0.0, 100.0, &err) == 0, "sine: %s", err.msg);
     if (m) {
-        road_elevation(m, 1.0, &z, NULL);
+        z = elevation(m, 1.0);
         CHECK_NEAR(z, 0.02, 1e-15, "sine crest at a quarter wavelength");
-        road_elevation(m, 2.0, &z, NULL);
+        z = elevation(m, 2.0);
         CHECK_NEAR(z, 0.0, 1e-15, "sine zero at half a wavelength");
-        road_elevation(m, 7.0, &z, NULL);
+        z = elevation(m, 7.0);
         CHECK_NEAR(z, -0.02, 1e-15, "sine trough at 7/4 wavelengths");
-        road_elevation(m, 0.5, &z, NULL);
+        z = elevation(m, 0.5);
         CHECK_NEAR(z, 0.02 * sqrt(0.5), 1e-15, "sine at 1/8 wavelength");
         CHECK(road_elevation(m, -0.1, &z, &err) < 0, "sine read before x_min accepted");
         road_model_free(m);
@@ -338,15 +355,15 @@ static void test_simple_profiles(void)
     p.bump_height_m = 0.05;
     CHECK(road_model_create(&m, &p, 20.0, 0.0, 100.0, &err) == 0, "bump: %s", err.msg);
     if (m) {
-        road_elevation(m, 10.25, &z, NULL);
+        z = elevation(m, 10.25);
         CHECK_NEAR(z, 0.05, 1e-15, "bump top");
-        road_elevation(m, 10.125, &z, NULL);
+        z = elevation(m, 10.125);
         CHECK_NEAR(z, 0.05 * sqrt(0.5), 1e-15, "bump at a quarter length");
-        road_elevation(m, 9.999, &z, NULL);
+        z = elevation(m, 9.999);
         CHECK(z == 0.0, "bump before its start: %g", z);
-        road_elevation(m, 10.501, &z, NULL);
+        z = elevation(m, 10.501);
         CHECK(z == 0.0, "bump after its end: %g", z);
-        road_elevation(m, 50.0, &z, NULL);
+        z = elevation(m, 50.0);
         CHECK(z == 0.0, "bump far away: %g", z);
         road_model_free(m);
         m = NULL;
@@ -372,20 +389,28 @@ static void test_simple_profiles(void)
     snprintf(p.csv_path, sizeof p.csv_path, "%s", good);
     CHECK(road_model_create(&m, &p, 20.0, 0.0, 4.0, &err) == 0, "csv: %s", err.msg);
     if (m) {
-        road_elevation(m, 0.5, &z, NULL);
+        z = elevation(m, 0.5);
         CHECK_NEAR(z, 0.005, 1e-15, "csv interpolation 0.5 m");
-        road_elevation(m, 1.75, &z, NULL);
+        z = elevation(m, 1.75);
         CHECK_NEAR(z, -0.005, 1e-15, "csv interpolation 1.75 m");
-        road_elevation(m, 2.5, &z, NULL);
+        z = elevation(m, 2.5);
         CHECK_NEAR(z, -0.02, 1e-15, "csv row value 2.5 m");
-        road_elevation(m, 4.0, &z, NULL);
+        z = elevation(m, 4.0);
         CHECK_NEAR(z, 0.0, 1e-15, "csv last row");
         CHECK(road_elevation(m, 4.01, &z, &err) < 0, "csv read beyond the file accepted");
         road_model_free(m);
         m = NULL;
     }
-    CHECK(road_model_create(&m, &p, 20.0, -0.3, 4.0, &err) < 0 && strstr(err.msg, "covers"),
-          "csv shorter than the run: '%s'", err.msg);
+    /* before the first row: flat at the first elevation; past the last: an error naming the file */
+    CHECK(road_model_create(&m, &p, 20.0, -0.3, 6.0, &err) == 0, "csv with a lead-in: %s", err.msg);
+    if (m) {
+        z = elevation(m, -0.2);
+        CHECK_NEAR(z, 0.0, 1e-15, "csv lead-in before the first row");
+        CHECK(road_elevation(m, 5.0, &z, &err) < 0 && strstr(err.msg, "past its last row at 4 m"),
+              "csv past its end: '%s'", err.msg);
+        road_model_free(m);
+        m = NULL;
+    }
 
     snprintf(p.csv_path, sizeof p.csv_path, "%s", bad);
     err.msg[0] = '\0';
@@ -502,13 +527,11 @@ static void test_window(void)
             if (xq < 0.0)
                 continue;
             CHECK(ives_road_window_elevation(&w, xq, &zw, &err) == 0, "window read: %s", err.msg);
-            road_elevation(m, xq, &zm, NULL);
-            if (fabs(zw - zm) > worst)
-                worst = fabs(zw - zm);
+            zm = elevation(m, xq);
+            worst = worst_of(worst, fabs(zw - zm));
         }
         /* Sample i sits at the global grid point (x0/dx + i) dx. */
-        double zg;
-        road_elevation(m, (double)(llround(w.x0_m / w.dx_m) + i) * w.dx_m, &zg, NULL);
+        double zg = elevation(m, (double)(llround(w.x0_m / w.dx_m) + i) * w.dx_m);
         CHECK(zg == w.z_m[i], "window sample %d differs from the model", i);
     }
     CHECK(worst <= bound, "window vs model: %.3g m > bound %.3g m", worst, bound);

@@ -236,7 +236,7 @@ static void test_params(void)
     p = ives_test_defaults()->srm;
     CHECK(srm_params_validate(&p, &err) == 0, "defaults valid: %s", err.msg);
     /* each case spoils one field; the message must name it */
-    const char *keys[] = { "srm.lu_h", "srm.theta_on_deg", "srm.la_coef[1]", "inductance",
+    const char *keys[] = { "srm.lu_h", "srm.theta_on_deg", "srm.la1", "inductance",
                            "srm.air_gap_m", "srm.dt_us" };
     for (size_t c = 0; c < sizeof keys / sizeof keys[0]; c++) {
         p = ives_test_defaults()->srm;
@@ -308,16 +308,21 @@ static void test_speed_loop(const struct srm_params *p)
         return;
     }
     int64_t t = 0, dt = 1000000;
-    for (int b = 0; b < 100; b++, t += dt)
-        srm_step(m, omega, 0.0, t, t + dt, 1e-4, &blk_a, &err);
+    /* Every step is checked: a failed step leaves blk_a from an earlier
+     * test, whose i_ref would let the checks below pass by accident. */
+    int ok = 1;
+    for (int b = 0; b < 100 && ok; b++, t += dt)
+        ok = srm_step(m, omega, 0.0, t, t + dt, 1e-4, &blk_a, &err) == 0;
+    CHECK(ok, "saturating steps: %s", err.msg);
     CHECK_NEAR(blk_a.i_ref_a, p->i_max_a, 0.0, "saturated high");
-    srm_step(m, omega, 40.01, t, t + dt, 1e-4, &blk_a, &err);
+    CHECK(srm_step(m, omega, 40.01, t, t + dt, 1e-4, &blk_a, &err) == 0, "v > v_set: %s", err.msg);
     t += dt;
     CHECK_NEAR(blk_a.i_ref_a, 0.0, 0.0, "no windup: i_ref drops at once when v > v_set");
     /* unsaturated: i_ref = kp e + ki e t_elapsed */
     double e = 0.01;
     for (int b = 0; b < 10; b++, t += dt) {
-        srm_step(m, omega, 40.0 - e, t, t + dt, 1e-4, &blk_a, &err);
+        CHECK(srm_step(m, omega, 40.0 - e, t, t + dt, 1e-4, &blk_a, &err) == 0, "PI step %d: %s",
+              b, err.msg);
         double expect = p->speed_kp * e + p->speed_ki * e * 1e-3 * b;
         CHECK_NEAR(blk_a.i_ref_a, expect, 1e-9, "PI i_ref");
     }
@@ -335,7 +340,7 @@ static void test_blocks(const struct srm_params *p)
     srm_model_create(&b, p, 40.0, 5000, &err);
     if (!a || !b) {
         CHECK(0, "create: %s", err.msg);
-        goto out_free;
+        goto out_free_models;
     }
     /* a: 1 ms blocks of 100 us samples; b: 0.5 ms blocks of 20 us samples */
     static double a_t[40][11];
@@ -397,7 +402,7 @@ static void test_blocks(const struct srm_params *p)
           "span not a multiple of dt");
     CHECK(srm_step(a, omega, 0.0, 5000 + 41000000LL, 5000 + 42000000LL, 1e-4, &blk_a, &err) == 0,
           "failed calls left the model usable: %s", err.msg);
-out_free:
+out_free_models:
     srm_model_free(a);
     srm_model_free(b);
 }
@@ -421,12 +426,12 @@ static void test_torque_stats(const struct srm_params *p)
            mean, sd, omega, bound);
     /* commutation and chopping instants are located inside the step, so the
      * default step must give nearly the torque of a 5x finer one */
-    struct srm_params coarse = *p;
-    coarse.dt_us = p->dt_us / 5.0;
-    double mean_c = NAN, sd_c = NAN;
-    CHECK(srm_torque_stats(&coarse, omega, 4.0, 28.0, 2, &mean_c, &sd_c, &err) == 0, "coarse: %s", err.msg);
-    CHECK_NEAR(mean_c, mean, 5e-4 * mean, "T_mean of the default step vs a 5x finer one");
-    CHECK_NEAR(sd_c, sd, 5e-4 * sd, "T_std of the default step vs a 5x finer one");
+    struct srm_params fine = *p;
+    fine.dt_us = p->dt_us / 5.0;
+    double mean_f = NAN, sd_f = NAN;
+    CHECK(srm_torque_stats(&fine, omega, 4.0, 28.0, 2, &mean_f, &sd_f, &err) == 0, "fine: %s", err.msg);
+    CHECK_NEAR(mean_f, mean, 5e-4 * mean, "T_mean of the default step vs a 5x finer one");
+    CHECK_NEAR(sd_f, sd, 5e-4 * sd, "T_std of the default step vs a 5x finer one");
     CHECK(srm_torque_stats(p, omega, 28.0, 4.0, 2, &mean, &sd, &err) < 0, "theta_on > theta_off rejected");
     CHECK(srm_torque_stats(p, -1.0, 4.0, 28.0, 2, &mean, &sd, &err) < 0, "omega <= 0 rejected");
 }

@@ -58,6 +58,8 @@ static double force(const struct tire_model *m, const struct ives_road_window *r
     struct ives_err err = {{0}};
     if (!parts)
         parts = &tmp;
+    /* zeros, not stack garbage, for callers that read parts after a failure */
+    memset(parts, 0, sizeof *parts);
     if (tire_vertical_force_parts(m, &in, road, parts, &err) < 0) {
         fprintf(stderr, "tire_vertical_force_parts: %s\n", err.msg);
         return NAN;
@@ -203,7 +205,7 @@ static void test_continuity_and_liftoff(void)
     struct ives_road_window *sine = window_new(0.0, 0.005, 1001);
     if (!m || !flat || !sine) {
         CHECK(0, "setup");
-        goto out;
+        goto out_free_model_and_windows;
     }
     const double amp = 0.004, lambda = 0.5;
     window_sine(sine, amp, lambda);
@@ -229,7 +231,7 @@ static void test_continuity_and_liftoff(void)
     CHECK(parts.fzp_n >= 0.0 && parts.elements_in_contact > 0,
           "fast rebound: F_tzp %g with %d elements in contact", parts.fzp_n,
           parts.elements_in_contact);
-out:
+out_free_model_and_windows:
     tire_model_free(m);
     free(flat);
     free(sine);
@@ -248,7 +250,7 @@ static void test_rrm_speed(void)
     struct tire_model *mw = make_model(TIRE_RRM, omega);
     if (!flat || !m0 || !mw) {
         CHECK(0, "setup");
-        goto out;
+        goto out_free_models_and_window;
     }
     double lift = tire_static_deflection(m0) + p.q_v1 * omega * omega;
     CHECK(force(m0, flat, 0.0, lift - 1e-7, 0.0, 0.0, omega, NULL) > 0.0,
@@ -268,7 +270,7 @@ static void test_rrm_speed(void)
     }
     CHECK_NEAR(tire_static_deflection(mw) + p.q_v1 * omega * omega, 0.5 * (lo + hi), 1e-12,
                "rho0 + q_V1 omega^2 carries the static load at speed");
-out:
+out_free_models_and_window:
     free(flat);
     tire_model_free(m0);
     tire_model_free(mw);
@@ -284,7 +286,7 @@ static void test_frm_road_rate(void)
     struct ives_road_window *ramp = window_new(-1.0, 0.01, 201);
     if (!m || !ramp) {
         CHECK(0, "setup");
-        goto out;
+        goto out_free_model_and_window;
     }
     const double slope = 0.02, v = 15.0;
     for (int i = 0; i < ramp->count; i++)
@@ -300,7 +302,7 @@ static void test_frm_road_rate(void)
                "up-slope at speed adds N c slope v of damping");
     CHECK_NEAR(follow.fzp_n, still.fzp_n, 1e-9 * still.fzp_n,
                "a ring following the road has no element rate");
-out:
+out_free_model_and_window:
     tire_model_free(m);
     free(ramp);
 }
@@ -315,7 +317,7 @@ static void test_spring_linear(void)
     tire_rrm_coefficients(&p, K_T, 0.0, q);
     if (!m || !flat) {
         CHECK(0, "setup");
-        goto out;
+        goto out_free_model_and_window;
     }
     double rho0 = tire_static_deflection(m);
     const double omega = 120.0;  /* the spring ignores speed */
@@ -336,7 +338,7 @@ static void test_spring_linear(void)
     CHECK(force(m, flat, 0.0, rho0, 0.0, 0.0, omega, NULL) == 0.0, "spring lift-off at rho0");
     CHECK(force(m, flat, 0.0, rho0 + 1e-4, 0.0, 0.0, omega, NULL) == 0.0, "spring clear");
     CHECK(force(m, flat, 0.0, rho0 - 1e-4, 0.0, 0.0, omega, NULL) > 0.0, "spring touching");
-out:
+out_free_model_and_window:
     tire_model_free(m);
     free(flat);
 }
@@ -351,7 +353,7 @@ static void test_frm_symmetric(void)
     struct ives_road_window *flat = window_new(-1.0, 1e-3, n);
     if (!m || !ahead || !behind || !flat) {
         CHECK(0, "setup");
-        goto out;
+        goto out_free_model_and_windows;
     }
     for (int i = 0; i < n; i++) {
         double x = -1.0 + i * 1e-3;
@@ -376,7 +378,7 @@ static void test_frm_symmetric(void)
               zs[k], pa.fzp_n, pf.fzp_n);
         CHECK(pa.fzc_n == pf.fzc_n, "the RRM reads the road at the centre only");
     }
-out:
+out_free_model_and_windows:
     tire_model_free(m);
     free(ahead);
     free(behind);
@@ -438,7 +440,7 @@ static void test_frm_replica(void)
     struct ives_road_window *road = window_new(0.0, 0.01, 101);
     if (!m || !road) {
         CHECK(0, "setup");
-        goto out;
+        goto out_free_model_and_window;
     }
     for (int i = 0; i < road->count; i++)
         road->z_m[i] = 0.004 * sin(0.9 * i) + 0.002 * cos(2.3 * i);
@@ -461,7 +463,7 @@ static void test_frm_replica(void)
     CHECK(tire_vertical_force(m, &in, road, &f, NULL, NULL, NULL, &err) < 0 &&
           strstr(err.msg, "road slope") != NULL, "slope beyond the window rejected: %s",
           err.msg);
-out:
+out_free_model_and_window:
     tire_model_free(m);
     free(road);
 }
@@ -495,7 +497,7 @@ static void test_derivatives(void)
     struct ives_road_window *sine = window_new(0.0, 0.005, 1001);
     if (!fct || !rrm || !flat || !sine) {
         CHECK(0, "setup");
-        goto out;
+        goto out_free_models_and_windows;
     }
     window_sine(sine, 0.003, 0.7);
     check_derivatives(fct, sine, 1.33, 0.0, 0.03, 20.0, 80.0, "fct sine");
@@ -517,7 +519,7 @@ static void test_derivatives(void)
     double expect_c = 2.0 * p.c_trd * 0.5 + (p.n_tr - 2) * p.c_trd;
     CHECK(g_in > p.damping_ramp_m, "second element beyond the ramp (%g)", g_in);
     CHECK_NEAR(-parts.dfzp_dzdot, expect_c, 1e-9 * expect_c, "damping with edges half faded");
-out:
+out_free_models_and_windows:
     tire_model_free(fct);
     tire_model_free(rrm);
     free(flat);
@@ -583,7 +585,7 @@ static void test_block(void)
     struct ives_tire_block *blk = calloc(1, sizeof *blk);
     if (!m || !road || !blk) {
         CHECK(0, "setup");
-        goto out;
+        goto out_free_model_window_block;
     }
     const double amp = 0.01, lambda = 2.0;
     window_sine(road, amp, lambda);
@@ -615,8 +617,9 @@ static void test_block(void)
         CHECK_NEAR(blk->z_ref_m[j], z, 1e-15, "predicted z_t");
         CHECK(blk->zdot_ref_mps[j] == ref.zdot_t_mps, "reference zdot");
         struct tire_contact_input in = {x, z, ref.zdot_t_mps, ref.v_mps, ref.omega_radps};
-        double f, dz, dzd;
-        tire_vertical_force(m, &in, road, &f, &dz, &dzd, NULL, &err);
+        double f = NAN, dz = NAN, dzd = NAN;
+        CHECK(tire_vertical_force(m, &in, road, &f, &dz, &dzd, NULL, &err) == 0, "sample %d: %s",
+              j, err.msg);
         CHECK_NEAR(blk->fz_n[j], f, 1e-9 * f, "block force = force at the predicted state");
         CHECK_NEAR(blk->dfz_dz[j], dz, 1e-9 * fabs(dz), "block dF/dz");
         CHECK_NEAR(blk->dfz_dzdot[j], dzd, 1e-9 * fabs(dzd), "block dF/dzdot");
@@ -658,7 +661,7 @@ static void test_block(void)
           "road beyond the window rejected");
     CHECK(strncmp(err.msg, "tire: ", 6) == 0 && strstr(err.msg, "outside the road window"),
           "window error propagated: '%s'", err.msg);
-out:
+out_free_model_window_block:
     tire_model_free(m);
     free(road);
     free(blk);
