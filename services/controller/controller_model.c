@@ -4,7 +4,7 @@
  * with x the eq. 22 state (5 velocities in m/s, 4 deflections in m), K in
  * N/(m/s) and N/m, u in N, tau and the controller period P in s. The gains
  * come from a JSON file (the paper's K_t and K_c of Section 4.1 are presets in
- * deploy/gains/). Sign convention and delays: docs/model-controller.md.
+ * deploy/gains/). Sign convention and delays: docs/model.md.
  */
 #include "controller_model.h"
 
@@ -272,21 +272,21 @@ out_free_buf:
 
 /* delay_steps + 1 slots: the newest sample is written first, then the slot
  * delay_steps behind it is read, so delay_steps = 0 returns the new sample. */
-struct delay_line {
+struct controller_delay {
     int delay_steps;
     int head;        /* slot the next push writes */
     double *slots;   /* (delay_steps + 1) x IVES_NSTATE22, zero-initialised */
 };
 
-int delay_line_create(struct delay_line **out, int delay_steps, struct ives_err *err)
+int controller_delay_create(struct controller_delay **out, int delay_steps, struct ives_err *err)
 {
     if (!out)
-        return ives_err_set(err, "delay_line_create: NULL output pointer");
+        return ives_err_set(err, "controller_delay_create: NULL output pointer");
     *out = NULL;
-    if (delay_steps < 0 || delay_steps > DELAY_LINE_MAX_STEPS)
+    if (delay_steps < 0 || delay_steps > CONTROLLER_DELAY_MAX_STEPS)
         return ives_err_set(err, "delay line: delay_steps = %d, must be in 0..%d",
-                            delay_steps, DELAY_LINE_MAX_STEPS);
-    struct delay_line *d = calloc(1, sizeof *d);
+                            delay_steps, CONTROLLER_DELAY_MAX_STEPS);
+    struct controller_delay *d = calloc(1, sizeof *d);
     if (!d)
         return ives_err_set(err, "delay line: out of memory");
     d->delay_steps = delay_steps;
@@ -304,7 +304,7 @@ out_free_line:
     return -1;
 }
 
-void delay_line_free(struct delay_line *d)
+void controller_delay_free(struct controller_delay *d)
 {
     if (!d)
         return;
@@ -313,7 +313,7 @@ void delay_line_free(struct delay_line *d)
 }
 
 /* The sample the next push of x will return, without changing the line. */
-static const double *delay_line_peek(const struct delay_line *d, const double x[IVES_NSTATE22])
+static const double *controller_delay_peek(const struct controller_delay *d, const double x[IVES_NSTATE22])
 {
     if (d->delay_steps == 0)
         return x;
@@ -321,7 +321,7 @@ static const double *delay_line_peek(const struct delay_line *d, const double x[
     return d->slots + (size_t)oldest * IVES_NSTATE22;
 }
 
-const double *delay_line_push(struct delay_line *d, const double x[IVES_NSTATE22])
+const double *controller_delay_push(struct controller_delay *d, const double x[IVES_NSTATE22])
 {
     int nslots = d->delay_steps + 1;
     memcpy(d->slots + (size_t)d->head * IVES_NSTATE22, x, sizeof(double) * IVES_NSTATE22);
@@ -349,7 +349,7 @@ struct controller_model {
     double period_s;
     int64_t period_ns;
     int delay_steps;
-    struct delay_line *delay;
+    struct controller_delay *delay;
     int have_previous_input;
     int64_t previous_input_ns;
 };
@@ -385,9 +385,9 @@ int controller_model_create(struct controller_model **out, const struct controll
         return ives_err_set(err, "controller.u_max_n = %g, must be finite and > 0", u_max_n);
 
     double ratio = tau_s / period_s;
-    if (ratio > (double)DELAY_LINE_MAX_STEPS + 0.5)
+    if (ratio > (double)CONTROLLER_DELAY_MAX_STEPS + 0.5)
         return ives_err_set(err, "controller.tau_ms = %g is more than %d controller periods "
-                            "of %g ms", tau_s * 1e3, DELAY_LINE_MAX_STEPS, period_s * 1e3);
+                            "of %g ms", tau_s * 1e3, CONTROLLER_DELAY_MAX_STEPS, period_s * 1e3);
     double steps = round(ratio);
     /* The delay is realised in whole controller calls, so a fractional tau
      * would silently become a different delay. */
@@ -403,7 +403,7 @@ int controller_model_create(struct controller_model **out, const struct controll
     c->period_s = period_s;
     c->period_ns = period_ns;
     c->delay_steps = (int)steps;
-    if (delay_line_create(&c->delay, c->delay_steps, err) != 0) {
+    if (controller_delay_create(&c->delay, c->delay_steps, err) != 0) {
         ives_err_prefix(err, "controller.tau_ms = %g: ", tau_s * 1e3);
         goto out_free_model;
     }
@@ -418,7 +418,7 @@ void controller_model_free(struct controller_model *c)
 {
     if (!c)
         return;
-    delay_line_free(c->delay);
+    controller_delay_free(c->delay);
     free(c);
 }
 
@@ -453,7 +453,7 @@ int controller_step(struct controller_model *c, const struct ives_plant_state *i
     }
 
     /* Evaluated before the push so that a failure leaves the line untouched. */
-    const double *x = delay_line_peek(c->delay, in->x22);
+    const double *x = controller_delay_peek(c->delay, in->x22);
     double u_raw = 0.0;
     for (int i = 0; i < IVES_NSTATE22; i++)
         u_raw += c->k[i] * x[i];
@@ -462,7 +462,7 @@ int controller_step(struct controller_model *c, const struct ives_plant_state *i
                             "%lld ns", u_raw,
                             (long long)(in->t_ns - (int64_t)c->delay_steps * c->period_ns));
 
-    delay_line_push(c->delay, in->x22);
+    controller_delay_push(c->delay, in->x22);
     c->have_previous_input = 1;
     c->previous_input_ns = in->t_ns;
     out->t_ns = t_out_ns;

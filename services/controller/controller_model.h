@@ -2,7 +2,7 @@
  * controller_model: the ASS state feedback u = sat(K x(t - tau), u_max)
  * (paper eq. 29), with x the eq. 22 state and a pure delay tau.
  *
- * Sign convention (docs/model-controller.md): +u pushes the sprung mass up
+ * Sign convention (docs/model.md): +u pushes the sprung mass up
  * and the axle down, i.e. B_u = [+1/m_s 0 0 -1/m_ax 0 0 0 0 0]^T. The paper's
  * printed eq. 21 has -u on m_s; its published gains only damp the body with +u.
  * Units: K in N/(m/s) for the five velocities and N/m for the four
@@ -18,13 +18,7 @@
 
 #define CONTROLLER_NAME_MAX 128
 #define CONTROLLER_GAINS_FILE_MAX (1024 * 1024) /* bytes; larger gains files are refused */
-#define DELAY_LINE_MAX_STEPS 1000000            /* 1000 s at 1 ms: bounds the allocation */
-
-/* Defaults (docs/model-controller.md): tau is the extra pure delay beyond the
- * one-period exchange lag; u_max is chosen (the paper gives none). */
-#define CONTROLLER_DEFAULT_TAU_MS 0.0
-#define CONTROLLER_DEFAULT_PERIOD_MS 1.0
-#define CONTROLLER_DEFAULT_U_MAX_N 2500.0
+#define CONTROLLER_DELAY_MAX_STEPS 1000000            /* 1000 s at 1 ms: bounds the allocation */
 
 struct controller_gains {
     char name[CONTROLLER_NAME_MAX];   /* "name" of the gains file */
@@ -46,12 +40,12 @@ int controller_gains_load(const char *path, struct controller_gains *g, struct i
 
 /* A pure delay line of `delay_steps` samples of IVES_NSTATE22 values:
  * push(x_n) returns x_{n - delay_steps}, zeros (equilibrium) before the start;
- * delay_steps = 0 returns x_n itself. 0 <= delay_steps <= DELAY_LINE_MAX_STEPS.
+ * delay_steps = 0 returns x_n itself. 0 <= delay_steps <= CONTROLLER_DELAY_MAX_STEPS.
  * The returned array belongs to the line and is valid until the next push. */
-struct delay_line;
-int delay_line_create(struct delay_line **out, int delay_steps, struct ives_err *err);
-void delay_line_free(struct delay_line *d);
-const double *delay_line_push(struct delay_line *d, const double x[IVES_NSTATE22]);
+struct controller_delay;
+int controller_delay_create(struct controller_delay **out, int delay_steps, struct ives_err *err);
+void controller_delay_free(struct controller_delay *d);
+const double *controller_delay_push(struct controller_delay *d, const double x[IVES_NSTATE22]);
 
 /* Saturation to [-u_max, u_max]. */
 double controller_saturate(double u, double u_max);

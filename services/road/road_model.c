@@ -55,6 +55,7 @@ struct road_model {
     long long grid_i0;      /* grid sample j sits at (grid_i0 + j) * dx_m */
     long long grid_count;
     double *grid_z_m;
+    double level_m;        /* raw elevation at x = 0, subtracted from every read, m */
     /* csv */
     long long csv_count;
     double *csv_x_m;
@@ -506,6 +507,8 @@ static int road_csv_eval(const struct road_model *m, double x_m, double *z_m, st
 
 /* ---------- public ---------- */
 
+static int road_elevation_raw(const struct road_model *m, double x_m, double *z_m, struct ives_err *err);
+
 int road_model_create(struct road_model **out, const struct road_params *p,
                       double speed_mps, double x_min_m, double x_max_m,
                       struct ives_err *err)
@@ -524,6 +527,8 @@ int road_model_create(struct road_model **out, const struct road_params *p,
     if (p->profile == ROAD_PROFILE_ISO && road_iso_build(m, err) < 0)
         goto out_free_model;
     if (p->profile == ROAD_PROFILE_CSV && road_csv_load(m, err) < 0)
+        goto out_free_model;
+    if (x_min_m <= 0.0 && x_max_m >= 0.0 && road_elevation_raw(m, 0.0, &m->level_m, err) < 0)
         goto out_free_model;
     *out = m;
     return 0;
@@ -545,7 +550,7 @@ void road_model_free(struct road_model *m)
     free(m);
 }
 
-int road_elevation(const struct road_model *m, double x_m, double *z_m, struct ives_err *err)
+static int road_elevation_raw(const struct road_model *m, double x_m, double *z_m, struct ives_err *err)
 {
     if (!ives_finite(x_m))
         return ives_err_set(err, "road position must be finite, got %g", x_m);
@@ -575,6 +580,26 @@ int road_elevation(const struct road_model *m, double x_m, double *z_m, struct i
         return ives_err_set(err, "road.profile %d is not one of iso, sine, bump, csv", m->p.profile);
     }
     return 0;
+}
+
+/*
+ * Every profile is levelled so that z_r(0) = 0 at the wheel's start position.
+ * The plant starts at static equilibrium on a level road; a random or
+ * measured profile that starts 7 mm below the datum would otherwise throw
+ * the wheel off the road at t = 0. A constant offset changes no dynamics and
+ * no spectrum above 0 Hz.
+ */
+int road_elevation(const struct road_model *m, double x_m, double *z_m, struct ives_err *err)
+{
+    if (road_elevation_raw(m, x_m, z_m, err) < 0)
+        return -1;
+    *z_m -= m->level_m;
+    return 0;
+}
+
+double road_level_offset(const struct road_model *m)
+{
+    return m->level_m;
 }
 
 void road_range(const struct road_model *m, double *x_min_m, double *x_max_m)

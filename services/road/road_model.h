@@ -60,8 +60,12 @@ int road_model_create(struct road_model **out, const struct road_params *p,
                       struct ives_err *err);
 void road_model_free(struct road_model *m);
 
-/* Elevation at x (any x inside the built range), m. Fails outside it. */
+/* Elevation at x (any x inside the built range), m, levelled so that
+ * z_r(0) = 0 (the start position). Fails outside the range. */
 int road_elevation(const struct road_model *m, double x_m, double *z_m, struct ives_err *err);
+
+/* The constant subtracted by that levelling: the profile's own value at 0, m. */
+double road_level_offset(const struct road_model *m);
 
 /* Range the model was built for. */
 void road_range(const struct road_model *m, double *x_min_m, double *x_max_m);

@@ -1,7 +1,7 @@
 /*
  * srm_model: the 8/6 four-phase exterior-rotor switched reluctance in-wheel
  * motor of paper section 2.1 (eqs. 1-9) and its drive (soft current
- * chopping, speed loop). docs/model-srm.md gives every interpretation.
+ * chopping, speed loop). docs/model.md gives every interpretation.
  *
  *   eq. 1-2  L(theta, i) = L0(i) - L1(i) cos(Nr theta) + L2(i) cos(2 Nr theta),
  *            the incremental inductance dpsi/di, H

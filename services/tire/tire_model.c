@@ -9,7 +9,7 @@
  *  - RRM, eq. 12-14: rho = rho0 + z_r(x) - z_t + q_V1 omega^2,
  *    F_tzc = c3 rho^3 + c2 rho^2 + c1 rho for rho > 0. c1, c3 are eq. 14 as
  *    printed; c2 is the series inversion of the total tyre law (the printed
- *    q_Fzr2 is dimensionally inconsistent), see docs/model-tire.md.
+ *    q_Fzr2 is dimensionally inconsistent), see docs/model.md.
  *  - FRM, eq. 15-17: N_tr radial elements at the midpoints of
  *    [-alpha_c, alpha_c], alpha_c = asin(sigma_c / R_t), deflection
  *    gamma_i = R_t - (ring centre height - q(d_i)) / cos alpha_i, force

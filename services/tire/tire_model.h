@@ -56,7 +56,7 @@ struct tire_contact_input {
  * q[0] = q_Fzr1 (N/m), q[1] = q_Fzr2 (N/m^2), q[2] = q_Fzr3 (N/m^3).
  * q[0] and q[2] are as printed; q[1] is the dimensionally consistent
  * k_t (k_t q_Fz2 + q_Fzr1 q_Fz2) s / (k_t - q_Fz1 s)^2, s = 1 + q_V2 |omega|
- * (docs/model-tire.md). Meaningful only while k_t > q_Fz1 s. */
+ * (docs/model.md). Meaningful only while k_t > q_Fz1 s. */
 void tire_rrm_coefficients(const struct tire_params *p, double k_t, double omega_radps,
                            double q[3]);
 

@@ -23,9 +23,9 @@ static void test_delay_line_shift(void)
     const int delays[] = {0, 1, 2, 5, 40};
     for (size_t di = 0; di < sizeof delays / sizeof delays[0]; di++) {
         int d = delays[di];
-        struct delay_line *line = NULL;
+        struct controller_delay *line = NULL;
         struct ives_err err = {{0}};
-        CHECK(delay_line_create(&line, d, &err) == 0, "create d=%d: %s", d, err.msg);
+        CHECK(controller_delay_create(&line, d, &err) == 0, "create d=%d: %s", d, err.msg);
         if (!line)
             continue;
         const int n_total = d + 30;
@@ -38,7 +38,7 @@ static void test_delay_line_shift(void)
             double x[IVES_NSTATE22];
             for (int j = 0; j < IVES_NSTATE22; j++)
                 x[j] = n * 10.0 + j + 1.0 + (n == impulse_at ? 1000.0 : 0.0);
-            const double *y = delay_line_push(line, x);
+            const double *y = controller_delay_push(line, x);
             int src = n - d;
             for (int j = 0; j < IVES_NSTATE22; j++) {
                 double want = src < 0 ? 0.0
@@ -56,40 +56,40 @@ static void test_delay_line_shift(void)
         CHECK(zeros_ok, "d=%d: output before the start is not zero (equilibrium)", d);
         CHECK(impulse_seen_at == impulse_at + d, "d=%d: impulse pushed at %d came out at %d",
               d, impulse_at, impulse_seen_at);
-        delay_line_free(line);
+        controller_delay_free(line);
     }
 }
 
 static void test_delay_line_zeros_before_start(void)
 {
-    struct delay_line *line = NULL;
+    struct controller_delay *line = NULL;
     struct ives_err err = {{0}};
-    CHECK(delay_line_create(&line, 4, &err) == 0, "create: %s", err.msg);
+    CHECK(controller_delay_create(&line, 4, &err) == 0, "create: %s", err.msg);
     if (!line)
         return;
     double x[IVES_NSTATE22];
     for (int j = 0; j < IVES_NSTATE22; j++)
         x[j] = -7.5 + j;
     for (int n = 0; n < 4; n++) {
-        const double *y = delay_line_push(line, x);
+        const double *y = controller_delay_push(line, x);
         double sum_abs = 0.0;
         for (int j = 0; j < IVES_NSTATE22; j++)
             sum_abs += fabs(y[j]);
         CHECK(sum_abs == 0.0, "push %d of a delay of 4 returned a non-zero state", n);
     }
-    const double *y = delay_line_push(line, x);
+    const double *y = controller_delay_push(line, x);
     CHECK(y[0] == -7.5 && y[8] == 0.5, "5th push of a delay of 4 does not return the 1st sample");
-    delay_line_free(line);
+    controller_delay_free(line);
 }
 
 static void test_delay_line_rejects_bad_length(void)
 {
-    struct delay_line *line = (struct delay_line *)&line; /* overwritten with NULL on error */
+    struct controller_delay *line = (struct controller_delay *)&line; /* overwritten with NULL on error */
     struct ives_err err = {{0}};
-    CHECK(delay_line_create(&line, -1, &err) != 0, "negative delay accepted");
+    CHECK(controller_delay_create(&line, -1, &err) != 0, "negative delay accepted");
     CHECK(line == NULL, "output not cleared on error");
     CHECK(strstr(err.msg, "delay_steps") != NULL, "message: %s", err.msg);
-    CHECK(delay_line_create(&line, DELAY_LINE_MAX_STEPS + 1, &err) != 0,
+    CHECK(controller_delay_create(&line, CONTROLLER_DELAY_MAX_STEPS + 1, &err) != 0,
           "delay above the maximum accepted");
 }
 
@@ -305,7 +305,7 @@ static void test_presets_are_the_paper_numbers(void)
         CHECK(g.gamma == presets[p].gamma, "%s gamma %.17g", presets[p].file, g.gamma);
         CHECK(g.tau_max_ms == presets[p].tau_max_ms, "%s tau_max_ms %.17g",
               presets[p].file, g.tau_max_ms);
-        /* The sign argument of docs/model-controller.md: an upward body
+        /* The sign argument of docs/model.md: an upward body
          * velocity alone must give a downward (negative) u, i.e. damping when
          * +u acts upward on m_s. */
         struct controller_model *c = NULL;

@@ -189,8 +189,14 @@ static void test_natural_frequencies(enum plant_structure s)
     for (int i = 0; i < n; i++) {
         double f_eig = sqrt(w2[i]) / (2.0 * M_PI);
         double f_sim = simulate_mode(s, &p, phi, mass, i, f_eig, false, radial);
-        printf("  %-8s mode %d: eigen %.4f Hz, simulated %.4f Hz\n", ives_structure_name(s), i, f_eig,
+        double big = 0.0;
+        for (int j = 0; j < n; j++)
+            big = fmax(big, fabs(phi[j * n + i]));
+        printf("  %-8s mode %d: eigen %.4f Hz, simulated %.4f Hz, shape", ives_structure_name(s), i, f_eig,
                f_sim);
+        for (int j = 0; j < n; j++)
+            printf(" %s %+.3f", plant_dof_name(s, j), phi[j * n + i] / big);
+        printf("\n");
         CHECK(fabs(f_sim - f_eig) <= 0.01 * f_eig, "structure %d mode %d: %.5f Hz vs %.5f Hz",
               (int)s, i, f_sim, f_eig);
     }

@@ -231,7 +231,8 @@ static void test_iso_direct_sum(void)
         double x = 130.0 * (i + 0.37) / 600.0;  /* mostly between grid points */
         double z = 0.0;
         CHECK(road_elevation(m, x, &z, &err) == 0, "elevation: %s", err.msg);
-        double direct = eq11_direct_sum(m, p.harmonics, x);
+        /* the model levels the profile at x = 0 (z_r(0) = 0) */
+        double direct = eq11_direct_sum(m, p.harmonics, x) - road_level_offset(m);
         worst = worst_of(worst, fabs(z - direct));
     }
     CHECK(worst <= bound, "grid vs direct eq. 11 sum: %.3g m > bound %.3g m", worst, bound);
@@ -241,10 +242,13 @@ static void test_iso_direct_sum(void)
     double worst_grid = 0.0;
     for (int i = 0; i < 200; i++) {
         double x = 0.005 * (double)(i * 127 + 3);
-        double z = elevation(m, x), direct = eq11_direct_sum(m, p.harmonics, x);
+        double z = elevation(m, x), direct = eq11_direct_sum(m, p.harmonics, x) - road_level_offset(m);
         worst_grid = worst_of(worst_grid, fabs(z - direct));
     }
     CHECK(worst_grid < 1e-11, "recurrence vs direct sum on grid points: %.3g m", worst_grid);
+    CHECK(elevation(m, 0.0) == 0.0, "the profile is levelled at the start: z_r(0) = %g m", elevation(m, 0.0));
+    CHECK_NEAR(road_level_offset(m), eq11_direct_sum(m, p.harmonics, 0.0), 1e-11,
+               "the levelling offset is the eq. 11 sum at x = 0");
 
     /* Outside the built range the model refuses, naming the range. */
     double z;
