@@ -25,6 +25,7 @@ struct cfg_parse_ctx {
     FILE *fp;
     int line;             /* line inih is handling */
     bool *seen;           /* keys set by this file */
+    int error_line;       /* line of the first error the handler found */
     struct ives_err *err;
     bool failed;
 };
@@ -101,12 +102,13 @@ static int parse_int(const char *text, long *out, const char **why)
 static int check_range(const struct cfg_key *k, double v, const char *where, const char *text,
                        struct ives_err *err)
 {
+    const char *sep = k->unit[0] ? " " : "";
     if (v < k->min)
-        return ives_err_set(err, "%s: value '%s' is below the minimum %g %s", where, text,
-                            k->min, k->unit);
+        return ives_err_set(err, "%s: value '%s' is below the minimum %g%s%s", where, text,
+                            k->min, sep, k->unit);
     if (v > k->max)
-        return ives_err_set(err, "%s: value '%s' is above the maximum %g %s", where, text,
-                            k->max, k->unit);
+        return ives_err_set(err, "%s: value '%s' is above the maximum %g%s%s", where, text,
+                            k->max, sep, k->unit);
     return 0;
 }
 
@@ -270,26 +272,36 @@ static int cfg_handler(void *user, const char *section, const char *name, const 
     if (c->failed)
         return 1; /* keep only the first error; inih goes on reading */
     char where[CFG_PATH_MAX + 200];
+    if (section[0] == '\0') {
+        ives_err_set(c->err, "%s:%d: key '%s' appears before any [section]", c->path, c->line, name);
+        c->failed = true;
+        c->error_line = c->line;
+        return 0;
+    }
     if (!cfg_section_exists(c->t, section)) {
         ives_err_set(c->err, "%s:%d: unknown section [%s]", c->path, c->line, section);
         c->failed = true;
+        c->error_line = c->line;
         return 0;
     }
     int i = cfg_find(c->t, section, name);
     if (i < 0) {
         ives_err_set(c->err, "%s:%d: key '%s.%s': unknown key", c->path, c->line, section, name);
         c->failed = true;
+        c->error_line = c->line;
         return 0;
     }
     snprintf(where, sizeof where, "%s:%d: key '%s.%s'", c->path, c->line, section, name);
     if (c->seen[i]) {
         ives_err_set(c->err, "%s: set twice (an indented line continues the previous value)", where);
         c->failed = true;
+        c->error_line = c->line;
         return 0;
     }
     c->seen[i] = true;
     if (cfg_store(&c->t->keys[i], c->base, value, c->dir, where, c->err) < 0) {
         c->failed = true;
+        c->error_line = c->line;
         return 0;
     }
     snprintf(c->origins[i].where, sizeof c->origins[i].where, "%s:%d", c->path, c->line);
@@ -326,7 +338,9 @@ int cfg_parse_file(const struct cfg_table *t, void *base, struct cfg_origin *ori
         .line = 0, .seen = seen, .err = err, .failed = false,
     };
     int line = ini_parse_stream(cfg_reader, &c, cfg_handler, &c);
-    if (c.failed) {
+    /* inih reports the first malformed line, the handler the first bad key:
+     * whichever comes first in the file is the error to report */
+    if (c.failed && !(line > 0 && line < c.error_line)) {
         goto out_free_seen;
     } else if (line > 0) {
         ives_err_set(err, "%s:%d: malformed line (expected [section], key = value, or a comment)",

@@ -208,6 +208,15 @@ static int scenario_cross_check(struct ives_scenario *s, struct ives_err *err)
     if (s->srm.theta_on_deg >= s->srm.theta_off_deg)
         return ives_err_set(err, "%s: %g deg is not after srm.theta_on_deg = %g deg",
                             WHERE("srm", "theta_off_deg"), s->srm.theta_off_deg, s->srm.theta_on_deg);
+    /* the tyre reads the road up to sigma_c either side of the wheel centre,
+     * plus one grid step each way for the slope */
+    double reach = s->tire.sigma_c_m + 2.0 * s->road.dx_m;
+    if (s->road.window_back_m < reach)
+        return ives_err_set(err, "%s: %g m is shorter than the tyre's reach tire.sigma_c_m + 2 road.dx_m = %g m",
+                            WHERE("road", "window_back_m"), s->road.window_back_m, reach);
+    if (s->road.window_ahead_m < reach)
+        return ives_err_set(err, "%s: %g m is shorter than the tyre's reach tire.sigma_c_m + 2 road.dx_m = %g m",
+                            WHERE("road", "window_ahead_m"), s->road.window_ahead_m, reach);
     if (s->road.n_max_cpm <= s->road.n_min_cpm)
         return ives_err_set(err, "%s: %g cycle/m is not above road.n_min_cpm = %g cycle/m",
                             WHERE("road", "n_max_cpm"), s->road.n_max_cpm, s->road.n_min_cpm);

@@ -98,6 +98,10 @@ int main(int argc, char **argv)
         return 0;
     }
 
+    if (sim_report_check_paths(json, outdir, &err) < 0) {
+        fprintf(stderr, "ives-sim: %s\n", err.msg);
+        goto out_free_scenario;
+    }
     struct ives_run_spec specs[IVES_MAX_RUNS];
     int n_runs = ives_scenario_runs(&s, specs, IVES_MAX_RUNS, &err);
     if (n_runs < 0) {

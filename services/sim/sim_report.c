@@ -495,3 +495,55 @@ out_remove_tmp:
     remove_tree_files(tmp);
     return -1;
 }
+
+/* The folder a path lives in ("." for a bare name), into buf. */
+static void parent_dir(const char *path, char *buf, size_t len)
+{
+    const char *slash = strrchr(path, '/');
+    if (!slash) {
+        snprintf(buf, len, ".");
+    } else if (slash == path) {
+        snprintf(buf, len, "/");
+    } else {
+        size_t n = (size_t)(slash - path);
+        if (n >= len)
+            n = len - 1;
+        memcpy(buf, path, n);
+        buf[n] = '\0';
+    }
+}
+
+int sim_report_check_paths(const char *json, const char *outdir, struct ives_err *err)
+{
+    char dir[CFG_PATH_MAX];
+    if (json) {
+        parent_dir(json, dir, sizeof dir);
+        if (access(dir, W_OK) != 0)
+            return ives_err_set(err, "--json %s: cannot write into %s: %s", json, dir, strerror(errno));
+    }
+    if (outdir) {
+        struct stat st;
+        if (stat(outdir, &st) == 0) {
+            if (!S_ISDIR(st.st_mode) || access(outdir, W_OK) != 0)
+                return ives_err_set(err, "--out %s: not a writable folder", outdir);
+        } else {
+            /* created at the end, with its missing parents: the nearest
+             * existing ancestor must be writable */
+            char up[CFG_PATH_MAX];
+            snprintf(up, sizeof up, "%s", outdir);
+            for (;;) {
+                char parent[CFG_PATH_MAX];
+                parent_dir(up, parent, sizeof parent);
+                if (stat(parent, &st) == 0) {
+                    if (!S_ISDIR(st.st_mode) || access(parent, W_OK) != 0)
+                        return ives_err_set(err, "--out %s: cannot create it in %s", outdir, parent);
+                    break;
+                }
+                if (strcmp(parent, up) == 0 || strcmp(parent, ".") == 0 || strcmp(parent, "/") == 0)
+                    break;
+                snprintf(up, sizeof up, "%s", parent);
+            }
+        }
+    }
+    return 0;
+}

@@ -20,6 +20,9 @@ void sim_report_tables(FILE *out, const struct ives_scenario *s,
 int sim_report_json(const char *path, const struct ives_scenario *s,
                     const struct sim_run_result *runs, int n_runs, struct ives_err *err);
 
+/* Checks, before any run, that --json and --out can be written. */
+int sim_report_check_paths(const char *json, const char *outdir, struct ives_err *err);
+
 /* Writes CSV time series, spectra and PNG plots into dir (created if needed). */
 int sim_report_outdir(const char *dir, const struct ives_scenario *s,
                       const struct sim_run_result *runs, int n_runs, struct ives_err *err);

@@ -65,6 +65,15 @@ expect_error cross_check "$tmp/window.ini:3: key 'run.rms_end_s': 2 s is beyond 
 scenario "$tmp/tau.ini" "[controller]" "tau_ms = 15.5"
 expect_error tau_multiple "$tmp/tau.ini:2: key 'controller.tau_ms': 15.5 ms is not a whole multiple of the controller period 1 ms" "$tmp/tau.ini"
 
+scenario "$tmp/nosection.ini" "seed = 3"
+expect_error key_before_section "$tmp/nosection.ini:1: key 'seed' appears before any [section]" "$tmp/nosection.ini"
+
+scenario "$tmp/unterminated.ini" "[run" "duration_s = 1.0"
+expect_error unterminated_section "$tmp/unterminated.ini:1: malformed line" "$tmp/unterminated.ini"
+
+expect_error window_too_short "key 'road.window_ahead_m': 0 m is shorter than the tyre's reach" "$paper" \
+    --set road.window_ahead_m=0
+
 expect_error set_not_integer "--set key 'run.exchange_us': value 'abc' is not an integer" "$paper" --set run.exchange_us=abc
 expect_error set_unknown "--set road.nope=1: key 'road.nope': unknown key" "$paper" --set road.nope=1
 expect_error set_syntax "--set runduration: expected section.key=value" "$paper" --set runduration
@@ -75,5 +84,11 @@ expect_error missing_gains "nope.json" "$paper" --set "case3.gains=$tmp/nope.jso
 printf '{"name": "x", "K": [1, 2, 3]}\n' >"$tmp/short.json"
 expect_error short_gains "'K'" "$paper" --set "case4.gains=$tmp/short.json" --set run.duration_s=0.1 \
     --set run.rms_start_s=0 --set run.rms_end_s=0.1
+
+# an output that cannot be written is refused before any run
+rm -f "$tmp/stdout"
+"$sim" "$paper" --json "$tmp/no/such/dir/r.json" >"$tmp/stdout" 2>"$tmp/stderr"
+[ $? -ne 0 ] && grep -qF -- "--json $tmp/no/such/dir/r.json: cannot write into" "$tmp/stderr" && [ ! -s "$tmp/stdout" ]
+check "unwritable --json refused before the runs: $(head -c 120 "$tmp/stderr")" $?
 
 finish

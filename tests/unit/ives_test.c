@@ -1,6 +1,8 @@
 /* ives_test: summary and exit code of a unit-test executable. */
 #include "ives_test.h"
 
+#include <stdlib.h>
+
 #include "ives_scenario.h"
 
 int ives_test_failures = 0;
@@ -31,4 +33,15 @@ const struct ives_scenario *ives_test_defaults(void)
         loaded = 1;
     }
     return &s;
+}
+
+char *ives_test_mkdtemp(char *buf, size_t len, const char *stem)
+{
+    const char *base = getenv("TMPDIR");
+    if (!base || !base[0])
+        base = "/tmp";
+    int n = snprintf(buf, len, "%s/%s-XXXXXX", base, stem);
+    if (n < 0 || (size_t)n >= len)
+        return NULL;
+    return mkdtemp(buf);
 }

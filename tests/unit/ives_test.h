@@ -2,6 +2,7 @@
 #ifndef IVES_TEST_H
 #define IVES_TEST_H
 
+#include <stddef.h>
 #include <stdio.h>
 
 extern int ives_test_failures;
@@ -26,6 +27,10 @@ extern int ives_test_checks;
 /* The scenario defaults (ives_scenario.c): the one source of every default value. */
 struct ives_scenario;
 const struct ives_scenario *ives_test_defaults(void);
+
+/* A new private folder under $TMPDIR (or /tmp) named stem-XXXXXX, into buf;
+ * returns buf, or NULL on failure. */
+char *ives_test_mkdtemp(char *buf, size_t len, const char *stem);
 
 /* Prints the summary line and returns the exit code for main(). */
 int ives_test_finish(const char *suite);

@@ -267,7 +267,7 @@ static void test_controller_create_checks(void)
 
 /* ------------------------------------------------------------ gains files */
 
-static char tmp_dir[64];
+static char tmp_dir[200];
 
 static void preset_path(char *buf, size_t n, const char *file)
 {
@@ -460,8 +460,7 @@ int main(void)
     test_controller_create_checks();
     test_presets_are_the_paper_numbers();
 
-    snprintf(tmp_dir, sizeof tmp_dir, "/tmp/ives-test-controller-XXXXXX");
-    if (!mkdtemp(tmp_dir)) {
+    if (!ives_test_mkdtemp(tmp_dir, sizeof tmp_dir, "ives-test-controller")) {
         CHECK(0, "mkdtemp failed");
     } else {
         test_gains_rejected();

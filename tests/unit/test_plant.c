@@ -386,6 +386,91 @@ static void test_eq23_matches_rhs(void)
     plant_model_free(m);
 }
 
+/* A tyre block at the static load with constant longitudinal coefficients. */
+static void wheel_tire_block(struct ives_tire_block *b, int64_t t0_ns, double span_s, double load, double mu,
+                             double dmu_domega, double dmu_dv, double omega_ref, double v_ref)
+{
+    linear_tire_block(b, t0_ns, span_s, load, 0.0);
+    b->mu_x = mu;
+    b->dmu_domega = dmu_domega;
+    b->dmu_dv = dmu_dv;
+    b->omega_ref = omega_ref;
+    b->v_ref = v_ref;
+}
+
+/* Eq. 10 and the forward motion: (1) with no longitudinal force the wheel
+ * spins up at exactly (T - mu R W)/I and the vehicle keeps its speed;
+ * (2) whatever the slip force, I dw + R m dv = (T - mu R W) dt (F_x is
+ * internal to wheel + vehicle); (3) with a stiff slip law wheel and vehicle
+ * settle to one acceleration a = (T - M_r) / (I/R + m R). */
+static void test_wheel_rotation(void)
+{
+    enum plant_structure s = PLANT_DVAS;
+    struct plant_params p = default_plant();
+    struct wheel_params w = ives_test_defaults()->wheel;
+    double load = static_load(s, &p);
+    const double torque = 30.0, v0 = 40.0, dt = 1e-3;
+    double radial[IVES_NPHASE] = {0, 0, 0, 0};
+    const double m_r = w.mu_rr * w.r_t * load;
+
+    for (int variant = 0; variant < 3; variant++) {
+        struct ives_err err;
+        struct plant_model *m = NULL;
+        CHECK(plant_model_create(&m, s, &p, &w, false, 0.8e-3, load, v0, 0, &err) == 0, "create: %s", err.msg);
+        if (!m)
+            return;
+        struct ives_plant_state st0, st;
+        plant_output(m, &st0);
+        double a_prev = 0.0, v_prev = st0.v_mps;
+        for (int k = 0; k < 2000; k++) {
+            int64_t t = (int64_t)k * 1000000;
+            struct ives_tire_block tb;
+            struct ives_srm_block sb;
+            constant_srm_block(&sb, t, dt, radial);
+            sb.torque_nm[0] = sb.torque_nm[1] = torque;
+            if (variant == 0)
+                wheel_tire_block(&tb, t, dt, load, 0.0, 0.0, 0.0, 0.0, 0.0);
+            else if (variant == 1)
+                wheel_tire_block(&tb, t, dt, load, 0.02, 0.004, -0.004 * w.r_t, v0 / w.r_t, v0);
+            else {
+                /* slip stiffness of B C D = 19 per unit slip, linearised at the current state */
+                plant_output(m, &st);
+                double kappa = (st.omega_radps * w.r_t - st.v_mps) / st.v_mps;
+                double c = 19.0;
+                wheel_tire_block(&tb, t, dt, load, c * kappa, c * w.r_t / st.v_mps,
+                                 -c * st.omega_radps * w.r_t / (st.v_mps * st.v_mps), st.omega_radps, st.v_mps);
+            }
+            if (plant_step(m, &sb, &tb, NULL, t + 1000000, 0.0, NULL, NULL, &err) < 0) {
+                CHECK(0, "plant_step: %s", err.msg);
+                break;
+            }
+            plant_output(m, &st);
+            a_prev = (st.v_mps - v_prev) / dt;
+            v_prev = st.v_mps;
+        }
+        plant_output(m, &st);
+        double t_end = 2.0;
+        if (variant == 0) {
+            CHECK_NEAR(st.omega_radps, st0.omega_radps + (torque - m_r) / w.i_t * t_end,
+                       1e-6 * st0.omega_radps, "free wheel spins up at (T - M_r)/I");
+            CHECK_NEAR(st.v_mps, v0, 1e-9, "no F_x: the vehicle keeps its speed");
+        } else if (variant == 1) {
+            double lhs = w.i_t * (st.omega_radps - st0.omega_radps) + w.r_t * w.m_quarter * (st.v_mps - v0);
+            CHECK_NEAR(lhs, (torque - m_r) * t_end, 1e-6 * (torque - m_r) * t_end,
+                       "I dw + R m dv = (T - M_r) dt whatever F_x");
+        } else {
+            double a = (torque - m_r) / (w.i_t / w.r_t + w.m_quarter * w.r_t);
+            printf("  wheel: settled acceleration %.6f m/s^2, expected %.6f\n", a_prev, a);
+            CHECK_NEAR(a_prev, a, 1e-3 * a, "wheel and vehicle settle to one acceleration");
+            /* the slip that carries F_x = m a on the linear slip law F_x = c kappa F_z */
+            double kappa = (st.omega_radps * w.r_t - st.v_mps) / st.v_mps;
+            double kappa_expected = w.m_quarter * a / (19.0 * load);
+            CHECK_NEAR(kappa, kappa_expected, 1e-2 * kappa_expected, "settled slip carries m a");
+        }
+        plant_model_free(m);
+    }
+}
+
 int main(void)
 {
     test_natural_frequencies(PLANT_PASSIVE);
@@ -395,5 +480,6 @@ int main(void)
     test_rest_and_decay(PLANT_DVAS);
     test_rest_and_decay(PLANT_ASS_DVAS);
     test_eq23_matches_rhs();
+    test_wheel_rotation();
     return ives_test_finish("plant");
 }

@@ -373,8 +373,8 @@ static void test_simple_profiles(void)
         m = NULL;
     }
 
-    char dir[] = "/tmp/road-test-XXXXXX";
-    if (!mkdtemp(dir)) {
+    char dir[200];
+    if (!ives_test_mkdtemp(dir, sizeof dir, "road-test")) {
         CHECK(0, "mkdtemp failed");
         return;
     }
