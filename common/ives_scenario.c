@@ -7,6 +7,7 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -131,6 +132,17 @@ static const struct cfg_key scenario_keys[] = {
     KD("controller", "tau_ms", controller.tau_ms, 0.0, 0.0, 1000.0, "ms", "extra pure delay of the Table 2 runs"),
     KD("controller", "u_max_n", controller.u_max_n, 2500.0, 1.0, 1e6, "N", "actuator force limit"),
     KI("controller", "period_steps", controller.period_steps, 1, 1, 1000, "steps", "controller period in base steps"),
+    KD("controller", "z1_max_m", controller.z1_max_m, 0.08, 1e-4, 1.0, "m", "suspension travel limit z_1max (eq. 24)"),
+    KD("controller", "z2_max_m", controller.z2_max_m, 2.15e-3, 1e-6, 0.1, "m", "tyre deflection limit z_2max (eq. 24)"),
+
+    /* H-infinity synthesis (ives-synth) */
+    KD("synth", "tau_max_ms", synth.tau_max_ms, 40.0, 0.01, 1000.0, "ms", "delay bound of the delay-dependent design"),
+    KD("synth", "rho_min", synth.rho_min, 1.0, 1e-12, 1e12, "", "smallest rho of eqs. 32 and 34 tried"),
+    KD("synth", "rho_max", synth.rho_max, 1e4, 1e-12, 1e12, "", "largest rho tried"),
+    KI("synth", "rho_points", synth.rho_points, 5, 1, 100, "", "log-spaced rho values tried"),
+    KD("synth", "eta_min", synth.eta_min, 1e-2, 1e-9, 1e9, "", "smallest eta of the eq. 31 search"),
+    KD("synth", "eta_max", synth.eta_max, 1e3, 1e-9, 1e9, "", "largest eta of the eq. 31 search"),
+    KI("synth", "eta_points", synth.eta_points, 9, 1, 200, "", "log-spaced eta values tried"),
 
     /* the four cases of the paper */
     CASE_KEYS(0, "case1", "passive", ""),
@@ -217,6 +229,12 @@ static int scenario_cross_check(struct ives_scenario *s, struct ives_err *err)
     if (s->road.window_ahead_m < reach)
         return ives_err_set(err, "%s: %g m is shorter than the tyre's reach tire.sigma_c_m + 2 road.dx_m = %g m",
                             WHERE("road", "window_ahead_m"), s->road.window_ahead_m, reach);
+    if (s->synth.rho_max < s->synth.rho_min)
+        return ives_err_set(err, "%s: %g is below synth.rho_min = %g", WHERE("synth", "rho_max"),
+                            s->synth.rho_max, s->synth.rho_min);
+    if (s->synth.eta_max < s->synth.eta_min)
+        return ives_err_set(err, "%s: %g is below synth.eta_min = %g", WHERE("synth", "eta_max"),
+                            s->synth.eta_max, s->synth.eta_min);
     if (s->road.n_max_cpm <= s->road.n_min_cpm)
         return ives_err_set(err, "%s: %g cycle/m is not above road.n_min_cpm = %g cycle/m",
                             WHERE("road", "n_max_cpm"), s->road.n_max_cpm, s->road.n_min_cpm);
@@ -341,4 +359,28 @@ int ives_scenario_runs(const struct ives_scenario *s, struct ives_run_spec *runs
             return -1;
     }
     return n;
+}
+
+/* The parameters the eq. 23/27 design model is built from, as text, hashed
+ * with FNV-1a 64: a gains file records the hash of the plant it was designed for. */
+void ives_plant_hash(const struct ives_scenario *s, char out[IVES_PLANT_HASH_LEN])
+{
+    const struct plant_params *p = &s->plant;
+    const struct { const char *key; double v; } vals[] = {
+        {"plant.m_s", p->m_s}, {"plant.m_mr", p->m_mr}, {"plant.m_ms", p->m_ms}, {"plant.m_ax", p->m_ax},
+        {"plant.m_t", p->m_t}, {"plant.k_s", p->k_s}, {"plant.c_s", p->c_s}, {"plant.k_b", p->k_b},
+        {"plant.k_d", p->k_d}, {"plant.c_d", p->c_d}, {"plant.k_t", p->k_t}, {"plant.c_t", p->c_t},
+        {"controller.u_max_n", s->controller.u_max_n}, {"controller.z1_max_m", s->controller.z1_max_m},
+        {"controller.z2_max_m", s->controller.z2_max_m},
+    };
+    uint64_t h = 1469598103934665603ULL;
+    for (size_t i = 0; i < sizeof vals / sizeof vals[0]; i++) {
+        char text[96];
+        int n = snprintf(text, sizeof text, "%s=%.17g;", vals[i].key, vals[i].v);
+        for (int c = 0; c < n && c < (int)sizeof text; c++) {
+            h ^= (unsigned char)text[c];
+            h *= 1099511628211ULL;
+        }
+    }
+    snprintf(out, IVES_PLANT_HASH_LEN, "fnv1a64:%016llx", (unsigned long long)h);
 }

@@ -36,6 +36,18 @@ struct ives_controller_params {
     double tau_ms;            /* extra pure delay of the Table 2 runs, ms */
     double u_max_n;           /* actuator limit, N */
     int period_steps;         /* controller period in base steps */
+    double z1_max_m;          /* suspension travel limit z_1max of eq. 24, m */
+    double z2_max_m;          /* tyre deflection limit z_2max of eq. 24, m */
+};
+
+struct ives_synth_params {
+    double tau_max_ms;        /* delay bound of the delay-dependent design, ms */
+    double rho_min;           /* rho search range of eqs. 32 and 34, - */
+    double rho_max;
+    int rho_points;           /* log-spaced rho values tried */
+    double eta_min;           /* eta search range of eq. 31, - */
+    double eta_max;
+    int eta_points;           /* log-spaced eta values tried */
 };
 
 struct ives_case_params {
@@ -61,6 +73,7 @@ struct ives_scenario {
     struct plant_params plant;
     struct wheel_params wheel;
     struct ives_controller_params controller;
+    struct ives_synth_params synth;
     struct ives_case_params cases[IVES_NCASES];
     struct ives_table_params tables;
     struct cfg_origin *origins;   /* one per key of ives_scenario_table() */
@@ -91,6 +104,12 @@ const char *ives_structure_name(int structure);
 
 /* Static tyre load: g times the sum of the structure's masses, N. */
 double ives_static_load(const struct ives_scenario *s, int structure);
+
+#define IVES_PLANT_HASH_LEN 32
+
+/* "fnv1a64:<16 hex digits>" of the design-model parameters (plant.* masses,
+ * springs and dampers, controller.u_max_n, z1_max_m, z2_max_m). */
+void ives_plant_hash(const struct ives_scenario *s, char out[IVES_PLANT_HASH_LEN]);
 
 /* Time helpers in integer nanoseconds. */
 int64_t ives_exchange_ns(const struct ives_scenario *s);

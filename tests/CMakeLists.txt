@@ -4,7 +4,7 @@ foreach(src ${IVES_UNIT_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/unit/ives_test.c)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit)
-  target_link_libraries(${name} PRIVATE ives_plant ives_tire ives_road ives_srm
+  target_link_libraries(${name} PRIVATE ives_synth ives_sim ives_plant ives_tire ives_road ives_srm
     ives_controller ives_common PkgConfig::FFTW3 PkgConfig::LAPACKE)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 120

@@ -1,4 +1,19 @@
-# controller model: pure physics, no DDS, unit-tested on its own.
-add_library(ives_controller STATIC controller_model.c)
+# controller model: pure physics, no DDS, unit-tested on its own; plus the LMI
+# layer over CSDP and the loop analysis used by the synthesis.
+set(IVES_CONTROLLER_SOURCES controller_model.c)
+foreach(src lmi_sdp.c loop_analysis.c)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    list(APPEND IVES_CONTROLLER_SOURCES ${src})
+  endif()
+endforeach()
+add_library(ives_controller STATIC ${IVES_CONTROLLER_SOURCES})
 target_include_directories(ives_controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ives_controller PUBLIC ives_common m)
+target_link_libraries(ives_controller PUBLIC ives_common PkgConfig::LAPACKE sdp lapack blas m)
+
+# H-infinity synthesis from eqs. 31-34 (needs the plant and tyre models).
+add_library(ives_synth STATIC synth_model.c)
+target_link_libraries(ives_synth PUBLIC ives_controller ives_plant ives_tire ives_common
+  PkgConfig::LAPACKE m)
+
+add_executable(ives-synth synth_main.c)
+target_link_libraries(ives-synth PRIVATE ives_synth ives_sim)

@@ -147,6 +147,39 @@ static int controller_parse_k(const char *path, const cJSON *item, double k[IVES
     return 0;
 }
 
+/* The solver record ives-synth writes: {"name", "status", "status_text",
+ * "rel_gap", "primal_obj", "dual_obj"}; only status and rel_gap are kept. */
+static int controller_parse_solver(const char *path, const cJSON *obj, struct controller_gains *g,
+                                   struct ives_err *err)
+{
+    if (!cJSON_IsObject(obj))
+        return ives_err_set(err, "%s: key 'solver': is a %s, expected an object", path,
+                            controller_json_type(obj));
+    const cJSON *item;
+    cJSON_ArrayForEach(item, obj) {
+        const char *key = item->string ? item->string : "";
+        if (strcmp(key, "name") == 0 || strcmp(key, "status_text") == 0) {
+            if (!cJSON_IsString(item))
+                return ives_err_set(err, "%s: key 'solver.%s': expected a string", path, key);
+        } else if (strcmp(key, "status") == 0) {
+            if (!cJSON_IsNumber(item) || item->valuedouble != (double)(int)item->valuedouble)
+                return ives_err_set(err, "%s: key 'solver.status': expected an integer", path);
+            g->solver_status = (int)item->valuedouble;
+        } else if (strcmp(key, "rel_gap") == 0 || strcmp(key, "primal_obj") == 0 ||
+                   strcmp(key, "dual_obj") == 0) {
+            double v = NAN;
+            if (controller_parse_optional_number(path, item, key, &v, err) != 0)
+                return -1;
+            if (strcmp(key, "rel_gap") == 0)
+                g->solver_rel_gap = v;
+        } else {
+            return ives_err_set(err, "%s: unknown key 'solver.%.64s' (allowed: name, status, "
+                                "status_text, rel_gap, primal_obj, dual_obj)", path, key);
+        }
+    }
+    return 0;
+}
+
 static int controller_parse_gains(const char *path, const cJSON *root,
                                   struct controller_gains *g, struct ives_err *err)
 {
@@ -155,6 +188,7 @@ static int controller_parse_gains(const char *path, const cJSON *root,
                             "'name' and 'K'", path, controller_json_type(root));
 
     int seen_name = 0, seen_k = 0, seen_gamma = 0, seen_tau = 0, seen_source = 0;
+    int seen_hash = 0, seen_eta = 0, seen_rho = 0, seen_solver = 0;
     const cJSON *item;
     cJSON_ArrayForEach(item, root) {
         const char *key = item->string ? item->string : "";
@@ -164,9 +198,13 @@ static int controller_parse_gains(const char *path, const cJSON *root,
         else if (strcmp(key, "gamma") == 0) seen = &seen_gamma;
         else if (strcmp(key, "tau_max_ms") == 0) seen = &seen_tau;
         else if (strcmp(key, "source") == 0) seen = &seen_source;
+        else if (strcmp(key, "plant_hash") == 0) seen = &seen_hash;
+        else if (strcmp(key, "eta") == 0) seen = &seen_eta;
+        else if (strcmp(key, "rho") == 0) seen = &seen_rho;
+        else if (strcmp(key, "solver") == 0) seen = &seen_solver;
         else
             return ives_err_set(err, "%s: unknown key '%.64s' (allowed: name, K, gamma, "
-                                "tau_max_ms, source)", path, key);
+                                "tau_max_ms, source, plant_hash, eta, rho, solver)", path, key);
         /* cJSON keeps duplicates; the second would silently win or lose. */
         if (*seen)
             return ives_err_set(err, "%s: key '%s' appears more than once", path, key);
@@ -199,6 +237,21 @@ static int controller_parse_gains(const char *path, const cJSON *root,
             if (!(g->tau_max_ms >= 0.0))
                 return ives_err_set(err, "%s: key 'tau_max_ms': is %g, must be >= 0",
                                     path, g->tau_max_ms);
+        } else if (seen == &seen_hash) {
+            if (!cJSON_IsString(item) || strlen(item->valuestring) >= CONTROLLER_HASH_MAX ||
+                item->valuestring[0] == '\0')
+                return ives_err_set(err, "%s: key 'plant_hash': expected a non-empty string of at "
+                                    "most %d characters", path, CONTROLLER_HASH_MAX - 1);
+            memcpy(g->plant_hash, item->valuestring, strlen(item->valuestring) + 1);
+        } else if (seen == &seen_eta || seen == &seen_rho) {
+            double *dst = seen == &seen_eta ? &g->eta : &g->rho;
+            if (controller_parse_optional_number(path, item, key, dst, err) != 0)
+                return -1;
+            if (!(*dst > 0.0))
+                return ives_err_set(err, "%s: key '%s': is %g, must be > 0", path, key, *dst);
+        } else if (seen == &seen_solver) {
+            if (controller_parse_solver(path, item, g, err) != 0)
+                return -1;
         } else {
             if (!cJSON_IsString(item))
                 return ives_err_set(err, "%s: key 'source': is a %s, expected a string",
@@ -257,6 +310,10 @@ int controller_gains_load(const char *path, struct controller_gains *g, struct i
     memset(&parsed, 0, sizeof parsed);
     parsed.gamma = NAN;
     parsed.tau_max_ms = NAN;
+    parsed.eta = NAN;
+    parsed.rho = NAN;
+    parsed.solver_status = -1;
+    parsed.solver_rel_gap = NAN;
     if (controller_parse_gains(path, root, &parsed, err) != 0)
         goto out_free_json;
     *g = parsed;

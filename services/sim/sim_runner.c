@@ -349,8 +349,20 @@ int sim_load_gains(const struct ives_scenario *s, struct controller_gains gains[
                    struct ives_err *err)
 {
     memset(gains, 0, sizeof(struct controller_gains) * IVES_NCASES);
-    for (int c = 0; c < IVES_NCASES; c++)
-        if (s->cases[c].gains[0] && controller_gains_load(s->cases[c].gains, &gains[c], err) < 0)
+    char hash[IVES_PLANT_HASH_LEN];
+    ives_plant_hash(s, hash);
+    for (int c = 0; c < IVES_NCASES; c++) {
+        if (!s->cases[c].gains[0])
+            continue;
+        if (controller_gains_load(s->cases[c].gains, &gains[c], err) < 0)
             return ives_err_prefix(err, "case%d.gains: ", c + 1);
+        /* Gains designed by ives-synth carry the hash of their design model;
+         * the published presets carry none (they come from the paper's model). */
+        if (gains[c].plant_hash[0] && strcmp(gains[c].plant_hash, hash) != 0)
+            return ives_err_set(err, "case%d.gains: %s was designed for the plant %s, but this "
+                                "scenario's plant is %s (plant.*, controller.u_max_n, z1_max_m, "
+                                "z2_max_m differ); run ives-synth on this scenario",
+                                c + 1, s->cases[c].gains, gains[c].plant_hash, hash);
+    }
     return 0;
 }
