@@ -138,11 +138,11 @@ static const struct cfg_key scenario_keys[] = {
     /* H-infinity synthesis (ives-synth) */
     KD("synth", "tau_max_ms", synth.tau_max_ms, 40.0, 0.01, 1000.0, "ms", "delay bound of the delay-dependent design"),
     KD("synth", "rho_min", synth.rho_min, 1.0, 1e-12, 1e12, "", "smallest rho of eqs. 32 and 34 tried"),
-    KD("synth", "rho_max", synth.rho_max, 1e4, 1e-12, 1e12, "", "largest rho tried"),
-    KI("synth", "rho_points", synth.rho_points, 5, 1, 100, "", "log-spaced rho values tried"),
+    KD("synth", "rho_max", synth.rho_max, 100.0, 1e-12, 1e12, "", "largest rho tried"),
+    KI("synth", "rho_points", synth.rho_points, 2, 1, 100, "", "log-spaced rho values tried"),
     KD("synth", "eta_min", synth.eta_min, 1e-2, 1e-9, 1e9, "", "smallest eta of the eq. 31 search"),
     KD("synth", "eta_max", synth.eta_max, 1e3, 1e-9, 1e9, "", "largest eta of the eq. 31 search"),
-    KI("synth", "eta_points", synth.eta_points, 9, 1, 200, "", "log-spaced eta values tried"),
+    KI("synth", "eta_points", synth.eta_points, 5, 1, 200, "", "log-spaced eta values tried"),
 
     /* the four cases of the paper */
     CASE_KEYS(0, "case1", "passive", ""),

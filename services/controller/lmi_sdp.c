@@ -11,7 +11,7 @@
  * a = the objective coefficients, one CSDP block per LMI with
  *   C = F0 + margin I,   A_k = -dF/dy_k,
  * so that Z = -F(y) - margin I and CSDP's dual objective a^T y is exactly
- * the minimised objective. See docs/controller-lmi.md.
+ * the minimised objective. See docs/controller.md.
  */
 #include "lmi_sdp.h"
 

@@ -91,7 +91,7 @@ int lmi_evaluate(const struct lmi_problem *p, int lmi, double *f, int *n, struct
  * as its scale. The LMI holds when *max_eig <= -margin. CSDP's status alone
  * does not guarantee this: its tolerances are relative to ||F0 + margin I||,
  * so on badly scaled LMIs a "solved" point can violate the LMI by about
- * 1e-8 (1 + ||F0 + margin I||_F) (see docs/controller-lmi.md).
+ * 1e-8 (1 + ||F0 + margin I||_F) (see docs/controller.md).
  */
 int lmi_max_eig(const struct lmi_problem *p, int lmi, double *max_eig, double *max_abs_eig,
                 struct ives_err *err);

@@ -9,7 +9,7 @@
  *    crossovers |L(jw_c)| = 1;
  *  - H-infinity norm at tau = 0 of G(s) = (C + D K)(sI - A - B_u K)^-1 B_w,
  *    sup over w of its largest singular value (LAPACKE_zgesvd).
- * Definitions, algorithm and assumptions: docs/controller-loop.md.
+ * Definitions, algorithm and assumptions: docs/controller.md.
  * Units: w in rad/s, f in Hz, tau in s, eigenvalues in 1/s.
  */
 #include "loop_analysis.h"

@@ -36,7 +36,7 @@ struct loop_report {
     int n_crossovers;
     double hinf_norm;         /* sup over w of sigma_max(G_zw(jw)) at tau = 0 (+INF if unstable) */
     double hinf_peak_hz;
-    /* Band diagnostics (docs/controller-loop.md). |L| at f_min: >= 1 means a
+    /* Band diagnostics (docs/controller.md). |L| at f_min: >= 1 means a
      * crossover below f_min is possible and was not searched (normal for a
      * free mode or integral action, where |L| -> inf as w -> 0). The crossover
      * search goes up to search_f_max_hz: f_max_hz, or, when |L(f_max)| > 1,

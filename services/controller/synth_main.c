@@ -32,10 +32,13 @@
 #define SYNTH_MAX_SETS 128
 #define SYNTH_F_MIN_HZ 1e-3
 #define SYNTH_F_MAX_HZ 5e3
+#define SYNTH_TAU_BISECTIONS 10
 
 static void synth_usage(FILE *f)
 {
-    fprintf(f, "usage: ives-synth SCENARIO.ini [--set section.key=value ...] [--out DIR]\n"
+    fprintf(f, "usage: ives-synth SCENARIO.ini [--set section.key=value ...] [--out DIR] [--largest-tau]\n"
+               "       --largest-tau  if eqs. 31-32 are infeasible at synth.tau_max_ms, bisect the largest\n"
+               "                      tau_max they certify and write K_t for it\n"
                "       ives-synth --check GAINS.json [SCENARIO.ini] [--set section.key=value ...] [--json FILE]\n");
 }
 
@@ -106,8 +109,8 @@ static void print_gains(const char *label, const struct synth_gains *g)
 static void print_trial(void *user, const struct synth_gains *g)
 {
     (void)user;
-    printf("  %-10.4g %-10.4g %-7d %-12.6g %-10.3g %s\n", g->rho, g->eta, g->solver.status, g->gamma,
-           g->lmi_max_eig, synth_feasible(g) ? "feasible" : "-");
+    printf("  %-10.4g %-10.4g %-7d %-6d %-12.6g %-10.3g %s\n", g->rho, g->eta, g->solver.status,
+           g->solver.iterations, g->gamma, g->lmi_max_eig, synth_feasible(g) ? "feasible" : "-");
 }
 
 static int write_one(const char *outdir, const char *name, const char *what, const char *scenario_path,
@@ -130,7 +133,8 @@ static int write_one(const char *outdir, const char *name, const char *what, con
     return 0;
 }
 
-static int synth_run(const struct ives_scenario *s, const char *outdir, const char *scenario_path)
+static int synth_run(const struct ives_scenario *s, const char *outdir, const char *scenario_path,
+                     int largest_tau)
 {
     struct ives_err err;
     struct synth_design d;
@@ -147,8 +151,8 @@ static int synth_run(const struct ives_scenario *s, const char *outdir, const ch
         return 1;
     }
 
-    printf("eqs. 33-34 (delay-free), rho over [%g, %g] (%d points):\n  %-10s %-10s %-7s %-12s %-10s\n",
-           s->synth.rho_min, s->synth.rho_max, s->synth.rho_points, "rho", "eta", "status", "gamma",
+    printf("eqs. 33-34 (delay-free), rho over [%g, %g] (%d points):\n  %-10s %-10s %-7s %-6s %-12s %-10s\n",
+           s->synth.rho_min, s->synth.rho_max, s->synth.rho_points, "rho", "eta", "status", "iter", "gamma",
            "max eig");
     double t0 = ives_clock_s();
     struct synth_gains kc;
@@ -167,9 +171,9 @@ static int synth_run(const struct ives_scenario *s, const char *outdir, const ch
 
     double tau = s->synth.tau_max_ms * 1e-3;
     printf("eqs. 31-32 (delay-dependent), tau_max = %g ms, rho over [%g, %g] (%d), eta over [%g, %g] (%d):\n"
-           "  %-10s %-10s %-7s %-12s %-10s\n", s->synth.tau_max_ms, s->synth.rho_min, s->synth.rho_max,
+           "  %-10s %-10s %-7s %-6s %-12s %-10s\n", s->synth.tau_max_ms, s->synth.rho_min, s->synth.rho_max,
            s->synth.rho_points, s->synth.eta_min, s->synth.eta_max, s->synth.eta_points, "rho", "eta", "status",
-           "gamma", "max eig");
+           "iter", "gamma", "max eig");
     t0 = ives_clock_s();
     struct synth_gains kt;
     int found_t = synth_search_delay_dependent(&d, &s->synth, tau, &kt, print_trial, NULL, &err);
@@ -178,6 +182,7 @@ static int synth_run(const struct ives_scenario *s, const char *outdir, const ch
         fprintf(stderr, "ives-synth: delay-dependent design: %s\n", err.msg);
         return 1;
     }
+    double tau_design_ms = s->synth.tau_max_ms;
     if (found_t) {
         print_gains("K_t", &kt);
         printf("  rho = %g, eta = %g; wall time %.3f s for the search\n", kt.rho, kt.eta, t_kt);
@@ -185,14 +190,51 @@ static int synth_run(const struct ives_scenario *s, const char *outdir, const ch
         printf("K_t: the delay-dependent LMIs are infeasible at tau_max = %g ms for every (rho, eta) tried "
                "(%.3f s)\n", s->synth.tau_max_ms, t_kt);
     }
+    if (!found_t && largest_tau) {
+        /* How far short: bisect, on a log scale, the largest tau_max the LMIs
+         * certify, over the eta grid at the rho of the best K_c. */
+        struct ives_synth_params q = s->synth;
+        q.rho_min = q.rho_max = found_c ? kc.rho : s->synth.rho_min;
+        q.rho_points = 1;
+        double lo = 0.0, hi = s->synth.tau_max_ms;
+        double probe = 0.01;
+        t0 = ives_clock_s();
+        for (int it = 0; it < SYNTH_TAU_BISECTIONS; it++) {
+            struct synth_gains g;
+            int ok = synth_search_delay_dependent(&d, &q, probe * 1e-3, &g, NULL, NULL, &err);
+            if (ok < 0) {
+                fprintf(stderr, "ives-synth: delay-dependent design: %s\n", err.msg);
+                return 1;
+            }
+            if (ok) {
+                lo = probe;
+                kt = g;
+                found_t = 1;
+            } else {
+                hi = probe;
+            }
+            if (lo == 0.0 && !ok)
+                break;   /* not even the smallest probe is certified */
+            probe = lo > 0.0 && hi > lo ? sqrt(lo * hi) : 2.0 * probe;
+        }
+        if (found_t) {
+            tau_design_ms = lo;
+            printf("  largest tau_max the LMIs certify: %.4g ms (infeasible at %.4g ms; %d bisections, %.3f s)\n",
+                   lo, hi, SYNTH_TAU_BISECTIONS, ives_clock_s() - t0);
+            print_gains("K_t at that tau_max", &kt);
+            printf("  rho = %g, eta = %g\n", kt.rho, kt.eta);
+        } else {
+            printf("  not even tau_max = %g ms is certified\n", probe);
+        }
+    }
     if (outdir) {
         if (found_c && write_one(outdir, "ours-kc", "eqs. 33-34 (delay-free)", scenario_path, &kc, hash, 0.0) < 0)
             return 1;
         if (found_t && write_one(outdir, "ours-kt", "eqs. 31-32 (delay-dependent)", scenario_path, &kt, hash,
-                                 s->synth.tau_max_ms) < 0)
+                                 tau_design_ms) < 0)
             return 1;
     }
-    /* an infeasible design is a result, not an error; but no file is written for it */
+    /* an infeasible design is a result, not an error; no file is written for it */
     return found_c && found_t ? 0 : 3;
 }
 
@@ -326,7 +368,7 @@ int main(int argc, char **argv)
 {
     const char *scenario = NULL, *check = NULL, *json = NULL, *outdir = NULL;
     const char *sets[SYNTH_MAX_SETS];
-    int n_sets = 0;
+    int n_sets = 0, largest_tau = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
@@ -338,7 +380,9 @@ int main(int argc, char **argv)
             fprintf(stderr, "ives-synth: %s needs a value\n", a);
             return 2;
         }
-        if (strcmp(a, "--set") == 0) {
+        if (strcmp(a, "--largest-tau") == 0) {
+            largest_tau = 1;
+        } else if (strcmp(a, "--set") == 0) {
             if (n_sets >= SYNTH_MAX_SETS) {
                 fprintf(stderr, "ives-synth: too many --set options\n");
                 return 2;
@@ -369,6 +413,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "ives-synth: --json goes with --check\n");
         return 2;
     }
+    if (largest_tau && check) {
+        fprintf(stderr, "ives-synth: --largest-tau goes with a synthesis, not with --check\n");
+        return 2;
+    }
     if (outdir && check) {
         fprintf(stderr, "ives-synth: --out goes with a synthesis, not with --check\n");
         return 2;
@@ -379,7 +427,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "ives-synth: %s\n", err.msg);
         return 1;
     }
-    int rc = check ? synth_check(&s, check, json) : synth_run(&s, outdir, scenario);
+    int rc = check ? synth_check(&s, check, json) : synth_run(&s, outdir, scenario, largest_tau);
     ives_scenario_free(&s);
     return rc;
 }

@@ -577,19 +577,17 @@ static int synth_delay_dependent_step(const struct synth_design *d, const double
     struct synth_vars v;
     int vq, vr, vg;
     if (synth_make_vars(p, &sc, &v, err) < 0 || (vq = lmi_var_sym(p, NC, "Q~", err)) < 0 ||
-        (vr = lmi_var_sym(p, NC, "R~", err)) < 0 || (vg = lmi_var_sym(p, 1, "gamma^2", err)) < 0 ||
+        (vr = lmi_var_sym(p, NC, "R~", err)) < 0 || (vg = lmi_var_sym(p, 1, "gamma", err)) < 0 ||
         lmi_objective(p, vg, NULL, 1.0, err) < 0)
         goto out_free_problem;
     {
         /* rows: x, x(t - tau), w, the tau x'^T Q x' term, z1, the cross-term bound */
         int sizes[6] = {NC, NC, SYNTH_NW, NC, SYNTH_NZ1, NC};
         int l = lmi_new(p, 6, sizes, SYNTH_MARGIN, err);
-        double c1t[NC * SYNTH_NZ1], but[NC], bwt[SYNTH_NW * NC], eye2[SYNTH_NZ1 * SYNTH_NZ1] = {0};
-        for (int i = 0; i < SYNTH_NZ1; i++) {
+        double c1t[NC * SYNTH_NZ1], but[NC], bwt[SYNTH_NW * NC];
+        for (int i = 0; i < SYNTH_NZ1; i++)
             for (int j = 0; j < NC; j++)
                 c1t[j * SYNTH_NZ1 + i] = sc.c1[i * NC + j];
-            eye2[i * SYNTH_NZ1 + i] = 1.0;
-        }
         for (int i = 0; i < NC; i++) {
             but[i] = sc.bu[i];
             for (int j = 0; j < SYNTH_NW; j++)
@@ -609,14 +607,14 @@ static int synth_delay_dependent_step(const struct synth_design *d, const double
             lmi_term(p, l, 1, 1, NULL, NC, NC, vr, false, NULL, NC, NC, -1.0, false, err) < 0 ||
             synth_term_w(p, l, 1, 3, NULL, NC, NC, &v, true, but, 1, NC, st, false, &sc, err) < 0 ||
             synth_term_w(p, l, 1, 4, NULL, NC, NC, &v, true, sc.d1, 1, SYNTH_NZ1, 1.0, false, &sc, err) < 0 ||
-            /* (3,3) -gamma^2 I; (3,4) sqrt(tau) B_w^T */
+            /* (3,3) -gamma I; (3,4) sqrt(tau) B_w^T */
             synth_scalar_identity(p, l, 2, SYNTH_NW, vg, -1.0, err) < 0 ||
             lmi_const(p, l, 2, 3, bwt, st, err) < 0 ||
             /* (4,4) -2 eta X + eta^2 Q~ */
             synth_term_x(p, l, 3, 3, NULL, NC, &v, NULL, NC, -2.0 * eta, false, &sc, err) < 0 ||
             lmi_term(p, l, 3, 3, NULL, NC, NC, vq, false, NULL, NC, NC, eta * eta, false, err) < 0 ||
-            /* (5,5) -I; (6,6) -Q~ */
-            lmi_const(p, l, 4, 4, eye2, -1.0, err) < 0 ||
+            /* (5,5) -gamma I (the -gamma^2 / -I pair rescaled, see docs/controller.md); (6,6) -Q~ */
+            synth_scalar_identity(p, l, 4, SYNTH_NZ1, vg, -1.0, err) < 0 ||
             lmi_term(p, l, 5, 5, NULL, NC, NC, vq, false, NULL, NC, NC, -1.0, false, err) < 0)
             goto out_free_problem;
     }
@@ -626,7 +624,7 @@ static int synth_delay_dependent_step(const struct synth_design *d, const double
         goto out_free_problem;
     if (lmi_solve(p, &g->solver, err) < 0)
         goto out_free_problem;
-    g->gamma = sqrt(fmax(0.0, lmi_value(p, vg)[0]));
+    g->gamma = lmi_value(p, vg)[0];
     if (synth_worst_eig(p, 5, &g->lmi_max_eig, err) < 0)
         goto out_free_problem;
     if (sc.structured ? synth_gain(p, &v, &sc, g->k, err) < 0 : synth_alpha(p, &v, &sc, alpha_out, err) < 0)
