@@ -137,12 +137,12 @@ static const struct cfg_key scenario_keys[] = {
 
     /* H-infinity synthesis (ives-synth) */
     KD("synth", "tau_max_ms", synth.tau_max_ms, 40.0, 0.01, 1000.0, "ms", "delay bound of the delay-dependent design"),
-    KD("synth", "rho_min", synth.rho_min, 1.0, 1e-12, 1e12, "", "smallest rho of eqs. 32 and 34 tried"),
-    KD("synth", "rho_max", synth.rho_max, 100.0, 1e-12, 1e12, "", "largest rho tried"),
-    KI("synth", "rho_points", synth.rho_points, 2, 1, 100, "", "log-spaced rho values tried"),
+    KD("synth", "rho_min", synth.rho_min, 1e-3, 1e-12, 1e12, "", "smallest rho of eqs. 32 and 34 tried"),
+    KD("synth", "rho_max", synth.rho_max, 1.0, 1e-12, 1e12, "", "largest rho tried"),
+    KI("synth", "rho_points", synth.rho_points, 4, 1, 100, "", "log-spaced rho values tried"),
     KD("synth", "eta_min", synth.eta_min, 1e-2, 1e-9, 1e9, "", "smallest eta of the eq. 31 search"),
     KD("synth", "eta_max", synth.eta_max, 1e3, 1e-9, 1e9, "", "largest eta of the eq. 31 search"),
-    KI("synth", "eta_points", synth.eta_points, 5, 1, 200, "", "log-spaced eta values tried"),
+    KI("synth", "eta_points", synth.eta_points, 3, 1, 200, "", "log-spaced eta values tried"),
 
     /* the four cases of the paper */
     CASE_KEYS(0, "case1", "passive", ""),
@@ -361,7 +361,8 @@ int ives_scenario_runs(const struct ives_scenario *s, struct ives_run_spec *runs
     return n;
 }
 
-/* The parameters the eq. 23/27 design model is built from, as text, hashed
+/* The parameters the eq. 23/27 design model and the synthesis model's
+ * linearised contact are built from, as text, hashed
  * with FNV-1a 64: a gains file records the hash of the plant it was designed for. */
 void ives_plant_hash(const struct ives_scenario *s, char out[IVES_PLANT_HASH_LEN])
 {
@@ -372,6 +373,12 @@ void ives_plant_hash(const struct ives_scenario *s, char out[IVES_PLANT_HASH_LEN
         {"plant.k_d", p->k_d}, {"plant.c_d", p->c_d}, {"plant.k_t", p->k_t}, {"plant.c_t", p->c_t},
         {"controller.u_max_n", s->controller.u_max_n}, {"controller.z1_max_m", s->controller.z1_max_m},
         {"controller.z2_max_m", s->controller.z2_max_m},
+        /* the synthesis model's contact comes from the tyre at the set speed */
+        {"run.speed_mps", s->run.speed_mps}, {"wheel.r_t", s->wheel.r_t},
+        {"tire.model", (double)s->tire.model}, {"tire.q_v1", s->tire.q_v1}, {"tire.q_v2", s->tire.q_v2},
+        {"tire.q_fz1", s->tire.q_fz1}, {"tire.q_fz2", s->tire.q_fz2}, {"tire.n_tr", (double)s->tire.n_tr},
+        {"tire.sigma_c_m", s->tire.sigma_c_m}, {"tire.k_trd", s->tire.k_trd}, {"tire.c_trd", s->tire.c_trd},
+        {"tire.damping_ramp_m", s->tire.damping_ramp_m},
     };
     uint64_t h = 1469598103934665603ULL;
     for (size_t i = 0; i < sizeof vals / sizeof vals[0]; i++) {

@@ -107,8 +107,9 @@ double ives_static_load(const struct ives_scenario *s, int structure);
 
 #define IVES_PLANT_HASH_LEN 32
 
-/* "fnv1a64:<16 hex digits>" of the design-model parameters (plant.* masses,
- * springs and dampers, controller.u_max_n, z1_max_m, z2_max_m). */
+/* "fnv1a64:<16 hex digits>" of the design-model parameters: plant.* masses,
+ * springs and dampers, controller.u_max_n, z1_max_m, z2_max_m, and what the
+ * linearised tyre contact depends on (tire.*, wheel.r_t, run.speed_mps). */
 void ives_plant_hash(const struct ives_scenario *s, char out[IVES_PLANT_HASH_LEN]);
 
 /* Time helpers in integer nanoseconds. */

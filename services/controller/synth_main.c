@@ -32,13 +32,10 @@
 #define SYNTH_MAX_SETS 128
 #define SYNTH_F_MIN_HZ 1e-3
 #define SYNTH_F_MAX_HZ 5e3
-#define SYNTH_TAU_BISECTIONS 10
 
 static void synth_usage(FILE *f)
 {
-    fprintf(f, "usage: ives-synth SCENARIO.ini [--set section.key=value ...] [--out DIR] [--largest-tau]\n"
-               "       --largest-tau  if eqs. 31-32 are infeasible at synth.tau_max_ms, bisect the largest\n"
-               "                      tau_max they certify and write K_t for it\n"
+    fprintf(f, "usage: ives-synth SCENARIO.ini [--set section.key=value ...] [--out DIR]\n"
                "       ives-synth --check GAINS.json [SCENARIO.ini] [--set section.key=value ...] [--json FILE]\n");
 }
 
@@ -106,11 +103,61 @@ static void print_gains(const char *label, const struct synth_gains *g)
     printf("\n");
 }
 
-static void print_trial(void *user, const struct synth_gains *g)
+#define SYNTH_MAX_TRIALS 1024
+
+/* Every feasible point of a search, kept for the selection by simulation. */
+struct synth_trials {
+    struct synth_gains g[SYNTH_MAX_TRIALS];
+    int n;
+};
+
+static void keep_trial(void *user, const struct synth_gains *g)
 {
-    (void)user;
+    struct synth_trials *t = user;
     printf("  %-10.4g %-10.4g %-7d %-6d %-12.6g %-10.3g %s\n", g->rho, g->eta, g->solver.status,
            g->solver.iterations, g->gamma, g->lmi_max_eig, synth_feasible(g) ? "feasible" : "-");
+    if (synth_feasible(g) && t->n < SYNTH_MAX_TRIALS)
+        t->g[t->n++] = *g;
+}
+
+static int by_gamma(const void *a, const void *b)
+{
+    const struct synth_gains *x = a, *y = b;
+    return (x->gamma > y->gamma) - (x->gamma < y->gamma);
+}
+
+static int synth_z2_along(const struct ives_scenario *s, const struct controller_gains *g,
+                          double z2max[SYNTH_NZ2], struct ives_err *err);
+
+/*
+ * rho sets how hard eq. 32/34 bounds z2, so the least gamma alone would pick
+ * the smallest rho and drop the constraint. We keep, of the feasible points in
+ * order of gamma, the first whose time-domain constraint |z2| <= 1 holds along
+ * the scenario (a simulated run of case 4's structure at tau = 0): the least
+ * gamma that meets eq. 24 in the run it is designed for.
+ */
+static int synth_select(const struct ives_scenario *s, struct synth_trials *t, const char *name,
+                        struct synth_gains *best, struct ives_err *err)
+{
+    qsort(t->g, (size_t)t->n, sizeof t->g[0], by_gamma);
+    for (int i = 0; i < t->n; i++) {
+        struct controller_gains cg;
+        memset(&cg, 0, sizeof cg);
+        snprintf(cg.name, sizeof cg.name, "%s", name);
+        memcpy(cg.k, t->g[i].k, sizeof cg.k);
+        double z2[SYNTH_NZ2];
+        if (synth_z2_along(s, &cg, z2, err) < 0)
+            return -1;
+        int ok = z2[0] <= 1.0 && z2[1] <= 1.0 && z2[2] <= 1.0;
+        printf("  %s candidate rho = %g, eta = %g, gamma = %.6g: max |RS|/z1_max %.3f, |TD|/z2_max %.3f, "
+               "|u|/u_max %.3f: %s\n", name, t->g[i].rho, t->g[i].eta, t->g[i].gamma, z2[0], z2[1], z2[2],
+               ok ? "|z2| <= 1 holds, selected" : "|z2| <= 1 fails");
+        if (ok) {
+            *best = t->g[i];
+            return 1;
+        }
+    }
+    return 0;
 }
 
 static int write_one(const char *outdir, const char *name, const char *what, const char *scenario_path,
@@ -133,8 +180,7 @@ static int write_one(const char *outdir, const char *name, const char *what, con
     return 0;
 }
 
-static int synth_run(const struct ives_scenario *s, const char *outdir, const char *scenario_path,
-                     int largest_tau)
+static int synth_run(const struct ives_scenario *s, const char *outdir, const char *scenario_path)
 {
     struct ives_err err;
     struct synth_design d;
@@ -150,23 +196,34 @@ static int synth_run(const struct ives_scenario *s, const char *outdir, const ch
         fprintf(stderr, "ives-synth: %s: cannot create or write\n", outdir);
         return 1;
     }
+    struct synth_trials *trials = malloc(sizeof *trials);
+    if (!trials) {
+        fprintf(stderr, "ives-synth: out of memory\n");
+        return 1;
+    }
+    int rc = 1;
+    struct synth_gains kc, kt, scratch;
 
     printf("eqs. 33-34 (delay-free), rho over [%g, %g] (%d points):\n  %-10s %-10s %-7s %-6s %-12s %-10s\n",
            s->synth.rho_min, s->synth.rho_max, s->synth.rho_points, "rho", "eta", "status", "iter", "gamma",
            "max eig");
     double t0 = ives_clock_s();
-    struct synth_gains kc;
-    int found_c = synth_search_delay_free(&d, &s->synth, &kc, print_trial, NULL, &err);
-    double t_kc = ives_clock_s() - t0;
-    if (found_c < 0) {
+    trials->n = 0;
+    if (synth_search_delay_free(&d, &s->synth, &scratch, keep_trial, trials, &err) < 0) {
         fprintf(stderr, "ives-synth: delay-free design: %s\n", err.msg);
-        return 1;
+        goto out_free_trials;
     }
+    int found_c = synth_select(s, trials, "ours-kc", &kc, &err);
+    if (found_c < 0) {
+        fprintf(stderr, "ives-synth: %s\n", err.msg);
+        goto out_free_trials;
+    }
+    double t_kc = ives_clock_s() - t0;
     if (found_c) {
         print_gains("K_c", &kc);
-        printf("  rho = %g; wall time %.3f s for the search\n", kc.rho, t_kc);
+        printf("  rho = %g; wall time %.3f s for the search and the selection\n", kc.rho, t_kc);
     } else {
-        printf("K_c: infeasible for every rho tried (%.3f s)\n", t_kc);
+        printf("K_c: no feasible point meets |z2| <= 1 along the scenario (%.3f s)\n", t_kc);
     }
 
     double tau = s->synth.tau_max_ms * 1e-3;
@@ -175,67 +232,37 @@ static int synth_run(const struct ives_scenario *s, const char *outdir, const ch
            s->synth.rho_points, s->synth.eta_min, s->synth.eta_max, s->synth.eta_points, "rho", "eta", "status",
            "iter", "gamma", "max eig");
     t0 = ives_clock_s();
-    struct synth_gains kt;
-    int found_t = synth_search_delay_dependent(&d, &s->synth, tau, &kt, print_trial, NULL, &err);
-    double t_kt = ives_clock_s() - t0;
-    if (found_t < 0) {
+    trials->n = 0;
+    if (synth_search_delay_dependent(&d, &s->synth, tau, &scratch, keep_trial, trials, &err) < 0) {
         fprintf(stderr, "ives-synth: delay-dependent design: %s\n", err.msg);
-        return 1;
+        goto out_free_trials;
     }
-    double tau_design_ms = s->synth.tau_max_ms;
+    int found_t = synth_select(s, trials, "ours-kt", &kt, &err);
+    if (found_t < 0) {
+        fprintf(stderr, "ives-synth: %s\n", err.msg);
+        goto out_free_trials;
+    }
+    double t_kt = ives_clock_s() - t0;
     if (found_t) {
         print_gains("K_t", &kt);
-        printf("  rho = %g, eta = %g; wall time %.3f s for the search\n", kt.rho, kt.eta, t_kt);
+        printf("  rho = %g, eta = %g; wall time %.3f s for the search and the selection\n", kt.rho, kt.eta, t_kt);
     } else {
-        printf("K_t: the delay-dependent LMIs are infeasible at tau_max = %g ms for every (rho, eta) tried "
-               "(%.3f s)\n", s->synth.tau_max_ms, t_kt);
-    }
-    if (!found_t && largest_tau) {
-        /* How far short: bisect, on a log scale, the largest tau_max the LMIs
-         * certify, over the eta grid at the rho of the best K_c. */
-        struct ives_synth_params q = s->synth;
-        q.rho_min = q.rho_max = found_c ? kc.rho : s->synth.rho_min;
-        q.rho_points = 1;
-        double lo = 0.0, hi = s->synth.tau_max_ms;
-        double probe = 0.01;
-        t0 = ives_clock_s();
-        for (int it = 0; it < SYNTH_TAU_BISECTIONS; it++) {
-            struct synth_gains g;
-            int ok = synth_search_delay_dependent(&d, &q, probe * 1e-3, &g, NULL, NULL, &err);
-            if (ok < 0) {
-                fprintf(stderr, "ives-synth: delay-dependent design: %s\n", err.msg);
-                return 1;
-            }
-            if (ok) {
-                lo = probe;
-                kt = g;
-                found_t = 1;
-            } else {
-                hi = probe;
-            }
-            if (lo == 0.0 && !ok)
-                break;   /* not even the smallest probe is certified */
-            probe = lo > 0.0 && hi > lo ? sqrt(lo * hi) : 2.0 * probe;
-        }
-        if (found_t) {
-            tau_design_ms = lo;
-            printf("  largest tau_max the LMIs certify: %.4g ms (infeasible at %.4g ms; %d bisections, %.3f s)\n",
-                   lo, hi, SYNTH_TAU_BISECTIONS, ives_clock_s() - t0);
-            print_gains("K_t at that tau_max", &kt);
-            printf("  rho = %g, eta = %g\n", kt.rho, kt.eta);
-        } else {
-            printf("  not even tau_max = %g ms is certified\n", probe);
-        }
+        printf("K_t: no feasible (rho, eta) at tau_max = %g ms meets |z2| <= 1 along the scenario (%.3f s)\n",
+               s->synth.tau_max_ms, t_kt);
     }
     if (outdir) {
         if (found_c && write_one(outdir, "ours-kc", "eqs. 33-34 (delay-free)", scenario_path, &kc, hash, 0.0) < 0)
-            return 1;
+            goto out_free_trials;
         if (found_t && write_one(outdir, "ours-kt", "eqs. 31-32 (delay-dependent)", scenario_path, &kt, hash,
-                                 tau_design_ms) < 0)
-            return 1;
+                                 s->synth.tau_max_ms) < 0)
+            goto out_free_trials;
     }
     /* an infeasible design is a result, not an error; no file is written for it */
-    return found_c && found_t ? 0 : 3;
+    rc = found_c && found_t ? 0 : 3;
+
+out_free_trials:
+    free(trials);
+    return rc;
 }
 
 static cJSON *report_json(const struct loop_report *r)
@@ -368,7 +395,7 @@ int main(int argc, char **argv)
 {
     const char *scenario = NULL, *check = NULL, *json = NULL, *outdir = NULL;
     const char *sets[SYNTH_MAX_SETS];
-    int n_sets = 0, largest_tau = 0;
+    int n_sets = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
@@ -380,9 +407,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "ives-synth: %s needs a value\n", a);
             return 2;
         }
-        if (strcmp(a, "--largest-tau") == 0) {
-            largest_tau = 1;
-        } else if (strcmp(a, "--set") == 0) {
+        if (strcmp(a, "--set") == 0) {
             if (n_sets >= SYNTH_MAX_SETS) {
                 fprintf(stderr, "ives-synth: too many --set options\n");
                 return 2;
@@ -413,10 +438,6 @@ int main(int argc, char **argv)
         fprintf(stderr, "ives-synth: --json goes with --check\n");
         return 2;
     }
-    if (largest_tau && check) {
-        fprintf(stderr, "ives-synth: --largest-tau goes with a synthesis, not with --check\n");
-        return 2;
-    }
     if (outdir && check) {
         fprintf(stderr, "ives-synth: --out goes with a synthesis, not with --check\n");
         return 2;
@@ -427,7 +448,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "ives-synth: %s\n", err.msg);
         return 1;
     }
-    int rc = check ? synth_check(&s, check, json) : synth_run(&s, outdir, scenario, largest_tau);
+    int rc = check ? synth_check(&s, check, json) : synth_run(&s, outdir, scenario);
     ives_scenario_free(&s);
     return rc;
 }

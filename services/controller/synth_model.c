@@ -456,24 +456,26 @@ static int synth_scalar_identity(struct lmi_problem *p, int lmi, int b, int n, i
     return 0;
 }
 
-/* Eq. 32 / eq. 34: [-X, (C2 X + D2 W)^T; *, -I/rho] < 0. */
+/*
+ * Eq. 32 / eq. 34: [-X, (C2 X + D2 W)^T; *, -I/rho] < 0 on the true X = P^-1.
+ * The gamma-scaled bounded-real forms used here solve for gamma X (and
+ * gamma W), so the same constraint reads [-X, (C2 X + D2 W)^T; *, -(gamma/rho) I].
+ */
 static int synth_constraint_z2(struct lmi_problem *p, const struct synth_scaled *sc, const struct synth_vars *v,
-                               double rho, double margin, struct ives_err *err)
+                               int var_gamma, double rho, double margin, struct ives_err *err)
 {
     int sizes[2] = {NC, SYNTH_NZ2};
     int l = lmi_new(p, 2, sizes, margin, err);
     if (l < 0)
         return -1;
-    double c2t[NC * SYNTH_NZ2], eye3[SYNTH_NZ2 * SYNTH_NZ2] = {0};
-    for (int i = 0; i < SYNTH_NZ2; i++) {
+    double c2t[NC * SYNTH_NZ2];
+    for (int i = 0; i < SYNTH_NZ2; i++)
         for (int j = 0; j < NC; j++)
             c2t[j * SYNTH_NZ2 + i] = sc->c2[i * NC + j];
-        eye3[i * SYNTH_NZ2 + i] = 1.0;
-    }
     if (synth_term_x(p, l, 0, 0, NULL, NC, v, NULL, NC, -1.0, false, sc, err) < 0 ||
         synth_term_x(p, l, 0, 1, NULL, NC, v, c2t, SYNTH_NZ2, 1.0, false, sc, err) < 0 ||
         synth_term_w(p, l, 0, 1, NULL, NC, NC, v, true, sc->d2, 1, SYNTH_NZ2, 1.0, false, sc, err) < 0 ||
-        lmi_const(p, l, 1, 1, eye3, -1.0 / rho, err) < 0)
+        synth_scalar_identity(p, l, 1, SYNTH_NZ2, var_gamma, -1.0 / rho, err) < 0)
         return -1;
     return 0;
 }
@@ -539,7 +541,7 @@ static int synth_delay_free_step(const struct synth_design *d, const double *alp
             goto out_free_problem;
     }
     if (synth_positive_x(p, &sc, &v, SYNTH_MARGIN, err) < 0 ||
-        synth_constraint_z2(p, &sc, &v, rho, SYNTH_MARGIN, err) < 0)
+        synth_constraint_z2(p, &sc, &v, vg, rho, SYNTH_MARGIN, err) < 0)
         goto out_free_problem;
     if (lmi_solve(p, &g->solver, err) < 0)
         goto out_free_problem;
@@ -620,7 +622,7 @@ static int synth_delay_dependent_step(const struct synth_design *d, const double
     }
     if (synth_positive_x(p, &sc, &v, SYNTH_MARGIN, err) < 0 || synth_positive(p, vq, NC, SYNTH_MARGIN, err) < 0 ||
         synth_positive(p, vr, NC, SYNTH_MARGIN, err) < 0 ||
-        synth_constraint_z2(p, &sc, &v, rho, SYNTH_MARGIN, err) < 0)
+        synth_constraint_z2(p, &sc, &v, vg, rho, SYNTH_MARGIN, err) < 0)
         goto out_free_problem;
     if (lmi_solve(p, &g->solver, err) < 0)
         goto out_free_problem;

@@ -73,6 +73,9 @@ static void test_delay_free(const struct ives_scenario *s, const struct synth_de
     CHECK(r.closed_loop_stable, "K_c stabilises the synthesis model");
     CHECK(r.hinf_norm <= g.gamma * (1.0 + 1e-3), "gamma_c %g bounds the swept H-inf norm %g", g.gamma,
           r.hinf_norm);
+    /* and nearly attains it: the LMI optimum is a real H-inf design, not a loose bound */
+    CHECK(r.hinf_norm >= 0.9 * g.gamma, "the swept H-inf norm %g is within 10 %% of gamma_c %g", r.hinf_norm,
+          g.gamma);
 }
 
 static void test_delay_dependent(const struct ives_scenario *s, const struct synth_design *d, double gamma_c)
