@@ -4,7 +4,7 @@
  *     w_c = sqrt(k^2 - a^2), delay margin (pi - atan(w_c / a)) / w_c; no
  *     crossover (infinite margin) for k < a; a crossover far above f_max;
  *  2. the same loop integrated as a delay-differential equation (RK4 with a
- *     history buffer): decays at 0.9 tau*, grows at 1.1 tau*;
+ *     history buffer): decays at 0.97 tau*, grows at 1.03 tau*;
  *  3. mass-spring-damper with delayed velocity feedback (two crossovers):
  *     closed-form margin, and the margin found by scanning tau in the
  *     time domain; a resonance narrower than the log grid; a free mass under
@@ -257,15 +257,16 @@ static void test_first_order_time_domain(void)
         CHECK(loop_analyse(&s, 1e-3, 1e3, &r, &err) == 0, "analyse: %s", err.msg);
         double period = 1.0 / r.crossover_hz;
         const double x0[1] = {1.0}, scale[1] = {1.0};
-        double decay = dde_growth(&s, 0.9 * r.delay_margin_s, r.delay_margin_s / 200.0,
-                                  40.0 * period, period, x0, scale);
-        double grow = dde_growth(&s, 1.1 * r.delay_margin_s, r.delay_margin_s / 200.0,
-                                 40.0 * period, period, x0, scale);
-        printf("first order a=%g k=%g tau*=%.6f s: envelope last/first %.3g at 0.9 tau*, %.3g at "
-               "1.1 tau*\n", a, k, r.delay_margin_s, decay, grow);
-        CHECK(decay < 0.5, "a=%g k=%g: at 0.9 tau* the envelope ratio is %g, want decay", a, k,
+        /* 3 % either side of the margin, over 200 periods of the crossover */
+        double decay = dde_growth(&s, 0.97 * r.delay_margin_s, r.delay_margin_s / 200.0,
+                                  200.0 * period, period, x0, scale);
+        double grow = dde_growth(&s, 1.03 * r.delay_margin_s, r.delay_margin_s / 200.0,
+                                 200.0 * period, period, x0, scale);
+        printf("first order a=%g k=%g tau*=%.6f s: envelope last/first %.3g at 0.97 tau*, %.3g at "
+               "1.03 tau*\n", a, k, r.delay_margin_s, decay, grow);
+        CHECK(decay < 0.5, "a=%g k=%g: at 0.97 tau* the envelope ratio is %g, want decay", a, k,
               decay);
-        CHECK(grow > 2.0, "a=%g k=%g: at 1.1 tau* the envelope ratio is %g, want growth", a, k,
+        CHECK(grow > 2.0, "a=%g k=%g: at 1.03 tau* the envelope ratio is %g, want growth", a, k,
               grow);
     }
 }
