@@ -360,8 +360,9 @@ int sim_load_gains(const struct ives_scenario *s, struct controller_gains gains[
          * the published presets carry none (they come from the paper's model). */
         if (gains[c].plant_hash[0] && strcmp(gains[c].plant_hash, hash) != 0)
             return ives_err_set(err, "case%d.gains: %s was designed for the plant %s, but this "
-                                "scenario's plant is %s (plant.*, controller.u_max_n, z1_max_m, "
-                                "z2_max_m differ); run ives-synth on this scenario",
+                                "scenario's plant is %s (the keys of ives_plant_hash differ: plant.*, "
+                                "controller.u_max_n, z1_max_m, z2_max_m, tire.*, wheel.r_t, "
+                                "run.speed_mps); run ives-synth on this scenario",
                                 c + 1, s->cases[c].gains, gains[c].plant_hash, hash);
     }
     return 0;
