@@ -499,6 +499,20 @@ static int synth_positive(struct lmi_problem *p, int var, int n, double margin, 
     return lmi_term(p, l, 0, 0, NULL, n, n, var, false, NULL, n, n, -1.0, false, err);
 }
 
+/* Solves, checks the first n_lmi LMIs independently, and returns either the
+ * structured gain or, for the unstructured first step, alpha. */
+static int synth_finish(struct lmi_problem *p, int n_lmi, int vg, const struct synth_vars *v,
+                        const struct synth_scaled *sc, struct synth_gains *g, double *alpha_out,
+                        struct ives_err *err)
+{
+    if (lmi_solve(p, &g->solver, err) < 0)
+        return -1;
+    g->gamma = lmi_value(p, vg)[0];
+    if (synth_worst_eig(p, n_lmi, &g->lmi_max_eig, err) < 0)
+        return -1;
+    return sc->structured ? synth_gain(p, v, sc, g->k, err) : synth_alpha(p, v, sc, alpha_out, err);
+}
+
 /* Strictness margin of every LMI, in the balanced coordinates. */
 #define SYNTH_MARGIN 1e-7
 
@@ -543,14 +557,7 @@ static int synth_delay_free_step(const struct synth_design *d, const double *alp
     if (synth_positive_x(p, &sc, &v, SYNTH_MARGIN, err) < 0 ||
         synth_constraint_z2(p, &sc, &v, vg, rho, SYNTH_MARGIN, err) < 0)
         goto out_free_problem;
-    if (lmi_solve(p, &g->solver, err) < 0)
-        goto out_free_problem;
-    g->gamma = lmi_value(p, vg)[0];
-    if (synth_worst_eig(p, 3, &g->lmi_max_eig, err) < 0)
-        goto out_free_problem;
-    if (sc.structured ? synth_gain(p, &v, &sc, g->k, err) < 0 : synth_alpha(p, &v, &sc, alpha_out, err) < 0)
-        goto out_free_problem;
-    rc = 0;
+    rc = synth_finish(p, 3, vg, &v, &sc, g, alpha_out, err);
 
 out_free_problem:
     lmi_problem_free(p);
@@ -624,14 +631,7 @@ static int synth_delay_dependent_step(const struct synth_design *d, const double
         synth_positive(p, vr, NC, SYNTH_MARGIN, err) < 0 ||
         synth_constraint_z2(p, &sc, &v, vg, rho, SYNTH_MARGIN, err) < 0)
         goto out_free_problem;
-    if (lmi_solve(p, &g->solver, err) < 0)
-        goto out_free_problem;
-    g->gamma = lmi_value(p, vg)[0];
-    if (synth_worst_eig(p, 5, &g->lmi_max_eig, err) < 0)
-        goto out_free_problem;
-    if (sc.structured ? synth_gain(p, &v, &sc, g->k, err) < 0 : synth_alpha(p, &v, &sc, alpha_out, err) < 0)
-        goto out_free_problem;
-    rc = 0;
+    rc = synth_finish(p, 5, vg, &v, &sc, g, alpha_out, err);
 
 out_free_problem:
     lmi_problem_free(p);

@@ -211,14 +211,16 @@ static int plant_coupling(struct plant_model *m, double t, const double *y,
 
     const struct ives_tire_block *tb = m->tire;
     if (tb) {
-        double t0 = (double)tb->t_ns * 1e-9;
-        double fz = ives_block_interp(tb->fz_n, tb->count, t0, tb->dt_s, t);
-        double kz = ives_block_interp(tb->dfz_dz, tb->count, t0, tb->dt_s, t);
-        double cz = ives_block_interp(tb->dfz_dzdot, tb->count, t0, tb->dt_s, t);
-        double zr = ives_block_interp(tb->z_ref_m, tb->count, t0, tb->dt_s, t);
-        double zdr = ives_block_interp(tb->zdot_ref_mps, tb->count, t0, tb->dt_s, t);
+        /* one search for the sample pair serves every channel of the block */
+        int j0, j1;
+        double q;
+        ives_block_locate(tb->count, (double)tb->t_ns * 1e-9, tb->dt_s, t, &j0, &j1, &q);
+#define LERP(ch) (tb->ch[j0] + q * (tb->ch[j1] - tb->ch[j0]))
+        double fz = LERP(fz_n), kz = LERP(dfz_dz), cz = LERP(dfz_dzdot);
+        double zr = LERP(z_ref_m), zdr = LERP(zdot_ref_mps);
         double lin = fz + kz * (z_t - zr) + cz * (zd_t - zdr);
-        f->zr_m = ives_block_interp(tb->zr_m, tb->count, t0, tb->dt_s, t);
+        f->zr_m = LERP(zr_m);
+#undef LERP
         if (lin > 0.0) {
             f->ftz_n = lin;
             f->dftz_dz = kz;
@@ -233,13 +235,12 @@ static int plant_coupling(struct plant_model *m, double t, const double *y,
 
     const struct ives_srm_block *sb = m->srm;
     if (sb) {
-        double t0 = (double)sb->t_ns * 1e-9;
-        f->torque_nm = ives_block_interp(sb->torque_nm, sb->count, t0, sb->dt_s, t);
+        int j0, j1;
+        double frac;
+        ives_block_locate(sb->count, (double)sb->t_ns * 1e-9, sb->dt_s, t, &j0, &j1, &frac);
+        f->torque_nm = sb->torque_nm[j0] + frac * (sb->torque_nm[j1] - sb->torque_nm[j0]);
         if (m->uemf) {
             double radial[IVES_NPHASE];
-            int j0, j1;
-            double frac;
-            ives_block_locate(sb->count, t0, sb->dt_s, t, &j0, &j1, &frac);
             for (int k = 0; k < IVES_NPHASE; k++)
                 radial[k] = sb->radial_nm[j0][k] + frac * (sb->radial_nm[j1][k] - sb->radial_nm[j0][k]);
             double eps = y[rotor_dof(m->structure)] - y[stator_dof(m->structure)];

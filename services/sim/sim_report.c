@@ -256,14 +256,8 @@ static int write_run_csv(const char *dir, const struct sim_run_result *r, struct
 static int write_run_spectrum(const char *dir, const struct ives_scenario *s,
                               const struct sim_run_result *r, struct ives_err *err)
 {
-    /* the samples of the RMS window, both ends included (as sim_compute_rms) */
-    double slack = 0.5 * s->run.substep_us * 1e-6;
-    size_t i0 = 0;
-    while (i0 < r->n_rec && r->rec[i0].t_s < s->run.rms_start_s - slack)
-        i0++;
-    size_t i1 = i0;
-    while (i1 < r->n_rec && r->rec[i1].t_s <= s->run.rms_end_s + slack)
-        i1++;
+    size_t i0, i1;
+    sim_rms_window(s, r, &i0, &i1);
     int n = (int)(i1 - i0);
     if (n < 2)
         return ives_err_set(err, "spectrum: the RMS window holds fewer than 2 samples");

@@ -76,22 +76,33 @@ static int record_sample(void *user, const struct plant_record *rec)
     return 0;
 }
 
+void sim_rms_window(const struct ives_scenario *s, const struct sim_run_result *res, size_t *i0, size_t *i1)
+{
+    /* half a sample of slack so both window ends are included exactly */
+    double slack = 0.5 * s->run.substep_us * 1e-6;
+    size_t a = 0;
+    while (a < res->n_rec && res->rec[a].t_s < s->run.rms_start_s - slack)
+        a++;
+    size_t b = a;
+    while (b < res->n_rec && res->rec[b].t_s <= s->run.rms_end_s + slack)
+        b++;
+    *i0 = a;
+    *i1 = b;
+}
+
 int sim_compute_rms(const struct ives_scenario *s, struct sim_run_result *res, struct ives_err *err)
 {
     double sum[4] = {0, 0, 0, 0}, umax = 0.0;
-    size_t n = 0;
-    /* half a sample of slack so both window ends are included exactly */
-    double slack = 0.5 * s->run.substep_us * 1e-6;
-    for (size_t i = 0; i < res->n_rec; i++) {
+    size_t i0, i1;
+    sim_rms_window(s, res, &i0, &i1);
+    size_t n = i1 - i0;
+    for (size_t i = i0; i < i1; i++) {
         const struct plant_record *r = &res->rec[i];
-        if (r->t_s < s->run.rms_start_s - slack || r->t_s > s->run.rms_end_s + slack)
-            continue;
         sum[0] += r->sma * r->sma;
         sum[1] += r->ecc * r->ecc;
         sum[2] += r->rs * r->rs;
         sum[3] += r->td * r->td;
         umax = fmax(umax, fabs(r->u_n));
-        n++;
     }
     if (n == 0)
         return ives_err_set(err, "sim: no sample in the RMS window [%g, %g] s", s->run.rms_start_s,

@@ -66,6 +66,9 @@ int sim_run_all(const struct ives_scenario *s, const struct road_model *road,
 int sim_load_gains(const struct ives_scenario *s, struct controller_gains gains[IVES_NCASES],
                    struct ives_err *err);
 
+/* The records [i0, i1) with rms_start <= t <= rms_end. */
+void sim_rms_window(const struct ives_scenario *s, const struct sim_run_result *res, size_t *i0, size_t *i1);
+
 /* RMS of the records with rms_start <= t <= rms_end; fails on an empty window. */
 int sim_compute_rms(const struct ives_scenario *s, struct sim_run_result *res, struct ives_err *err);
 
