@@ -9,3 +9,4 @@ target_include_directories(ives_common PUBLIC
   ${PROJECT_SOURCE_DIR}/services/plant
   ${PROJECT_SOURCE_DIR}/services/controller)
 target_link_libraries(ives_common PUBLIC PkgConfig::INIH PkgConfig::CJSON m)
+add_subdirectory(lab)

@@ -28,6 +28,8 @@ static const char *const road_profiles[] = {"iso", "sine", "bump", "csv", NULL};
 static const char *const iso_classes[] = {"A", "B", "C", "D", "E", "F", "G", "H", NULL};
 static const char *const tire_models[] = {"spring", "rrm", "fct", NULL};
 static const char *const structures[] = {"passive", "dvas", "ass_dvas", NULL};
+/* How the distributed services keep time (docs/architecture.md). */
+static const char *const run_modes[] = {"lockstep", NULL};
 
 #define CASE_KEYS(n, sec, st, g) \
     KE(sec, "structure", cases[n].structure, st, structures, "quarter-car structure (eq. 19, 20 or 21)"), \
@@ -43,6 +45,7 @@ static const struct cfg_key scenario_keys[] = {
     KI("run", "exchange_us", run.exchange_us, 1000, 10, 100000, "us", "base exchange step = plant period"),
     KI("run", "substep_us", run.substep_us, 100, 10, 10000, "us", "block sample spacing and record interval"),
     KB("run", "uemf", run.uemf, 1, "UEMF coupling in the Table 2 and 3 runs"),
+    KE("run", "mode", run.mode, "lockstep", run_modes, "lab services: lockstep = virtual time, advance when inputs arrive"),
 
     /* road */
     KE("road", "profile", road.profile, "iso", road_profiles, "road profile"),
@@ -380,14 +383,40 @@ void ives_plant_hash(const struct ives_scenario *s, char out[IVES_PLANT_HASH_LEN
         {"tire.sigma_c_m", s->tire.sigma_c_m}, {"tire.k_trd", s->tire.k_trd}, {"tire.c_trd", s->tire.c_trd},
         {"tire.damping_ramp_m", s->tire.damping_ramp_m},
     };
-    uint64_t h = 1469598103934665603ULL;
+    uint64_t h = IVES_FNV1A64_INIT;
     for (size_t i = 0; i < sizeof vals / sizeof vals[0]; i++) {
         char text[96];
         int n = snprintf(text, sizeof text, "%s=%.17g;", vals[i].key, vals[i].v);
-        for (int c = 0; c < n && c < (int)sizeof text; c++) {
-            h ^= (unsigned char)text[c];
-            h *= 1099511628211ULL;
-        }
+        h = ives_fnv1a64(h, text, n < (int)sizeof text ? (size_t)n : sizeof text - 1);
     }
     snprintf(out, IVES_PLANT_HASH_LEN, "fnv1a64:%016llx", (unsigned long long)h);
+}
+
+uint64_t ives_fnv1a64(uint64_t h, const void *data, size_t len)
+{
+    const unsigned char *p = data;
+    for (size_t i = 0; i < len; i++) {
+        h ^= p[i];
+        h *= 1099511628211ULL;
+    }
+    return h;
+}
+
+int ives_scenario_hash(const struct ives_scenario *s, uint64_t *out, struct ives_err *err)
+{
+    /* The effective values, as ives-sim --print-scenario prints them, without
+     * where each came from: two processes agree when their values agree. */
+    char *text = NULL;
+    size_t len = 0;
+    FILE *fp = open_memstream(&text, &len);
+    if (!fp)
+        return ives_err_set(err, "scenario hash: out of memory");
+    cfg_dump(ives_scenario_table(), s, NULL, fp);
+    if (fclose(fp) != 0) {
+        free(text);
+        return ives_err_set(err, "scenario hash: out of memory");
+    }
+    *out = ives_fnv1a64(IVES_FNV1A64_INIT, text, len);
+    free(text);
+    return 0;
 }

@@ -8,6 +8,7 @@
 #define IVES_SCENARIO_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "ives_config.h"
@@ -30,7 +31,11 @@ struct ives_run_params {
     int exchange_us;          /* base exchange step (the plant's period), us */
     int substep_us;           /* block sample spacing and record interval, us */
     bool uemf;                /* UEMF coupling in the Table 2/3 runs */
+    int mode;                 /* enum ives_run_mode */
 };
+
+/* run.mode: how the lab services advance (docs/architecture.md). */
+enum ives_run_mode { IVES_MODE_LOCKSTEP };
 
 struct ives_controller_params {
     double tau_ms;            /* extra pure delay of the Table 2 runs, ms */
@@ -111,6 +116,15 @@ double ives_static_load(const struct ives_scenario *s, int structure);
  * springs and dampers, controller.u_max_n, z1_max_m, z2_max_m, and what the
  * linearised tyre contact depends on (tire.*, wheel.r_t, run.speed_mps). */
 void ives_plant_hash(const struct ives_scenario *s, char out[IVES_PLANT_HASH_LEN]);
+
+/* FNV-1a 64 over len bytes, continuing from h (start with IVES_FNV1A64_INIT). */
+#define IVES_FNV1A64_INIT 1469598103934665603ULL
+uint64_t ives_fnv1a64(uint64_t h, const void *data, size_t len);
+
+/* FNV-1a 64 of the effective scenario values (not of where they came from):
+ * every lab sample carries it, so processes fed different scenarios refuse
+ * each other's samples. */
+int ives_scenario_hash(const struct ives_scenario *s, uint64_t *out, struct ives_err *err);
 
 /* Time helpers in integer nanoseconds. */
 int64_t ives_exchange_ns(const struct ives_scenario *s);

@@ -17,3 +17,7 @@ target_link_libraries(ives_synth PUBLIC ives_controller ives_plant ives_tire ive
 
 add_executable(ives-synth synth_main.c)
 target_link_libraries(ives-synth PRIVATE ives_synth ives_sim)
+
+# ives-controller: the controller service of the lab (main.c: its loop; common/lab: DDS).
+add_executable(ives-controller main.c)
+target_link_libraries(ives-controller PRIVATE ives_lab ives_sim)

@@ -4,3 +4,7 @@ add_library(ives_plant STATIC plant_model.c)
 target_include_directories(ives_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ives_plant PUBLIC ives_common ives_srm
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense m)
+
+# ives-plant: the plant service of the lab (main.c: its loop; common/lab: DDS).
+add_executable(ives-plant main.c)
+target_link_libraries(ives-plant PRIVATE ives_lab ives_sim)

@@ -400,7 +400,7 @@ static int write_plots(const char *dir, const struct ives_scenario *s,
     return run_gnuplot(dir, "figures.gp", err);
 }
 
-static int make_dir(const char *dir, struct ives_err *err)
+int sim_report_make_dir(const char *dir, struct ives_err *err)
 {
     char buf[CFG_PATH_MAX];
     if (strlen(dir) >= sizeof buf)
@@ -467,7 +467,7 @@ static void remove_tree_files(const char *dir)
 int sim_report_outdir(const char *dir, const struct ives_scenario *s,
                       const struct sim_run_result *runs, int n_runs, struct ives_err *err)
 {
-    if (make_dir(dir, err) < 0)
+    if (sim_report_make_dir(dir, err) < 0)
         return -1;
     /* Everything goes to a private folder first, so a failure leaves no
      * partial set of files behind. */

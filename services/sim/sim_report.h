@@ -32,6 +32,9 @@ int sim_report_outdir(const char *dir, const struct ives_scenario *s,
  * Returns n/2 + 1. */
 int sim_amplitude_spectrum(const double *y, int n, double *amp, struct ives_err *err);
 
+/* Creates dir and its missing parents. */
+int sim_report_make_dir(const char *dir, struct ives_err *err);
+
 /* A short file-name stem for run i, e.g. "case4_tau15ms_uemf". */
 void sim_run_stem(const struct sim_run_result *r, char *buf, size_t len);
 

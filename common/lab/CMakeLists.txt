@@ -1,0 +1,5 @@
+# ives_lab: the DDS layer every lab service links (topics, QoS, lockstep).
+find_package(Threads REQUIRED)
+add_library(ives_lab STATIC ives_lab.c ives_lab_topics.c ives_service.c)
+target_include_directories(ives_lab PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ives_lab PUBLIC ives_topics ives_common Threads::Threads)

@@ -1,0 +1,750 @@
+/*
+ * ives_lab: the lab's DDS layer and its lockstep protocol
+ * (docs/architecture.md, "Lockstep over DDS"; docs/topics.md for the QoS).
+ *
+ * Protocol in brief. Every sample is stamped with its simulation time; a
+ * service at boundary t_n asks for the sample of each input stamped exactly
+ * floor(t_n / P_in) * P_in and blocks until it has it. Samples from one
+ * writer arrive in order (reliable, keep-all), so a stamp that is skipped is
+ * a lost sample, not a late one. No process waits on a clock, only on data.
+ */
+#include "ives_lab.h"
+
+#include <errno.h>
+#include <inttypes.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "dds/dds.h"
+#include "ives.h"
+#include "ives_clock.h"
+#include "ives_lab_topics.h"
+
+/* Liveliness lease of every writer: a process that dies silently is noticed
+ * by its readers within this time (plus one wait tick). */
+#define LAB_LEASE_NS DDS_SECS(1)
+/* Longest time a write may block on a full writer history. */
+#define LAB_MAX_BLOCKING_NS DDS_SECS(10)
+/* Poll period of the waits: liveliness, peers' status, timeouts. */
+#define LAB_TICK_NS DDS_MSECS(50)
+
+#define BIT(t) (1u << (t))
+#define ALL_TOPICS (BIT(IVES_NTOPICS) - 1u)
+
+/* Who reads and writes what: the one place (docs/topics.md). */
+static const struct {
+    const char *name;
+    unsigned reads;   /* bit per enum ives_topic */
+    unsigned writes;
+} lab_services[IVES_NSERVICES] = {
+    [IVES_S_ROAD] = {"road", BIT(IVES_T_PLANT_STATE), BIT(IVES_T_ROAD_WINDOW)},
+    [IVES_S_SRM] = {"srm", BIT(IVES_T_PLANT_STATE), BIT(IVES_T_SRM_BLOCK)},
+    [IVES_S_TIRE] = {"tire", BIT(IVES_T_PLANT_STATE) | BIT(IVES_T_ROAD_WINDOW), BIT(IVES_T_TIRE_BLOCK)},
+    [IVES_S_CONTROLLER] = {"controller", BIT(IVES_T_PLANT_STATE), BIT(IVES_T_CONTROL)},
+    [IVES_S_PLANT] = {"plant", BIT(IVES_T_SRM_BLOCK) | BIT(IVES_T_TIRE_BLOCK) | BIT(IVES_T_CONTROL),
+                      BIT(IVES_T_PLANT_STATE)},
+    [IVES_S_RECORDER] = {"recorder", ALL_TOPICS, 0},
+};
+
+const char *ives_topic_name(enum ives_topic t)
+{
+    return t < IVES_NTOPICS ? ives_topic_table[t].name : "?";
+}
+
+const char *ives_service_name(enum ives_service s)
+{
+    return s < IVES_NSERVICES ? lab_services[s].name : "?";
+}
+
+enum ives_service ives_topic_publisher(enum ives_topic t)
+{
+    return ives_topic_table[t].publisher;
+}
+
+bool ives_service_reads(enum ives_service s, enum ives_topic t)
+{
+    return (lab_services[s].reads & BIT(t)) != 0;
+}
+
+bool ives_service_writes(enum ives_service s, enum ives_topic t)
+{
+    return (lab_services[s].writes & BIT(t)) != 0;
+}
+
+static int lab_readers_of(enum ives_topic t)
+{
+    int n = 0;
+    for (int s = 0; s < IVES_NSERVICES; s++)
+        n += ives_service_reads((enum ives_service)s, t);
+    return n;
+}
+
+/* Options --------------------------------------------------------------- */
+
+const char ives_lab_opts_usage[] =
+    "  --run-id ID   lab run id: key and partition of every sample (default \"ives\")\n"
+    "  --domain N    DDS domain id (default: the Cyclone DDS configuration's)\n"
+    "  --timeout S   longest wait for the start or for any one input, s (default 60)\n";
+
+void ives_lab_opts_default(struct ives_lab_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    snprintf(o->run_id, sizeof o->run_id, "ives");
+    o->domain = -1;
+    o->timeout_s = 60.0;
+}
+
+int ives_lab_parse_opt(struct ives_lab_opts *o, int argc, char **argv, int *i, struct ives_err *err)
+{
+    const char *a = argv[*i];
+    if (strcmp(a, "--run-id") != 0 && strcmp(a, "--domain") != 0 && strcmp(a, "--timeout") != 0)
+        return 0;
+    if (*i + 1 >= argc)
+        return ives_err_set(err, "%s needs a value", a);
+    const char *v = argv[++*i];
+    char *end = NULL;
+    if (strcmp(a, "--run-id") == 0) {
+        size_t n = strlen(v);
+        if (n == 0 || n >= sizeof o->run_id)
+            return ives_err_set(err, "--run-id %s: expected 1 to %zu characters", v, sizeof o->run_id - 1);
+        for (size_t k = 0; k < n; k++)
+            if (!((v[k] >= 'a' && v[k] <= 'z') || (v[k] >= 'A' && v[k] <= 'Z') ||
+                  (v[k] >= '0' && v[k] <= '9') || v[k] == '-' || v[k] == '_' || v[k] == '.'))
+                return ives_err_set(err, "--run-id %s: only letters, digits, '-', '_' and '.' are allowed", v);
+        memcpy(o->run_id, v, n + 1);
+    } else if (strcmp(a, "--domain") == 0) {
+        long d = strtol(v, &end, 10);
+        /* Cyclone maps domain d to UDP ports 7400 + 250 d + ...: 232 is the last that fits. */
+        if (!end || *end || d < 0 || d > 232)
+            return ives_err_set(err, "--domain %s: expected an integer from 0 to 232", v);
+        o->domain = (int)d;
+    } else {
+        double t = strtod(v, &end);
+        if (!end || *end || !ives_finite(t) || t <= 0.0 || t > 86400.0)
+            return ives_err_set(err, "--timeout %s: expected seconds in (0, 86400]", v);
+        o->timeout_s = t;
+    }
+    return 1;
+}
+
+/* Signals ---------------------------------------------------------------- */
+
+static atomic_int lab_signal_received;
+static atomic_int lab_guard = 0; /* the guard condition to trigger, 0: none yet */
+
+static void *lab_signal_thread(void *arg)
+{
+    sigset_t *set = arg;
+    for (;;) {
+        int sig = 0;
+        if (sigwait(set, &sig) != 0)
+            continue;
+        atomic_store(&lab_signal_received, sig);
+        dds_entity_t gc = (dds_entity_t)atomic_load(&lab_guard);
+        if (gc > 0)
+            (void)dds_set_guardcondition(gc, true);
+    }
+    return NULL;
+}
+
+int ives_lab_signals_init(struct ives_err *err)
+{
+    static sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    /* Blocked here, before Cyclone starts its threads, so only the sigwait
+     * thread ever sees them. */
+    if (pthread_sigmask(SIG_BLOCK, &set, NULL) != 0)
+        return ives_err_set(err, "pthread_sigmask failed");
+    pthread_t th;
+    if (pthread_create(&th, NULL, lab_signal_thread, &set) != 0)
+        return ives_err_set(err, "cannot start the signal thread");
+    pthread_detach(th);
+    return 0;
+}
+
+bool ives_lab_signalled(void)
+{
+    return atomic_load(&lab_signal_received) != 0;
+}
+
+/* The node ---------------------------------------------------------------- */
+
+struct lab_item {
+    uint32_t run_index;
+    int64_t t_ns;
+    void *mem;
+};
+
+struct lab_input {
+    dds_entity_t reader, readcond, waitset;
+    struct lab_item *q;    /* samples not yet asked for, in arrival order */
+    int q_len, q_cap;
+    void **pool;           /* free in-memory samples */
+    int pool_len, pool_cap;
+    bool seq_seen;
+    uint64_t last_seq;
+    struct ives_lab_counts counts;
+};
+
+struct lab_output {
+    dds_entity_t writer;
+    uint64_t seq;
+    void *idl;             /* the sample being written */
+    void *scratch;         /* its sequence buffers */
+};
+
+struct ives_lab {
+    enum ives_service self;
+    struct ives_lab_opts o;
+    uint64_t hash;
+    dds_entity_t participant, publisher, subscriber, guard;
+    dds_entity_t status_topic, status_writer, status_reader, status_readcond, status_waitset;
+    uint64_t status_seq;
+    int peer_state[IVES_NSERVICES];        /* ives_ServiceState, -1 unknown */
+    char peer_message[IVES_NSERVICES][256];
+    int peer_pid[IVES_NSERVICES];
+    struct lab_input in[IVES_NTOPICS];
+    struct lab_output out[IVES_NTOPICS];
+    uint32_t run_index;                    /* progress, reported in the status */
+    int64_t t_ns;
+};
+
+#define DDS_CHECK(call, what)                                                                   \
+    do {                                                                                        \
+        dds_return_t rc_ = (call);                                                              \
+        if (rc_ < 0)                                                                            \
+            return ives_err_set(err, "%s: %s", what, dds_strretcode(rc_));                     \
+    } while (0)
+
+static dds_qos_t *lab_data_qos(void)
+{
+    dds_qos_t *q = dds_create_qos();
+    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, LAB_MAX_BLOCKING_NS);
+    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+    dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+    dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, LAB_LEASE_NS);
+    return q;
+}
+
+static dds_qos_t *lab_status_qos(void)
+{
+    dds_qos_t *q = dds_create_qos();
+    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, LAB_MAX_BLOCKING_NS);
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+    dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, LAB_LEASE_NS);
+    return q;
+}
+
+static int lab_status_put(struct ives_lab *l, ives_ServiceState state, const char *message,
+                          struct ives_err *err)
+{
+    ives_Status st;
+    memset(&st, 0, sizeof st);
+    snprintf(st.run_id, sizeof st.run_id, "%s", l->o.run_id);
+    snprintf(st.service, sizeof st.service, "%s", lab_services[l->self].name);
+    st.run_index = l->run_index;
+    st.t_ns = l->t_ns;
+    st.seq = l->status_seq++;
+    st.scenario_hash = l->hash;
+    st.state = state;
+    st.pid = (int32_t)getpid();
+    snprintf(st.message, sizeof st.message, "%s", message ? message : "");
+    DDS_CHECK(dds_write(l->status_writer, &st), "writing the status");
+    return 0;
+}
+
+static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
+{
+    dds_qos_t *pq = dds_create_qos();
+    dds_qset_partition1(pq, l->o.run_id);
+    l->publisher = dds_create_publisher(l->participant, pq, NULL);
+    l->subscriber = dds_create_subscriber(l->participant, pq, NULL);
+    dds_delete_qos(pq);
+    DDS_CHECK(l->publisher, "dds_create_publisher");
+    DDS_CHECK(l->subscriber, "dds_create_subscriber");
+    l->guard = dds_create_guardcondition(l->participant);
+    DDS_CHECK(l->guard, "dds_create_guardcondition");
+
+    dds_qos_t *sq = lab_status_qos();
+    l->status_topic = dds_create_topic(l->participant, &ives_Status_desc, "ives_status", sq, NULL);
+    if (l->status_topic < 0) {
+        dds_delete_qos(sq);
+        DDS_CHECK(l->status_topic, "dds_create_topic ives_status");
+    }
+    l->status_writer = dds_create_writer(l->publisher, l->status_topic, sq, NULL);
+    l->status_reader = dds_create_reader(l->subscriber, l->status_topic, sq, NULL);
+    dds_delete_qos(sq);
+    DDS_CHECK(l->status_writer, "dds_create_writer ives_status");
+    DDS_CHECK(l->status_reader, "dds_create_reader ives_status");
+    l->status_readcond = dds_create_readcondition(l->status_reader, DDS_ANY_STATE);
+    DDS_CHECK(l->status_readcond, "dds_create_readcondition ives_status");
+    l->status_waitset = dds_create_waitset(l->participant);
+    DDS_CHECK(l->status_waitset, "dds_create_waitset");
+    DDS_CHECK(dds_waitset_attach(l->status_waitset, l->status_readcond, 0), "dds_waitset_attach");
+    DDS_CHECK(dds_waitset_attach(l->status_waitset, l->guard, 0), "dds_waitset_attach");
+
+    dds_qos_t *dq = lab_data_qos();
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        const struct ives_topic_info *ti = &ives_topic_table[t];
+        bool r = ives_service_reads(l->self, (enum ives_topic)t);
+        bool w = ives_service_writes(l->self, (enum ives_topic)t);
+        if (!r && !w)
+            continue;
+        dds_entity_t topic = dds_create_topic(l->participant, ti->desc, ti->name, dq, NULL);
+        if (topic < 0) {
+            dds_delete_qos(dq);
+            return ives_err_set(err, "dds_create_topic %s: %s", ti->name, dds_strretcode(topic));
+        }
+        if (w) {
+            struct lab_output *o = &l->out[t];
+            o->writer = dds_create_writer(l->publisher, topic, dq, NULL);
+            o->idl = calloc(1, ti->idl_size);
+            o->scratch = ti->scratch_size ? calloc(1, ti->scratch_size) : NULL;
+            if (o->writer < 0 || !o->idl || (ti->scratch_size && !o->scratch)) {
+                dds_delete_qos(dq);
+                return ives_err_set(err, "dds_create_writer %s: %s", ti->name,
+                                    o->writer < 0 ? dds_strretcode(o->writer) : "out of memory");
+            }
+        }
+        if (r) {
+            struct lab_input *in = &l->in[t];
+            in->reader = dds_create_reader(l->subscriber, topic, dq, NULL);
+            if (in->reader < 0) {
+                dds_delete_qos(dq);
+                return ives_err_set(err, "dds_create_reader %s: %s", ti->name, dds_strretcode(in->reader));
+            }
+            in->readcond = dds_create_readcondition(in->reader, DDS_ANY_STATE);
+            in->waitset = dds_create_waitset(l->participant);
+            if (in->readcond < 0 || in->waitset < 0) {
+                dds_delete_qos(dq);
+                return ives_err_set(err, "waitset of %s: %s", ti->name,
+                                    dds_strretcode(in->readcond < 0 ? in->readcond : in->waitset));
+            }
+            /* One waitset per input, so that data waiting on another topic
+             * does not wake this wait. */
+            DDS_CHECK(dds_waitset_attach(in->waitset, in->readcond, 0), "dds_waitset_attach");
+            DDS_CHECK(dds_waitset_attach(in->waitset, l->status_readcond, 0), "dds_waitset_attach");
+            DDS_CHECK(dds_waitset_attach(in->waitset, l->guard, 0), "dds_waitset_attach");
+        }
+    }
+    dds_delete_qos(dq);
+    return 0;
+}
+
+static void lab_free_memory(struct ives_lab *l)
+{
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        struct lab_input *in = &l->in[t];
+        for (int i = 0; i < in->q_len; i++)
+            free(in->q[i].mem);
+        for (int i = 0; i < in->pool_len; i++)
+            free(in->pool[i]);
+        free(in->q);
+        free(in->pool);
+        free(l->out[t].idl);
+        free(l->out[t].scratch);
+    }
+    free(l);
+}
+
+int ives_lab_open(struct ives_lab **out, enum ives_service self, const struct ives_lab_opts *o,
+                  uint64_t scenario_hash, struct ives_err *err)
+{
+    *out = NULL;
+    struct ives_lab *l = calloc(1, sizeof *l);
+    if (!l)
+        return ives_err_set(err, "out of memory");
+    l->self = self;
+    l->o = *o;
+    l->hash = scenario_hash;
+    for (int s = 0; s < IVES_NSERVICES; s++)
+        l->peer_state[s] = -1;
+    l->participant = dds_create_participant(o->domain < 0 ? DDS_DOMAIN_DEFAULT : (dds_domainid_t)o->domain,
+                                            NULL, NULL);
+    if (l->participant < 0) {
+        ives_err_set(err, "dds_create_participant (domain %d): %s", o->domain,
+                     dds_strretcode(l->participant));
+        goto out_free_lab;
+    }
+    if (lab_create_endpoints(l, err) < 0)
+        goto out_delete_participant;
+    atomic_store(&lab_guard, (int)l->guard);
+    if (ives_lab_signalled())
+        (void)dds_set_guardcondition(l->guard, true);
+    *out = l;
+    return 0;
+
+out_delete_participant:
+    dds_delete(l->participant);
+out_free_lab:
+    lab_free_memory(l);
+    return -1;
+}
+
+void ives_lab_log_start(const struct ives_lab *l, FILE *out, const char *rate)
+{
+    char in[256] = "", outs[256] = "";
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        char *dst = ives_service_reads(l->self, (enum ives_topic)t) ? in
+                    : ives_service_writes(l->self, (enum ives_topic)t) ? outs : NULL;
+        if (!dst)
+            continue;
+        size_t n = strlen(dst);
+        snprintf(dst + n, 256 - n, "%s%s", n ? ", " : "", ives_topic_table[t].name);
+    }
+    char domain[32];
+    if (l->o.domain < 0)
+        snprintf(domain, sizeof domain, "default");
+    else
+        snprintf(domain, sizeof domain, "%d", l->o.domain);
+    fprintf(out, "ives-%s: run %s, domain %s, pid %ld: %s; reads %s; writes %s\n",
+            lab_services[l->self].name, l->o.run_id, domain, (long)getpid(), rate,
+            in[0] ? in : "-", outs[0] ? outs : "-");
+    fflush(out);
+}
+
+/* Takes every status sample that arrived; fails when a peer failed or stopped. */
+static int lab_poll_status(struct ives_lab *l, struct ives_err *err)
+{
+    for (;;) {
+        void *ptrs[8] = {NULL};
+        dds_sample_info_t info[8];
+        dds_return_t n = dds_take(l->status_reader, ptrs, info, 8, 8);
+        if (n < 0)
+            return ives_err_set(err, "taking the status: %s", dds_strretcode(n));
+        if (n == 0)
+            break;
+        for (int i = 0; i < n; i++) {
+            const ives_Status *st = ptrs[i];
+            if (!info[i].valid_data || strcmp(st->run_id, l->o.run_id) != 0)
+                continue;
+            for (int s = 0; s < IVES_NSERVICES; s++) {
+                if (strcmp(st->service, lab_services[s].name) != 0 || s == (int)l->self)
+                    continue;
+                l->peer_state[s] = (int)st->state;
+                l->peer_pid[s] = st->pid;
+                snprintf(l->peer_message[s], sizeof l->peer_message[s], "%s", st->message);
+                if (st->scenario_hash != l->hash) {
+                    dds_return_loan(l->status_reader, ptrs, n);
+                    return ives_err_set(err, "the %s (pid %d) runs another scenario (hash %016" PRIx64
+                                        ", ours %016" PRIx64 "): start every service with the same "
+                                        "scenario and --set options", lab_services[s].name,
+                                        (int)st->pid, st->scenario_hash, l->hash);
+                }
+            }
+        }
+        dds_return_loan(l->status_reader, ptrs, n);
+    }
+    for (int s = 0; s < IVES_NSERVICES; s++) {
+        if (l->peer_state[s] == ives_SERVICE_FAILED)
+            return ives_err_set(err, "stopping: the %s (pid %d) failed: %s", lab_services[s].name,
+                                l->peer_pid[s], l->peer_message[s]);
+        if (l->peer_state[s] == ives_SERVICE_STOPPED)
+            return ives_err_set(err, "stopping: the %s (pid %d) was stopped by a signal",
+                                lab_services[s].name, l->peer_pid[s]);
+    }
+    return 0;
+}
+
+int ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
+{
+    const double deadline = ives_clock_s() + l->o.timeout_s;
+    bool announced = false;
+    for (;;) {
+        if (ives_lab_signalled())
+            return IVES_LAB_STOPPED;
+        if (lab_poll_status(l, err) < 0)
+            return -1;
+        char missing[512] = "";
+        size_t len = 0;
+        for (int t = 0; t < IVES_NTOPICS; t++) {
+            const char *name = ives_topic_table[t].name;
+            if (l->out[t].writer > 0) {
+                dds_publication_matched_status_t pm;
+                DDS_CHECK(dds_get_publication_matched_status(l->out[t].writer, &pm), "matched status");
+                int want = lab_readers_of((enum ives_topic)t);
+                if ((int)pm.current_count < want)
+                    len += (size_t)snprintf(missing + len, sizeof missing - len, "%s%s readers %d of %d",
+                                            len ? ", " : "", name, (int)pm.current_count, want);
+            }
+            if (l->in[t].reader > 0) {
+                dds_subscription_matched_status_t sm;
+                DDS_CHECK(dds_get_subscription_matched_status(l->in[t].reader, &sm), "matched status");
+                if (sm.current_count < 1)
+                    len += (size_t)snprintf(missing + len, sizeof missing - len, "%s%s writer (the %s)",
+                                            len ? ", " : "", name,
+                                            lab_services[ives_topic_table[t].publisher].name);
+            }
+            if (len >= sizeof missing)
+                len = sizeof missing - 1;
+        }
+        if (!missing[0] && !announced) {
+            if (lab_status_put(l, ives_SERVICE_READY, NULL, err) < 0)
+                return -1;
+            announced = true;
+        }
+        bool all_ready = announced;
+        for (int s = 0; s < IVES_NSERVICES; s++) {
+            if (s == (int)l->self || l->peer_state[s] == ives_SERVICE_READY ||
+                l->peer_state[s] == ives_SERVICE_DONE)
+                continue;
+            all_ready = false;
+            if (announced)
+                len += (size_t)snprintf(missing + len, sizeof missing - len, "%sREADY of the %s",
+                                        len ? ", " : "", lab_services[s].name);
+            if (len >= sizeof missing)
+                len = sizeof missing - 1;
+        }
+        if (all_ready)
+            return 0;
+        if (ives_clock_s() > deadline)
+            return ives_err_set(err, "start: after %g s still waiting for %s (is every service "
+                                "running, with the same --run-id and domain?)", l->o.timeout_s, missing);
+        dds_return_t rc = dds_waitset_wait(l->status_waitset, NULL, 0, LAB_TICK_NS);
+        if (rc < 0)
+            return ives_err_set(err, "dds_waitset_wait: %s", dds_strretcode(rc));
+    }
+}
+
+static int key_cmp(uint32_t ra, int64_t ta, uint32_t rb, int64_t tb)
+{
+    if (ra != rb)
+        return ra < rb ? -1 : 1;
+    return ta < tb ? -1 : ta > tb ? 1 : 0;
+}
+
+static void *lab_pool_get(struct lab_input *in, size_t size)
+{
+    if (in->pool_len > 0)
+        return in->pool[--in->pool_len];
+    return malloc(size);
+}
+
+static void lab_pool_put(struct lab_input *in, void *mem)
+{
+    if (in->pool_len == in->pool_cap) {
+        int cap = in->pool_cap ? 2 * in->pool_cap : 8;
+        void **p = realloc(in->pool, (size_t)cap * sizeof *p);
+        if (!p) {
+            free(mem);
+            return;
+        }
+        in->pool = p;
+        in->pool_cap = cap;
+    }
+    in->pool[in->pool_len++] = mem;
+}
+
+/* Takes one arrived sample into the queue. Returns 1 if one was taken, 0 if
+ * none was there, -1 on error. */
+static int lab_take_one(struct ives_lab *l, enum ives_topic t, struct ives_err *err)
+{
+    const struct ives_topic_info *ti = &ives_topic_table[t];
+    struct lab_input *in = &l->in[t];
+    void *ptrs[1] = {NULL};
+    dds_sample_info_t info;
+    dds_return_t n = dds_take(in->reader, ptrs, &info, 1, 1);
+    if (n < 0)
+        return ives_err_set(err, "taking %s: %s", ti->name, dds_strretcode(n));
+    if (n == 0)
+        return 0;
+    int rc = 1;
+    const char *idl = ptrs[0];
+    if (!info.valid_data)
+        goto out_return_loan;
+    uint32_t run_index;
+    int64_t t_ns;
+    uint64_t seq, hash;
+    memcpy(&run_index, idl + ti->off_run_index, sizeof run_index);
+    memcpy(&t_ns, idl + ti->off_t_ns, sizeof t_ns);
+    memcpy(&seq, idl + ti->off_seq, sizeof seq);
+    memcpy(&hash, idl + ti->off_hash, sizeof hash);
+    if (strncmp(idl + ti->off_run_id, l->o.run_id, IVES_RUN_ID_MAX) != 0)
+        goto out_return_loan; /* another run sharing the partition name: not ours */
+    if (hash != l->hash) {
+        rc = ives_err_set(err, "%s sample of run %u at t = %.6f s comes from a %s with another "
+                          "scenario (hash %016" PRIx64 ", ours %016" PRIx64 ")", ti->name,
+                          (unsigned)run_index, t_ns * 1e-9, lab_services[ti->publisher].name, hash, l->hash);
+        goto out_return_loan;
+    }
+    in->counts.received++;
+    if (in->seq_seen && seq <= in->last_seq) {
+        in->counts.late++;
+    } else {
+        if (in->seq_seen)
+            in->counts.lost += seq - in->last_seq - 1;
+        else
+            in->counts.lost += seq;
+        in->seq_seen = true;
+        in->last_seq = seq;
+    }
+    void *mem = lab_pool_get(in, ti->mem_size);
+    if (!mem) {
+        rc = ives_err_set(err, "out of memory");
+        goto out_return_loan;
+    }
+    if (ti->to_mem(idl, mem, err) < 0) {
+        lab_pool_put(in, mem);
+        rc = ives_err_prefix(err, "%s sample of run %u at t = %.6f s from the %s: ", ti->name,
+                             (unsigned)run_index, t_ns * 1e-9, lab_services[ti->publisher].name);
+        goto out_return_loan;
+    }
+    if (ti->mem_t_ns(mem) != t_ns) {
+        lab_pool_put(in, mem);
+        rc = ives_err_set(err, "%s: inconsistent time stamp", ti->name);
+        goto out_return_loan;
+    }
+    if (in->q_len == in->q_cap) {
+        int cap = in->q_cap ? 2 * in->q_cap : 16;
+        struct lab_item *q = realloc(in->q, (size_t)cap * sizeof *q);
+        if (!q) {
+            lab_pool_put(in, mem);
+            rc = ives_err_set(err, "out of memory");
+            goto out_return_loan;
+        }
+        in->q = q;
+        in->q_cap = cap;
+    }
+    in->q[in->q_len++] = (struct lab_item){.run_index = run_index, .t_ns = t_ns, .mem = mem};
+
+out_return_loan:
+    dds_return_loan(in->reader, ptrs, n);
+    return rc;
+}
+
+/* Whether the topic's writer is matched and alive. */
+static int lab_writer_alive(struct ives_lab *l, enum ives_topic t, bool *alive, struct ives_err *err)
+{
+    dds_liveliness_changed_status_t ls;
+    dds_subscription_matched_status_t sm;
+    DDS_CHECK(dds_get_liveliness_changed_status(l->in[t].reader, &ls), "liveliness status");
+    DDS_CHECK(dds_get_subscription_matched_status(l->in[t].reader, &sm), "matched status");
+    *alive = ls.alive_count > 0 && sm.current_count > 0;
+    return 0;
+}
+
+int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int64_t t_ns,
+                 bool allow_missing, const void **sample, struct ives_err *err)
+{
+    const struct ives_topic_info *ti = &ives_topic_table[t];
+    struct lab_input *in = &l->in[t];
+    double deadline = -1.0;
+    bool last_look = false;
+    if (in->reader <= 0)
+        return ives_err_set(err, "the %s does not read %s", lab_services[l->self].name, ti->name);
+    l->run_index = run_index;
+    l->t_ns = t_ns;
+    for (;;) {
+        /* Drop what is older than the request; the front is then the answer,
+         * a sample after it (one was lost), or nothing yet. */
+        int drop = 0;
+        while (drop < in->q_len && key_cmp(in->q[drop].run_index, in->q[drop].t_ns, run_index, t_ns) < 0)
+            lab_pool_put(in, in->q[drop++].mem);
+        if (drop) {
+            memmove(in->q, in->q + drop, (size_t)(in->q_len - drop) * sizeof in->q[0]);
+            in->q_len -= drop;
+        }
+        if (in->q_len > 0) {
+            const struct lab_item *f = &in->q[0];
+            if (f->run_index == run_index && f->t_ns == t_ns) {
+                *sample = f->mem;
+                return 0;
+            }
+            if (allow_missing)
+                return IVES_LAB_MISSING;
+            return ives_err_set(err, "%s of run %u at t = %.6f s is missing: the next sample from "
+                                "the %s is for run %u at t = %.6f s", ti->name, (unsigned)run_index,
+                                t_ns * 1e-9, lab_services[ti->publisher].name,
+                                (unsigned)f->run_index, f->t_ns * 1e-9);
+        }
+        int got = lab_take_one(l, t, err);
+        if (got < 0)
+            return -1;
+        if (got > 0)
+            continue;
+        /* Nothing there: is anybody still going to send it? */
+        if (ives_lab_signalled())
+            return IVES_LAB_STOPPED;
+        if (lab_poll_status(l, err) < 0)
+            return -1;
+        bool alive = false;
+        if (lab_writer_alive(l, t, &alive, err) < 0)
+            return -1;
+        if (!alive) {
+            /* Look once more: what a writer sent before it went is delivered
+             * before it is reported gone. */
+            if (!last_look) {
+                last_look = true;
+                continue;
+            }
+            return ives_err_set(err, "lost the %s: its %s writer is gone or not alive (lease %g s) "
+                                "while the %s waits for run %u at t = %.6f s",
+                                lab_services[ti->publisher].name, ti->name, LAB_LEASE_NS * 1e-9,
+                                lab_services[l->self].name, (unsigned)run_index, t_ns * 1e-9);
+        }
+        last_look = false;
+        double now = ives_clock_s();
+        if (deadline < 0)
+            deadline = now + l->o.timeout_s;
+        else if (now > deadline)
+            return ives_err_set(err, "timeout: no %s for run %u at t = %.6f s from the %s within %g s "
+                                "(its writer is alive)", ti->name, (unsigned)run_index, t_ns * 1e-9,
+                                lab_services[ti->publisher].name, l->o.timeout_s);
+        dds_return_t rc = dds_waitset_wait(in->waitset, NULL, 0, LAB_TICK_NS);
+        if (rc < 0)
+            return ives_err_set(err, "dds_waitset_wait: %s", dds_strretcode(rc));
+    }
+}
+
+int ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, const void *sample,
+                 struct ives_err *err)
+{
+    const struct ives_topic_info *ti = &ives_topic_table[t];
+    struct lab_output *o = &l->out[t];
+    if (o->writer <= 0)
+        return ives_err_set(err, "the %s does not write %s", lab_services[l->self].name, ti->name);
+    ti->to_idl(sample, o->idl, o->scratch);
+    char *idl = o->idl;
+    int64_t t_ns = ti->mem_t_ns(sample);
+    uint64_t seq = o->seq++;
+    strncpy(idl + ti->off_run_id, l->o.run_id, IVES_RUN_ID_MAX);
+    memcpy(idl + ti->off_run_index, &run_index, sizeof run_index);
+    memcpy(idl + ti->off_t_ns, &t_ns, sizeof t_ns);
+    memcpy(idl + ti->off_seq, &seq, sizeof seq);
+    memcpy(idl + ti->off_hash, &l->hash, sizeof l->hash);
+    dds_return_t rc = dds_write(o->writer, idl);
+    if (rc < 0)
+        return ives_err_set(err, "writing %s of run %u at t = %.6f s: %s", ti->name, (unsigned)run_index,
+                            t_ns * 1e-9, dds_strretcode(rc));
+    return 0;
+}
+
+void ives_lab_counts(const struct ives_lab *l, enum ives_topic t, struct ives_lab_counts *c)
+{
+    *c = l->in[t].counts;
+}
+
+void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const char *message)
+{
+    if (!l)
+        return;
+    static const ives_ServiceState states[] = {
+        [IVES_LAB_END_DONE] = ives_SERVICE_DONE,
+        [IVES_LAB_END_FAILED] = ives_SERVICE_FAILED,
+        [IVES_LAB_END_STOPPED] = ives_SERVICE_STOPPED,
+    };
+    struct ives_err err;
+    (void)lab_status_put(l, states[end], message, &err);
+    atomic_store(&lab_guard, 0);
+    /* One delete frees the whole entity tree; writers linger until their
+     * data is acknowledged. */
+    dds_delete(l->participant);
+    lab_free_memory(l);
+}

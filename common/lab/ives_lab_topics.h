@@ -1,0 +1,33 @@
+/*
+ * ives_lab_topics: the topic table of the lab and the conversions between
+ * the IDL samples (idl/ives.idl) and the in-memory structs of
+ * common/ives_signals.h. Internal to common/lab.
+ */
+#ifndef IVES_LAB_TOPICS_H
+#define IVES_LAB_TOPICS_H
+
+#include <stddef.h>
+
+#include "dds/dds.h"
+#include "ives.h"
+#include "ives_lab.h"
+
+struct ives_topic_info {
+    const char *name;                    /* DDS topic name */
+    const dds_topic_descriptor_t *desc;  /* idlc's descriptor */
+    size_t idl_size;                     /* sizeof the IDL struct */
+    size_t mem_size;                     /* sizeof the in-memory struct */
+    size_t scratch_size;                 /* sequence buffers for to_idl */
+    enum ives_service publisher;
+    /* The header every IDL struct starts with (idl/ives.idl). */
+    size_t off_run_id, off_run_index, off_t_ns, off_seq, off_hash;
+    /* Checks an arrived sample (sizes, NaN, Inf) and copies it out. */
+    int (*to_mem)(const void *idl, void *mem, struct ives_err *err);
+    /* Fills the IDL sample's payload; sequences point into scratch or mem. */
+    void (*to_idl)(const void *mem, void *idl, void *scratch);
+    int64_t (*mem_t_ns)(const void *mem);
+};
+
+extern const struct ives_topic_info ives_topic_table[IVES_NTOPICS];
+
+#endif

@@ -1,0 +1,179 @@
+/*
+ * ives_service: the shared main() of the lab executables (ives_service.h).
+ */
+#include "ives_service.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#define SERVICE_MAX_SETS 256
+
+int64_t ives_topic_period_ns(const struct ives_scenario *s, enum ives_topic t)
+{
+    int steps = 1;
+    switch (t) {
+    case IVES_T_ROAD_WINDOW: steps = s->road_period_steps; break;
+    case IVES_T_SRM_BLOCK: steps = s->srm_period_steps; break;
+    case IVES_T_TIRE_BLOCK: steps = s->tire_period_steps; break;
+    case IVES_T_CONTROL: steps = s->controller.period_steps; break;
+    case IVES_T_PLANT_STATE:
+    case IVES_NTOPICS: steps = 1; break;
+    }
+    return steps * ives_exchange_ns(s);
+}
+
+int64_t ives_topic_visible_stamp(const struct ives_scenario *s, enum ives_topic t, int64_t t_ns)
+{
+    int64_t p = ives_topic_period_ns(s, t);
+    return t_ns / p * p;
+}
+
+int64_t ives_topic_last_stamp(const struct ives_service_ctx *c, enum ives_topic t)
+{
+    if (t == IVES_T_PLANT_STATE)
+        return c->n_steps * c->h_ns;
+    /* boundaries k < n_steps on the publisher's grid, each stamped k h + P */
+    int64_t p = ives_topic_period_ns(&c->s, t);
+    int64_t last_boundary = (c->n_steps - 1) * c->h_ns / p * p;
+    return last_boundary + p;
+}
+
+bool ives_topic_in_run(const struct ives_service_ctx *c, enum ives_topic t, int r)
+{
+    return t != IVES_T_CONTROL || c->specs[r].structure == PLANT_ASS_DVAS;
+}
+
+static void service_usage(FILE *out, const struct ives_service_ops *ops, const char *prog)
+{
+    fprintf(out,
+            "usage: %s SCENARIO.ini [--set section.key=value ...] [options]\n"
+            "  --set         override one scenario key (repeatable), as for ives-sim\n"
+            "%s%s",
+            prog, ives_lab_opts_usage, ops->extra_usage ? ops->extra_usage : "");
+}
+
+static int service_rate_line(const struct ives_service_ctx *c, char *buf, size_t len)
+{
+    enum ives_topic t = IVES_NTOPICS;
+    for (int k = 0; k < IVES_NTOPICS; k++)
+        if (ives_service_writes(c->self, (enum ives_topic)k))
+            t = (enum ives_topic)k;
+    int n = 0;
+    if (t == IVES_NTOPICS) {
+        n = snprintf(buf, len, "event-driven (records what arrives), %d runs of %g s, mode %s",
+                     c->n_runs, c->s.run.duration_s, "lockstep");
+    } else {
+        int64_t p = ives_topic_period_ns(&c->s, t);
+        n = snprintf(buf, len, "every %g ms of simulation (%lld base steps of %g ms), %d runs of %g s, mode %s",
+                     p * 1e-6, (long long)(p / c->h_ns), c->h_ns * 1e-6, c->n_runs,
+                     c->s.run.duration_s, "lockstep");
+    }
+    return n;
+}
+
+int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
+{
+    static struct ives_service_ctx ctx; /* large: keep it off the stack */
+    struct ives_service_ctx *c = &ctx;
+    struct ives_err err = {{0}};
+    char prog[32];
+    snprintf(prog, sizeof prog, "ives-%s", ives_service_name(ops->self));
+    memset(c, 0, sizeof *c);
+    c->self = ops->self;
+    c->prog = prog;
+    ives_lab_opts_default(&c->opts);
+
+    if (ives_lab_signals_init(&err) < 0) {
+        fprintf(stderr, "%s: %s\n", prog, err.msg);
+        return 1;
+    }
+    const char *scenario = NULL;
+    const char *sets[SERVICE_MAX_SETS];
+    int n_sets = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        int taken;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            service_usage(stdout, ops, prog);
+            return 0;
+        } else if (strcmp(a, "--set") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "%s: --set needs a value\n", prog);
+                return 2;
+            }
+            if (n_sets >= SERVICE_MAX_SETS) {
+                fprintf(stderr, "%s: more than %d --set options\n", prog, SERVICE_MAX_SETS);
+                return 2;
+            }
+            sets[n_sets++] = argv[++i];
+        } else if ((taken = ives_lab_parse_opt(&c->opts, argc, argv, &i, &err)) != 0 ||
+                   (ops->parse_opt && (taken = ops->parse_opt(c, argc, argv, &i, &err)) != 0)) {
+            if (taken < 0) {
+                fprintf(stderr, "%s: %s\n", prog, err.msg);
+                return 2;
+            }
+        } else if (a[0] == '-') {
+            fprintf(stderr, "%s: unknown option %s\n", prog, a);
+            service_usage(stderr, ops, prog);
+            return 2;
+        } else if (!scenario) {
+            scenario = a;
+        } else {
+            fprintf(stderr, "%s: more than one scenario file (%s, %s)\n", prog, scenario, a);
+            return 2;
+        }
+    }
+    if (!scenario) {
+        service_usage(stderr, ops, prog);
+        return 2;
+    }
+
+    int rc = 1;
+    uint64_t hash = 0;
+    if (ives_scenario_load(&c->s, scenario, sets, n_sets, &err) < 0) {
+        fprintf(stderr, "%s: %s\n", prog, err.msg);
+        return 1;
+    }
+    c->n_runs = ives_scenario_runs(&c->s, c->specs, IVES_MAX_RUNS, &err);
+    if (c->n_runs < 0 || ives_scenario_hash(&c->s, &hash, &err) < 0) {
+        fprintf(stderr, "%s: %s\n", prog, err.msg);
+        goto out_free_scenario;
+    }
+    c->h_ns = ives_exchange_ns(&c->s);
+    c->n_steps = (int64_t)llround(c->s.run.duration_s * 1e9) / c->h_ns;
+    if (ops->prepare && ops->prepare(c, &err) < 0) {
+        fprintf(stderr, "%s: %s\n", prog, err.msg);
+        goto out_cleanup;
+    }
+    if (ives_lab_open(&c->lab, ops->self, &c->opts, hash, &err) < 0) {
+        fprintf(stderr, "%s: %s\n", prog, err.msg);
+        goto out_cleanup;
+    }
+    char rate[256];
+    service_rate_line(c, rate, sizeof rate);
+    ives_lab_log_start(c->lab, stderr, rate);
+
+    int got = ives_lab_handshake(c->lab, &err);
+    if (got == 0)
+        got = ops->run(c, &err);
+    if (got == IVES_LAB_STOPPED) {
+        fprintf(stderr, "%s: stopped by a signal\n", prog);
+        ives_lab_close(c->lab, IVES_LAB_END_STOPPED, NULL);
+        rc = 0;
+    } else if (got < 0) {
+        fprintf(stderr, "%s: %s\n", prog, err.msg);
+        ives_lab_close(c->lab, IVES_LAB_END_FAILED, err.msg);
+    } else {
+        ives_lab_close(c->lab, IVES_LAB_END_DONE, NULL);
+        rc = 0;
+    }
+    c->lab = NULL;
+
+out_cleanup:
+    if (ops->cleanup)
+        ops->cleanup(c);
+out_free_scenario:
+    ives_scenario_free(&c->s);
+    return rc;
+}

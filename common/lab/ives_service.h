@@ -1,0 +1,58 @@
+/*
+ * ives_service: the life of every lab executable, so that each service's
+ * main.c holds only its model loop:
+ *   signals -> arguments -> scenario (validated as ives-sim does) ->
+ *   prepare -> DDS entities -> start line -> handshake -> run -> end status
+ *   -> delete the participant.
+ * Exit status: 0 when done or stopped by SIGINT/SIGTERM, 1 on an error,
+ * 2 on a bad command line.
+ */
+#ifndef IVES_SERVICE_H
+#define IVES_SERVICE_H
+
+#include <stdint.h>
+
+#include "ives_lab.h"
+#include "ives_scenario.h"
+
+struct ives_service_ctx {
+    enum ives_service self;
+    const char *prog;                          /* "ives-road", for messages */
+    struct ives_scenario s;
+    struct ives_run_spec specs[IVES_MAX_RUNS];
+    int n_runs;
+    int64_t h_ns;                              /* base exchange step, ns */
+    int64_t n_steps;                           /* base steps per run */
+    struct ives_lab_opts opts;
+    struct ives_lab *lab;
+    void *user;                                /* the service's own state */
+};
+
+struct ives_service_ops {
+    enum ives_service self;
+    const char *extra_usage;                   /* usage lines of its own options, or NULL */
+    /* Its own option at argv[*i]: 1 taken, 0 not its own, -1 bad (err). */
+    int (*parse_opt)(struct ives_service_ctx *c, int argc, char **argv, int *i, struct ives_err *err);
+    /* After the scenario, before DDS: load what the runs need. */
+    int (*prepare)(struct ives_service_ctx *c, struct ives_err *err);
+    /* Every run; 0, -1 (err) or IVES_LAB_STOPPED. */
+    int (*run)(struct ives_service_ctx *c, struct ives_err *err);
+    void (*cleanup)(struct ives_service_ctx *c);
+};
+
+int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops);
+
+/* Period of topic t's publisher, ns. */
+int64_t ives_topic_period_ns(const struct ives_scenario *s, enum ives_topic t);
+
+/* The stamp of topic t's sample that is visible at boundary t_ns: the latest
+ * stamp <= t_ns on its publisher's grid. */
+int64_t ives_topic_visible_stamp(const struct ives_scenario *s, enum ives_topic t, int64_t t_ns);
+
+/* The last stamp topic t has in a run of n_steps base steps. */
+int64_t ives_topic_last_stamp(const struct ives_service_ctx *c, enum ives_topic t);
+
+/* Whether topic t is published in run r (the control only in ass_dvas runs). */
+bool ives_topic_in_run(const struct ives_service_ctx *c, enum ives_topic t, int r);
+
+#endif

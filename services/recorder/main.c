@@ -1,0 +1,199 @@
+/*
+ * ives-recorder: subscribes to every topic of a lab run. It writes one CSV
+ * per topic (--out DIR/topics/), rebuilds each run's plant records from the
+ * plant_state samples and writes the same tables, results JSON (--json) and
+ * --out files as ives-sim (sim_report.c), and counts the samples lost or late
+ * on each topic from their sequence numbers.
+ *
+ * It takes the samples in stamp order, topic by topic, so it never holds more
+ * than one step's worth of them; a lost sample is counted and skipped.
+ */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ives_service.h"
+#include "recorder_csv.h"
+#include "sim_report.h"
+#include "sim_runner.h"
+
+struct recorder {
+    const char *json, *outdir;
+    char topics_dir[1100], topics_partial[1100];
+    struct recorder_csv csv;
+    bool csv_open;
+    struct controller_gains gains[IVES_NCASES];
+    struct sim_run_result *results;
+};
+
+static struct recorder recorder;
+
+static int recorder_parse_opt(struct ives_service_ctx *c, int argc, char **argv, int *i,
+                              struct ives_err *err)
+{
+    (void)c;
+    const char *a = argv[*i];
+    if (strcmp(a, "--json") != 0 && strcmp(a, "--out") != 0)
+        return 0;
+    if (*i + 1 >= argc)
+        return ives_err_set(err, "%s needs a value", a);
+    if (strcmp(a, "--json") == 0)
+        recorder.json = argv[++*i];
+    else
+        recorder.outdir = argv[++*i];
+    return 1;
+}
+
+static int recorder_prepare(struct ives_service_ctx *c, struct ives_err *err)
+{
+    struct recorder *r = &recorder;
+    c->user = r;
+    if (sim_report_check_paths(r->json, r->outdir, err) < 0 || sim_load_gains(&c->s, r->gains, err) < 0)
+        return -1;
+    r->results = calloc((size_t)c->n_runs, sizeof *r->results);
+    if (!r->results)
+        return ives_err_set(err, "out of memory");
+    if (!r->outdir)
+        return 0;
+    /* The topic CSVs are written as the run goes, into topics.incomplete/;
+     * they become topics/ only when the run completes. */
+    snprintf(r->topics_dir, sizeof r->topics_dir, "%s/topics", r->outdir);
+    snprintf(r->topics_partial, sizeof r->topics_partial, "%s/topics.incomplete", r->outdir);
+    if (sim_report_make_dir(r->topics_partial, err) < 0 ||
+        recorder_csv_open(&r->csv, r->topics_partial, err) < 0)
+        return -1;
+    r->csv_open = true;
+    return 0;
+}
+
+static int recorder_add_records(struct sim_run_result *res, const struct ives_plant_msg *m,
+                                struct ives_err *err)
+{
+    if (res->n_rec + (size_t)m->n_rec > res->cap_rec) {
+        size_t cap = res->cap_rec ? 2 * res->cap_rec : 4096;
+        while (cap < res->n_rec + (size_t)m->n_rec)
+            cap *= 2;
+        struct plant_record *p = realloc(res->rec, cap * sizeof *p);
+        if (!p)
+            return ives_err_set(err, "out of memory");
+        res->rec = p;
+        res->cap_rec = cap;
+    }
+    memcpy(res->rec + res->n_rec, m->rec, (size_t)m->n_rec * sizeof m->rec[0]);
+    res->n_rec += (size_t)m->n_rec;
+    return 0;
+}
+
+/* Every sample of run `run`, in stamp order. */
+static int recorder_take_run(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
+{
+    struct recorder *r = c->user;
+    struct sim_run_result *res = &r->results[run];
+    const struct ives_run_spec *spec = &c->specs[run];
+    res->spec = *spec;
+    snprintf(res->controller, sizeof res->controller, "%s",
+             spec->structure == PLANT_ASS_DVAS ? r->gains[spec->case_no - 1].name : "none");
+    int64_t t_end = 0;
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        if (ives_topic_in_run(c, (enum ives_topic)t, (int)run) &&
+            ives_topic_last_stamp(c, (enum ives_topic)t) > t_end)
+            t_end = ives_topic_last_stamp(c, (enum ives_topic)t);
+    for (int64_t ts = 0; ts <= t_end; ts += c->h_ns) {
+        for (int t = 0; t < IVES_NTOPICS; t++) {
+            enum ives_topic topic = (enum ives_topic)t;
+            if (!ives_topic_in_run(c, topic, (int)run) || ts % ives_topic_period_ns(&c->s, topic) != 0 ||
+                ts > ives_topic_last_stamp(c, topic))
+                continue;
+            const void *sample;
+            int rc = ives_lab_get(c->lab, topic, run, ts, true, &sample, err);
+            if (rc == IVES_LAB_MISSING)
+                continue;
+            if (rc != 0)
+                return rc;
+            if (topic == IVES_T_PLANT_STATE && recorder_add_records(res, sample, err) < 0)
+                return -1;
+            if (r->csv_open && recorder_csv_write(&r->csv, topic, run, sample, err) < 0)
+                return -1;
+        }
+    }
+    return sim_compute_rms(&c->s, res, err);
+}
+
+static void recorder_print_counts(const struct ives_service_ctx *c, FILE *out)
+{
+    fprintf(out, "Topics at the recorder (lost and late from sequence numbers)\n");
+    fprintf(out, "%-18s | %10s | %8s | %8s\n", "topic", "received", "lost", "late");
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        struct ives_lab_counts k;
+        ives_lab_counts(c->lab, (enum ives_topic)t, &k);
+        fprintf(out, "%-18s | %10llu | %8llu | %8llu\n", ives_topic_name((enum ives_topic)t),
+                (unsigned long long)k.received, (unsigned long long)k.lost, (unsigned long long)k.late);
+    }
+    fprintf(out, "\n");
+}
+
+static int recorder_finish_topics(struct recorder *r, struct ives_err *err)
+{
+    if (!r->csv_open)
+        return 0;
+    r->csv_open = false;
+    if (recorder_csv_close(&r->csv, err) < 0)
+        return -1;
+    /* replace an earlier run's topics/ */
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        char old[1200];
+        snprintf(old, sizeof old, "%s/%s.csv", r->topics_dir, ives_topic_name((enum ives_topic)t));
+        remove(old);
+    }
+    remove(r->topics_dir);
+    if (rename(r->topics_partial, r->topics_dir) != 0)
+        return ives_err_set(err, "%s: cannot rename to %s: %s", r->topics_partial, r->topics_dir,
+                            strerror(errno));
+    return 0;
+}
+
+static int recorder_run(struct ives_service_ctx *c, struct ives_err *err)
+{
+    struct recorder *r = c->user;
+    for (uint32_t run = 0; run < (uint32_t)c->n_runs; run++) {
+        int rc = recorder_take_run(c, run, err);
+        if (rc != 0)
+            return rc;
+    }
+    if (recorder_finish_topics(r, err) < 0)
+        return -1;
+    if (r->json && sim_report_json(r->json, &c->s, r->results, c->n_runs, err) < 0)
+        return -1;
+    if (r->outdir && sim_report_outdir(r->outdir, &c->s, r->results, c->n_runs, err) < 0)
+        return -1;
+    sim_report_tables(stdout, &c->s, r->results, c->n_runs);
+    recorder_print_counts(c, stdout);
+    fflush(stdout);
+    return 0;
+}
+
+static void recorder_cleanup(struct ives_service_ctx *c)
+{
+    struct recorder *r = &recorder;
+    struct ives_err err;
+    if (r->csv_open)
+        (void)recorder_csv_close(&r->csv, &err); /* flushed; stays in topics.incomplete/ */
+    if (r->results)
+        for (int i = 0; i < c->n_runs; i++)
+            sim_run_result_free(&r->results[i]);
+    free(r->results);
+}
+
+int main(int argc, char **argv)
+{
+    static const struct ives_service_ops ops = {
+        .self = IVES_S_RECORDER,
+        .extra_usage = "  --json FILE   write the results as JSON (as ives-sim)\n"
+                       "  --out DIR     CSV per topic in DIR/topics/, and ives-sim's --out files\n",
+        .parse_opt = recorder_parse_opt,
+        .prepare = recorder_prepare,
+        .run = recorder_run,
+        .cleanup = recorder_cleanup};
+    return ives_service_main(argc, argv, &ops);
+}
