@@ -32,6 +32,9 @@
 /* Poll period of the waits: liveliness, peers' status, timeouts. */
 #define LAB_TICK_NS DDS_MSECS(50)
 
+/* How a service that stops because of a peer begins its message. */
+#define LAB_STOPPING "stopping: "
+
 #define BIT(t) (1u << (t))
 #define ALL_TOPICS (BIT(IVES_NTOPICS) - 1u)
 
@@ -157,8 +160,12 @@ int ives_lab_signals_init(struct ives_err *err)
     sigemptyset(&set);
     sigaddset(&set, SIGINT);
     sigaddset(&set, SIGTERM);
-    /* Blocked here, before Cyclone starts its threads, so only the sigwait
-     * thread ever sees them. */
+    /* A shell starts background jobs with SIGINT ignored, and an ignored
+     * signal is discarded even when blocked: restore the default so that
+     * sigwait sees it. Blocked here, before Cyclone starts its threads, so
+     * only the sigwait thread ever sees them. */
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
     if (pthread_sigmask(SIG_BLOCK, &set, NULL) != 0)
         return ives_err_set(err, "pthread_sigmask failed");
     pthread_t th;
@@ -443,11 +450,16 @@ static int lab_poll_status(struct ives_lab *l, struct ives_err *err)
         dds_return_loan(l->status_reader, ptrs, n);
     }
     for (int s = 0; s < IVES_NSERVICES; s++) {
+        /* A peer that stopped because of another passes that one's message on:
+         * report the first failure, not the chain. */
+        if (l->peer_state[s] == ives_SERVICE_FAILED &&
+            strncmp(l->peer_message[s], LAB_STOPPING, strlen(LAB_STOPPING)) == 0)
+            return ives_err_set(err, "%s", l->peer_message[s]);
         if (l->peer_state[s] == ives_SERVICE_FAILED)
-            return ives_err_set(err, "stopping: the %s (pid %d) failed: %s", lab_services[s].name,
+            return ives_err_set(err, LAB_STOPPING "the %s (pid %d) failed: %s", lab_services[s].name,
                                 l->peer_pid[s], l->peer_message[s]);
         if (l->peer_state[s] == ives_SERVICE_STOPPED)
-            return ives_err_set(err, "stopping: the %s (pid %d) was stopped by a signal",
+            return ives_err_set(err, LAB_STOPPING "the %s (pid %d) was stopped by a signal",
                                 lab_services[s].name, l->peer_pid[s]);
     }
     return 0;

@@ -70,6 +70,8 @@ static int recorder_prepare(struct ives_service_ctx *c, struct ives_err *err)
 static int recorder_add_records(struct sim_run_result *res, const struct ives_plant_msg *m,
                                 struct ives_err *err)
 {
+    if (m->n_rec == 0)
+        return 0;
     if (res->n_rec + (size_t)m->n_rec > res->cap_rec) {
         size_t cap = res->cap_rec ? 2 * res->cap_rec : 4096;
         while (cap < res->n_rec + (size_t)m->n_rec)

@@ -1,0 +1,41 @@
+# A bad scenario is refused by every service, by the recorder, by ives-sim
+# and by the launcher with the same message (file, line, key, reason) and a
+# non-zero exit, before any DDS entity exists.
+. "$IVES_SOURCE_DIR/tests/cli/lib.sh"
+
+printf '[run]\nduration_s = 3\n[plant]\nk_s = -5\n' >"$tmp/neg.ini"
+printf '[run]\nduration_s = 3\nmode = realtime\n' >"$tmp/mode.ini"
+printf '[run]\nspeed_mps = inf\n' >"$tmp/inf.ini"
+
+# refused NAME FILE [ARGS]: every executable prints one identical message
+refused() {
+    name=$1; file=$2; shift 2
+    ref=""
+    ok=0
+    for exe in sim road srm tire controller plant recorder; do
+        lab_opts="--domain 231 --run-id bad"
+        [ $exe = sim ] && lab_opts=""
+        out=$("$IVES_BIN/ives-$exe" "$file" "$@" $lab_opts 2>&1 >/dev/null)
+        st=$?
+        [ $st -eq 1 ] || { echo "  ives-$exe exited $st"; ok=1; }
+        msg=${out#ives-$exe: }
+        [ "$msg" != "$out" ] || { echo "  ives-$exe: no 'ives-$exe: ' prefix: $out"; ok=1; }
+        [ -n "$ref" ] || ref=$msg
+        [ "$msg" = "$ref" ] || { echo "  ives-$exe: '$msg' != '$ref'"; ok=1; }
+    done
+    lab_out=$("$lab" run "$file" "$@" 2>&1 >/dev/null)
+    [ $? -eq 1 ] && [ "$lab_out" = "ives-lab: the scenario is refused: $ref" ] ||
+        { echo "  ives-lab: $lab_out"; ok=1; }
+    echo "  message: $ref"
+    check "$name: refused everywhere with one message" $ok
+}
+
+refused "negative stiffness" "$tmp/neg.ini"
+msg=$("$IVES_BIN/ives-plant" "$tmp/neg.ini" 2>&1)
+case $msg in *"neg.ini:4"*"plant.k_s"*) r=0 ;; *) r=1 ;; esac
+check "the message names file, line and key ($msg)" $r
+refused "unknown run.mode" "$tmp/mode.ini"
+refused "infinite speed" "$tmp/inf.ini"
+refused "NaN override" "$paper" --set plant.c_s=nan
+refused "unknown key" "$paper" --set run.not_a_key=1
+finish

@@ -1,0 +1,47 @@
+# Lockstep over DDS reproduces ives-sim: the launcher's results JSON equals
+# ives-sim's byte for byte (so every RMS to far better than 1e-9) for cases
+# 1-4, case 4 at tau = 15 ms and case 1 without the UEMF; a service that
+# starts 3 s late delays the run but changes nothing; the recorder sees no
+# lost or late sample.
+. "$IVES_SOURCE_DIR/tests/cli/lib.sh"
+
+"$sim" "$paper" $short_sets --json "$tmp/sim.json" >"$tmp/sim.txt" 2>&1
+check "ives-sim reference run" $?
+grep -q '"tau_ms":	15' "$tmp/sim.json" && grep -q '"uemf":	false' "$tmp/sim.json"
+check "the reference has case 4 at 15 ms and a UEMF-off run" $?
+
+"$lab" run "$paper" $short_sets --run-id lockstep-a --json "$tmp/lab.json" --out "$tmp/out" \
+    >"$tmp/lab.txt" 2>"$tmp/lab.err"
+check "ives-lab run exits 0" $?
+cmp "$tmp/sim.json" "$tmp/lab.json"
+check "lab JSON == ives-sim JSON" $?
+# the same tables, then the recorder's topic counts
+sed -n '/^Topics at the recorder/q;p' "$tmp/lab.txt" | diff - "$tmp/sim.txt" >/dev/null
+check "lab tables == ives-sim tables" $?
+awk -F'|' '/^ives_/ { if ($3 + 0 != 0 || $4 + 0 != 0 || $2 + 0 == 0) bad = 1 } END { exit bad }' "$tmp/lab.txt"
+check "every topic received, none lost or late" $?
+for t in plant_state road_window srm_block tire_block control; do
+    [ "$(wc -l <"$tmp/out/topics/ives_$t.csv")" -gt 100 ]
+    check "topic CSV ives_$t.csv written" $?
+done
+[ -z "$(lab_leftovers lockstep-a)" ]
+check "no process left after the run" $?
+
+# Late start: the srm comes up 3 s after the others.
+d=$((200 + $$ % 20))
+pids=""
+for s in road tire controller plant recorder; do
+    extra=""
+    [ $s = recorder ] && extra="--json $tmp/late.json"
+    "$IVES_BIN/ives-$s" "$paper" $short_sets --domain $d --run-id late $extra >"$tmp/late.$s.log" 2>&1 &
+    pids="$pids $!"
+done
+sleep 3
+"$IVES_BIN/ives-srm" "$paper" $short_sets --domain $d --run-id late >"$tmp/late.srm.log" 2>&1 &
+pids="$pids $!"
+ok=0
+for p in $pids; do wait "$p" || ok=1; done
+check "late start: every service exits 0" $ok
+cmp "$tmp/sim.json" "$tmp/late.json"
+check "late start: the same JSON as ives-sim" $?
+finish
