@@ -1,6 +1,8 @@
 #!/bin/sh
 # Install every Debian package IVES needs. Idempotent: packages already
 # present are left alone, and apt-get is only asked for what is missing.
+# bash runs deploy/ives-lab; util-linux gives it flock and setpriv; procps
+# gives the lab tests pgrep.
 set -eu
 
 PACKAGES="build-essential cmake pkg-config \
@@ -9,7 +11,8 @@ PACKAGES="build-essential cmake pkg-config \
   libsdp-dev liblapacke-dev liblapack-dev libblas-dev \
   libfftw3-dev \
   libinih-dev libcjson-dev \
-  gnuplot-nox"
+  gnuplot-nox \
+  bash util-linux procps"
 
 missing=""
 for p in $PACKAGES; do

@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/resource.h>
 
 #define SERVICE_MAX_SETS 256
 
@@ -166,6 +167,11 @@ int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
         ives_lab_close(c->lab, IVES_LAB_END_FAILED, err.msg);
     } else {
         ives_lab_close(c->lab, IVES_LAB_END_DONE, NULL);
+        struct rusage ru;
+        if (getrusage(RUSAGE_SELF, &ru) == 0)
+            fprintf(stderr, "%s: done; CPU time %.3f s user, %.3f s system\n", prog,
+                    ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6,
+                    ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6);
         rc = 0;
     }
     c->lab = NULL;

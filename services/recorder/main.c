@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ives_clock.h"
 #include "ives_service.h"
 #include "recorder_csv.h"
 #include "sim_report.h"
@@ -158,11 +159,18 @@ static int recorder_finish_topics(struct recorder *r, struct ives_err *err)
 static int recorder_run(struct ives_service_ctx *c, struct ives_err *err)
 {
     struct recorder *r = c->user;
+    const double wall0 = ives_clock_s();
     for (uint32_t run = 0; run < (uint32_t)c->n_runs; run++) {
         int rc = recorder_take_run(c, run, err);
         if (rc != 0)
             return rc;
     }
+    /* From the end of the start handshake to the last sample of the last run. */
+    const double wall = ives_clock_s() - wall0;
+    const double sim_s = c->n_runs * c->n_steps * c->h_ns * 1e-9;
+    fprintf(stderr, "ives-recorder: %g s simulated in %.3f s after the start handshake: %.2f x real "
+            "time, %.1f us per exchange step (%lld steps)\n", sim_s, wall, sim_s / wall,
+            wall / (double)(c->n_runs * c->n_steps) * 1e6, (long long)(c->n_runs * c->n_steps));
     if (recorder_finish_topics(r, err) < 0)
         return -1;
     if (r->json && sim_report_json(r->json, &c->s, r->results, c->n_runs, err) < 0)

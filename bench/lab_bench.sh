@@ -1,0 +1,73 @@
+#!/bin/sh
+# Lockstep benchmark (docs/performance.md): in one go on this machine,
+#   1. Cyclone DDS's own latency: ddsperf ping / pong over the lab's
+#      loopback configuration (one-way = round trip / 2);
+#   2. ives-sim on the scenario, one run at a time (--jobs 1) and on every CPU;
+#   3. the lockstep lab (deploy/ives-lab) on the same scenario, timed by the
+#      recorder from the end of the start handshake to the last sample;
+#   4. the datagrams the lab sends per exchange step (/proc/net/snmp) and the
+#      CPU time of each process;
+# then prints the ratios as a Markdown table.
+# Usage: bench/lab_bench.sh [BUILD_DIR] [SCENARIO.ini]
+set -eu
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-"$root/build"}
+scenario=${2:-"$root/deploy/scenarios/paper.ini"}
+bin="$build/bin"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+export CYCLONEDDS_URI="file://$root/deploy/cyclonedds-lab.xml"
+domain=${IVES_BENCH_DOMAIN:-229}
+
+# 1. ddsperf: 10 s of ping-pong; the mean round trip of the last 5 reports.
+ddsperf -i "$domain" -D 12 pong >"$tmp/pong.txt" 2>&1 &
+pong=$!
+sleep 1
+ddsperf -i "$domain" -D 10 ping >"$tmp/ping.txt" 2>&1 || true
+wait "$pong" || true
+rtt_us=$(awk '/ mean / { for (i = 1; i <= NF; i++) if ($i == "mean") { v = $(i + 1); sub(/us/, "", v); a[n++] = v } }
+    END { if (n == 0) exit 1; s = 0; k = 0; for (i = (n > 5 ? n - 5 : 0); i < n; i++) { s += a[i]; k++ } printf "%.2f", s / k }' "$tmp/ping.txt")
+oneway_us=$(echo "$rtt_us" | awk '{ printf "%.2f", $1 / 2 }')
+
+# 2. ives-sim
+t0=$(date +%s.%N)
+"$bin/ives-sim" "$scenario" --jobs 1 --json "$tmp/sim.json" >/dev/null
+t1=$(date +%s.%N)
+"$bin/ives-sim" "$scenario" --json "$tmp/simj.json" >/dev/null
+t2=$(date +%s.%N)
+sim1_s=$(echo "$t0 $t1" | awk '{ printf "%.3f", $2 - $1 }')
+simj_s=$(echo "$t1 $t2" | awk '{ printf "%.3f", $2 - $1 }')
+
+# 3. and 4. the lab
+udp() { awk '/^Udp: [0-9]/ { print $5 }' /proc/net/snmp; }
+u0=$(udp)
+IVES_BIN="$bin" "$root/deploy/ives-lab" run "$scenario" --json "$tmp/lab.json" --logs "$tmp/lab/logs" >/dev/null 2>"$tmp/lab.err"
+u1=$(udp)
+cmp -s "$tmp/sim.json" "$tmp/lab.json" && same=yes || same=NO
+line=$(grep "after the start handshake" "$tmp/lab/logs/recorder.log")
+sim_seconds=$(echo "$line" | sed 's/^ives-recorder: \([0-9.e+]*\) s simulated.*/\1/')
+lab_s=$(echo "$line" | sed 's/.* in \([0-9.]*\) s after.*/\1/')
+steps=$(echo "$line" | sed 's/.*(\([0-9]*\) steps).*/\1/')
+
+awk -v sims="$sim_seconds" -v lab="$lab_s" -v sim1="$sim1_s" -v simj="$simj_s" -v steps="$steps" \
+    -v ow="$oneway_us" -v rtt="$rtt_us" -v dg=$((u1 - u0)) -v same="$same" 'BEGIN {
+    lab_step = lab / steps * 1e6; sim_step = sim1 / steps * 1e6; over = lab_step - sim_step
+    crit = 2; budget = 3 * crit * ow
+    printf "| quantity | value |\n| --- | --- |\n"
+    printf "| simulated time (runs x duration) | %g s, %d exchange steps |\n", sims, steps
+    printf "| ddsperf round trip, mean | %.2f us (one-way %.2f us) |\n", rtt, ow
+    printf "| ives-sim --jobs 1 | %.3f s wall: %.1f x real time, %.1f us per step |\n", sim1, sims / sim1, sim_step
+    printf "| ives-sim, every CPU | %.3f s wall: %.1f x real time |\n", simj, sims / simj
+    printf "| lockstep lab (after the handshake) | %.3f s wall: %.2f x real time, %.1f us per step |\n", lab, sims / lab, lab_step
+    printf "| lab JSON equal to ives-sim JSON | %s |\n", same
+    printf "| per-step overhead (lab - ives-sim --jobs 1) | %.1f us |\n", over
+    printf "| overhead budget: 3 x %d messages x one-way | %.1f us (%s) |\n", crit, budget, (over <= budget) ? "met" : "not met"
+    printf "| speed target: 10 x real time | %s |\n", (sims / lab >= 10) ? "met" : "not met"
+    printf "| UDP datagrams sent during the lab run | %d (%.1f per step) |\n", dg, dg / steps
+}'
+echo
+echo "| process | CPU user s | CPU system s |"
+echo "| --- | --- | --- |"
+for s in road srm tire controller plant recorder; do
+    sed -n "s/^ives-$s: done; CPU time \([0-9.]*\) s user, \([0-9.]*\) s system/| $s | \1 | \2 |/p" "$tmp/lab/logs/$s.log"
+done
