@@ -11,6 +11,7 @@
 #include "ives_lab.h"
 
 #include <errno.h>
+#include <stddef.h>
 #include <inttypes.h>
 #include <pthread.h>
 #include <signal.h>
@@ -23,6 +24,7 @@
 #include "ives.h"
 #include "ives_clock.h"
 #include "ives_lab_topics.h"
+#include "ives_scenario.h"
 
 /* Liveliness lease of every writer: a process that dies silently is noticed
  * by its readers within this time (plus one wait tick). */
@@ -38,20 +40,45 @@
 #define BIT(t) (1u << (t))
 #define ALL_TOPICS (BIT(IVES_NTOPICS) - 1u)
 
-/* Who reads and writes what: the one place (docs/topics.md). */
+/* Who reads and writes what, and at which rate: the one place
+ * (docs/topics.md, docs/architecture.md). */
+#define PERIOD(f) offsetof(struct ives_scenario, f)
+#define ONE_BASE_STEP SIZE_MAX
 static const struct {
     const char *name;
-    unsigned reads;   /* bit per enum ives_topic */
+    unsigned reads;        /* bit per enum ives_topic */
     unsigned writes;
+    const char *period_key; /* the scenario key of its period, in base steps */
+    size_t period_offset;   /* that int in struct ives_scenario; ONE_BASE_STEP: the plant */
 } lab_services[IVES_NSERVICES] = {
-    [IVES_S_ROAD] = {"road", BIT(IVES_T_PLANT_STATE), BIT(IVES_T_ROAD_WINDOW)},
-    [IVES_S_SRM] = {"srm", BIT(IVES_T_PLANT_STATE), BIT(IVES_T_SRM_BLOCK)},
-    [IVES_S_TIRE] = {"tire", BIT(IVES_T_PLANT_STATE) | BIT(IVES_T_ROAD_WINDOW), BIT(IVES_T_TIRE_BLOCK)},
-    [IVES_S_CONTROLLER] = {"controller", BIT(IVES_T_PLANT_STATE), BIT(IVES_T_CONTROL)},
+    [IVES_S_ROAD] = {"road", BIT(IVES_T_PLANT_STATE), BIT(IVES_T_ROAD_WINDOW), "road.period_steps",
+                     PERIOD(road_period_steps)},
+    [IVES_S_SRM] = {"srm", BIT(IVES_T_PLANT_STATE), BIT(IVES_T_SRM_BLOCK), "srm.period_steps",
+                    PERIOD(srm_period_steps)},
+    [IVES_S_TIRE] = {"tire", BIT(IVES_T_PLANT_STATE) | BIT(IVES_T_ROAD_WINDOW), BIT(IVES_T_TIRE_BLOCK),
+                     "tire.period_steps", PERIOD(tire_period_steps)},
+    [IVES_S_CONTROLLER] = {"controller", BIT(IVES_T_PLANT_STATE), BIT(IVES_T_CONTROL),
+                           "controller.period_steps", PERIOD(controller.period_steps)},
     [IVES_S_PLANT] = {"plant", BIT(IVES_T_SRM_BLOCK) | BIT(IVES_T_TIRE_BLOCK) | BIT(IVES_T_CONTROL),
-                      BIT(IVES_T_PLANT_STATE)},
-    [IVES_S_RECORDER] = {"recorder", ALL_TOPICS, 0},
+                      BIT(IVES_T_PLANT_STATE), "run.exchange_us", ONE_BASE_STEP},
+    [IVES_S_RECORDER] = {"recorder", ALL_TOPICS, 0, NULL, 0},
 };
+
+int ives_service_period_steps(const struct ives_scenario *s, enum ives_service svc)
+{
+    if (!lab_services[svc].period_key)
+        return 0;
+    if (lab_services[svc].period_offset == ONE_BASE_STEP)
+        return 1;
+    int steps;
+    memcpy(&steps, (const char *)s + lab_services[svc].period_offset, sizeof steps);
+    return steps;
+}
+
+const char *ives_service_period_key(enum ives_service svc)
+{
+    return lab_services[svc].period_key;
+}
 
 const char *ives_topic_name(enum ives_topic t)
 {

@@ -79,6 +79,12 @@ enum ives_service ives_topic_publisher(enum ives_topic t);
 bool ives_service_reads(enum ives_service s, enum ives_topic t);
 bool ives_service_writes(enum ives_service s, enum ives_topic t);
 
+struct ives_scenario;
+/* A service's period in base steps (1 for the plant, 0 for the recorder,
+ * which has none), and the scenario key that sets it (NULL: none). */
+int ives_service_period_steps(const struct ives_scenario *s, enum ives_service svc);
+const char *ives_service_period_key(enum ives_service svc);
+
 struct ives_lab;
 
 /* Signals first: blocks SIGINT and SIGTERM in every thread (call before any

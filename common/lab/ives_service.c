@@ -12,16 +12,7 @@
 
 int64_t ives_topic_period_ns(const struct ives_scenario *s, enum ives_topic t)
 {
-    int steps = 1;
-    switch (t) {
-    case IVES_T_ROAD_WINDOW: steps = s->road_period_steps; break;
-    case IVES_T_SRM_BLOCK: steps = s->srm_period_steps; break;
-    case IVES_T_TIRE_BLOCK: steps = s->tire_period_steps; break;
-    case IVES_T_CONTROL: steps = s->controller.period_steps; break;
-    case IVES_T_PLANT_STATE:
-    case IVES_NTOPICS: steps = 1; break;
-    }
-    return steps * ives_exchange_ns(s);
+    return ives_service_period_steps(s, ives_topic_publisher(t)) * ives_exchange_ns(s);
 }
 
 int64_t ives_topic_visible_stamp(const struct ives_scenario *s, enum ives_topic t, int64_t t_ns)
@@ -54,23 +45,16 @@ static void service_usage(FILE *out, const struct ives_service_ops *ops, const c
             prog, ives_lab_opts_usage, ops->extra_usage ? ops->extra_usage : "");
 }
 
-static int service_rate_line(const struct ives_service_ctx *c, char *buf, size_t len)
+static void service_rate_line(const struct ives_service_ctx *c, char *buf, size_t len)
 {
-    enum ives_topic t = IVES_NTOPICS;
-    for (int k = 0; k < IVES_NTOPICS; k++)
-        if (ives_service_writes(c->self, (enum ives_topic)k))
-            t = (enum ives_topic)k;
-    int n = 0;
-    if (t == IVES_NTOPICS) {
-        n = snprintf(buf, len, "event-driven (records what arrives), %d runs of %g s, mode %s",
-                     c->n_runs, c->s.run.duration_s, "lockstep");
-    } else {
-        int64_t p = ives_topic_period_ns(&c->s, t);
-        n = snprintf(buf, len, "every %g ms of simulation (%lld base steps of %g ms), %d runs of %g s, mode %s",
-                     p * 1e-6, (long long)(p / c->h_ns), c->h_ns * 1e-6, c->n_runs,
-                     c->s.run.duration_s, "lockstep");
-    }
-    return n;
+    int steps = ives_service_period_steps(&c->s, c->self);
+    if (steps == 0)
+        snprintf(buf, len, "event-driven (records what arrives), %d runs of %g s, mode lockstep",
+                 c->n_runs, c->s.run.duration_s);
+    else
+        snprintf(buf, len, "every %g ms of simulation (%s: %d base steps of %g ms), %d runs of %g s, "
+                 "mode lockstep", steps * c->h_ns * 1e-6, ives_service_period_key(c->self), steps,
+                 c->h_ns * 1e-6, c->n_runs, c->s.run.duration_s);
 }
 
 int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
