@@ -1,0 +1,159 @@
+/*
+ * test_lab: the lab's tables and sample checks, without DDS traffic.
+ * Checks that every topic has exactly one publisher, which writes it and
+ * which no other service writes; that the recorder reads every topic; that
+ * the visible stamp of a topic at a boundary is the latest one on its
+ * publisher's grid at or before it (the exchange rule); that the last stamp
+ * of each topic in a run matches the boundaries of sim_runner.c; and that an
+ * arriving sample with a NaN or Inf anywhere, or too many block samples, is
+ * refused with a message naming the field, while a clean one round-trips
+ * exactly. Units: ns (stamps), SI payloads.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "ives_lab_topics.h"
+#include "ives_service.h"
+#include "ives_test.h"
+
+static void test_tables(void)
+{
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        int writers = 0;
+        for (int s = 0; s < IVES_NSERVICES; s++)
+            writers += ives_service_writes((enum ives_service)s, (enum ives_topic)t);
+        CHECK(writers == 1, "%s has %d writers", ives_topic_name((enum ives_topic)t), writers);
+        CHECK(ives_service_writes(ives_topic_publisher((enum ives_topic)t), (enum ives_topic)t),
+              "%s: its publisher does not write it", ives_topic_name((enum ives_topic)t));
+        CHECK(ives_service_reads(IVES_S_RECORDER, (enum ives_topic)t), "the recorder misses %s",
+              ives_topic_name((enum ives_topic)t));
+        CHECK(!ives_service_reads(ives_topic_publisher((enum ives_topic)t), (enum ives_topic)t),
+              "%s: its publisher reads it back", ives_topic_name((enum ives_topic)t));
+    }
+}
+
+static void test_stamps(void)
+{
+    struct ives_service_ctx c;
+    memset(&c, 0, sizeof c);
+    c.s = *ives_test_defaults();
+    c.h_ns = ives_exchange_ns(&c.s);
+    CHECK(c.h_ns == 1000000, "base step %lld ns", (long long)c.h_ns);
+    CHECK(ives_topic_period_ns(&c.s, IVES_T_ROAD_WINDOW) == 10 * c.h_ns, "road period");
+    CHECK(ives_topic_period_ns(&c.s, IVES_T_PLANT_STATE) == c.h_ns, "plant period");
+    /* the road window visible at 0..9 ms is the one stamped 0, at 10 ms the next */
+    CHECK(ives_topic_visible_stamp(&c.s, IVES_T_ROAD_WINDOW, 9 * c.h_ns) == 0, "road at 9 ms");
+    CHECK(ives_topic_visible_stamp(&c.s, IVES_T_ROAD_WINDOW, 10 * c.h_ns) == 10 * c.h_ns, "road at 10 ms");
+    CHECK(ives_topic_visible_stamp(&c.s, IVES_T_ROAD_WINDOW, 25 * c.h_ns) == 20 * c.h_ns, "road at 25 ms");
+    CHECK(ives_topic_visible_stamp(&c.s, IVES_T_SRM_BLOCK, 7 * c.h_ns) == 7 * c.h_ns, "srm at 7 ms");
+    /* 3 s: boundaries 0..2999; the road's last is 2990, stamped 3000 ms;
+     * 25 steps: the road's last boundary is 20, stamped 30 ms */
+    c.n_steps = 3000;
+    CHECK(ives_topic_last_stamp(&c, IVES_T_ROAD_WINDOW) == 3000 * c.h_ns, "road last, 3000 steps");
+    CHECK(ives_topic_last_stamp(&c, IVES_T_SRM_BLOCK) == 3000 * c.h_ns, "srm last, 3000 steps");
+    CHECK(ives_topic_last_stamp(&c, IVES_T_PLANT_STATE) == 3000 * c.h_ns, "plant last");
+    c.n_steps = 25;
+    CHECK(ives_topic_last_stamp(&c, IVES_T_ROAD_WINDOW) == 30 * c.h_ns, "road last, 25 steps");
+    CHECK(ives_service_period_steps(&c.s, IVES_S_RECORDER) == 0, "the recorder has no period");
+}
+
+/* A clean control sample round-trips; a NaN in it is refused by field. */
+static void test_control_checks(void)
+{
+    const struct ives_topic_info *ti = &ives_topic_table[IVES_T_CONTROL];
+    struct ives_control in = {.t_ns = 5000000, .u_n = 123.5, .u_raw_n = -7.25}, out;
+    ives_Control idl;
+    memset(&idl, 0, sizeof idl);
+    ti->to_idl(&in, &idl, NULL);
+    struct ives_err err = {{0}};
+    CHECK(ti->to_mem(&idl, &out, &err) == 0, "clean control refused: %s", err.msg);
+    CHECK(out.t_ns == in.t_ns && out.u_n == in.u_n && out.u_raw_n == in.u_raw_n, "control round trip");
+    idl.u_raw_n = NAN;
+    CHECK(ti->to_mem(&idl, &out, &err) < 0 && strstr(err.msg, "u_raw_n"), "NaN u_raw_n: '%s'", err.msg);
+}
+
+static void test_block_checks(void)
+{
+    static struct ives_tire_block in, out;
+    static ives_TireSample scratch[IVES_BLOCK_MAX];
+    const struct ives_topic_info *ti = &ives_topic_table[IVES_T_TIRE_BLOCK];
+    in.t_ns = 1000000;
+    in.dt_s = 1e-4;
+    in.count = 11;
+    for (int j = 0; j < in.count; j++) {
+        in.fz_n[j] = 3000.0 + j;
+        in.dfz_dz[j] = 4e5;
+        in.zr_m[j] = 1e-3 * j;
+    }
+    ives_TireBlock idl;
+    memset(&idl, 0, sizeof idl);
+    ti->to_idl(&in, &idl, scratch);
+    struct ives_err err = {{0}};
+    CHECK(ti->to_mem(&idl, &out, &err) == 0, "clean tire block refused: %s", err.msg);
+    CHECK(out.count == 11 && out.fz_n[10] == 3010.0 && out.zr_m[3] == 3e-3, "tire block round trip");
+    scratch[4].dfz_dzdot = INFINITY;
+    CHECK(ti->to_mem(&idl, &out, &err) < 0 && strstr(err.msg, "samples"), "Inf in a sample: '%s'", err.msg);
+    scratch[4].dfz_dzdot = 0.0;
+    idl.samples._length = IVES_BLOCK_MAX + 1;
+    CHECK(ti->to_mem(&idl, &out, &err) < 0 && strstr(err.msg, "more than"), "oversized block: '%s'", err.msg);
+}
+
+static void test_plant_checks(void)
+{
+    static struct ives_plant_msg in, out;
+    static ives_PlantRecord scratch[IVES_BLOCK_MAX];
+    const struct ives_topic_info *ti = &ives_topic_table[IVES_T_PLANT_STATE];
+    in.st.t_ns = 2000000;
+    in.st.v_mps = 40.0;
+    in.st.x22[8] = -0.5;
+    in.n_rec = 2;
+    in.rec[1].sma = 0.75;
+    in.rec[1].t_s = 0.002;
+    ives_PlantState idl;
+    memset(&idl, 0, sizeof idl);
+    ti->to_idl(&in, &idl, scratch);
+    struct ives_err err = {{0}};
+    CHECK(ti->to_mem(&idl, &out, &err) == 0, "clean plant state refused: %s", err.msg);
+    CHECK(out.n_rec == 2 && out.rec[1].sma == 0.75 && out.st.x22[8] == -0.5 && out.st.v_mps == 40.0,
+          "plant state round trip");
+    idl.x22[3] = NAN;
+    CHECK(ti->to_mem(&idl, &out, &err) < 0 && strstr(err.msg, "x22[3]"), "NaN in x22: '%s'", err.msg);
+    idl.x22[3] = 0.0;
+    scratch[0].zr_m = -INFINITY;
+    CHECK(ti->to_mem(&idl, &out, &err) < 0 && strstr(err.msg, "records"), "Inf in a record: '%s'", err.msg);
+}
+
+static void test_road_checks(void)
+{
+    static struct ives_road_window in, out;
+    static double scratch[IVES_ROAD_WINDOW_MAX];
+    const struct ives_topic_info *ti = &ives_topic_table[IVES_T_ROAD_WINDOW];
+    in.t_ns = 0;
+    in.x0_m = -0.3;
+    in.dx_m = 0.005;
+    in.count = 300;
+    for (int i = 0; i < in.count; i++)
+        in.z_m[i] = 1e-4 * sin(i);
+    ives_RoadWindow idl;
+    memset(&idl, 0, sizeof idl);
+    ti->to_idl(&in, &idl, scratch);
+    struct ives_err err = {{0}};
+    CHECK(ti->to_mem(&idl, &out, &err) == 0, "clean road window refused: %s", err.msg);
+    CHECK(out.count == 300 && out.z_m[299] == in.z_m[299], "road window round trip");
+    idl.dx_m = 0.0;
+    CHECK(ti->to_mem(&idl, &out, &err) < 0 && strstr(err.msg, "dx_m"), "zero dx: '%s'", err.msg);
+    idl.dx_m = 0.005;
+    scratch[17] = NAN;
+    CHECK(ti->to_mem(&idl, &out, &err) < 0 && strstr(err.msg, "z_m[17]"), "NaN elevation: '%s'", err.msg);
+}
+
+int main(void)
+{
+    test_tables();
+    test_stamps();
+    test_control_checks();
+    test_block_checks();
+    test_plant_checks();
+    test_road_checks();
+    return ives_test_finish("test_lab");
+}
