@@ -17,7 +17,7 @@ bin="$build/bin"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 export CYCLONEDDS_URI="file://$root/deploy/cyclonedds-lab.xml"
-domain=${IVES_BENCH_DOMAIN:-229}
+domain=${IVES_BENCH_DOMAIN:-190}  # outside the tests' domains
 
 # 1. ddsperf: 10 s of ping-pong; the mean round trip of the last 5 reports.
 ddsperf -i "$domain" -D 12 pong >"$tmp/pong.txt" 2>&1 &

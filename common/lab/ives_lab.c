@@ -18,6 +18,7 @@
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "dds/dds.h"
@@ -26,9 +27,13 @@
 #include "ives_lab_topics.h"
 #include "ives_scenario.h"
 
-/* Liveliness lease of every writer: a process that dies silently is noticed
- * by its readers within this time (plus one wait tick). */
+/* Liveliness lease of every writer. A writer that is not alive for
+ * LAB_DEAD_NS in a row is taken for dead: a process that was killed is then
+ * noticed within about LAB_DEAD_NS + LAB_LEASE_NS, while a pause of a few
+ * seconds (a loaded machine, a debugger) is survived. A writer that is gone
+ * (deleted, or its participant's lease expired) fails at once. */
 #define LAB_LEASE_NS DDS_SECS(1)
+#define LAB_DEAD_NS DDS_SECS(5)
 /* Longest time a write may block on a full writer history. */
 #define LAB_MAX_BLOCKING_NS DDS_SECS(10)
 /* Poll period of the waits: liveliness, peers' status, timeouts. */
@@ -207,6 +212,17 @@ bool ives_lab_signalled(void)
     return atomic_load(&lab_signal_received) != 0;
 }
 
+/* Whether a peer's STOPPED is this process's own Ctrl-C, seen first through
+ * the peer: the signal to the whole process group may arrive a moment later. */
+static bool lab_signal_follows(void)
+{
+    for (int i = 0; i < 4 && !ives_lab_signalled(); i++) {
+        struct timespec ts = {0, 25000000};
+        nanosleep(&ts, NULL);
+    }
+    return ives_lab_signalled();
+}
+
 /* The node ---------------------------------------------------------------- */
 
 struct lab_item {
@@ -363,9 +379,15 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
             }
             /* One waitset per input, so that data waiting on another topic
              * does not wake this wait. */
-            DDS_CHECK(dds_waitset_attach(in->waitset, in->readcond, 0), "dds_waitset_attach");
-            DDS_CHECK(dds_waitset_attach(in->waitset, l->status_readcond, 0), "dds_waitset_attach");
-            DDS_CHECK(dds_waitset_attach(in->waitset, l->guard, 0), "dds_waitset_attach");
+            dds_return_t rc = dds_waitset_attach(in->waitset, in->readcond, 0);
+            if (rc >= 0)
+                rc = dds_waitset_attach(in->waitset, l->status_readcond, 0);
+            if (rc >= 0)
+                rc = dds_waitset_attach(in->waitset, l->guard, 0);
+            if (rc < 0) {
+                dds_delete_qos(dq);
+                return ives_err_set(err, "dds_waitset_attach: %s", dds_strretcode(rc));
+            }
         }
     }
     dds_delete_qos(dq);
@@ -500,9 +522,16 @@ int ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
         if (ives_lab_signalled())
             return IVES_LAB_STOPPED;
         if (lab_poll_status(l, err) < 0)
-            return -1;
+            return lab_signal_follows() ? IVES_LAB_STOPPED : -1;
         char missing[512] = "";
         size_t len = 0;
+        /* Every process's status reader, our own included, must see our
+         * READY and later our end. */
+        dds_publication_matched_status_t spm;
+        DDS_CHECK(dds_get_publication_matched_status(l->status_writer, &spm), "matched status");
+        if ((int)spm.current_count < IVES_NSERVICES)
+            len += (size_t)snprintf(missing, sizeof missing, "ives_status readers %d of %d",
+                                    (int)spm.current_count, IVES_NSERVICES);
         for (int t = 0; t < IVES_NTOPICS; t++) {
             const char *name = ives_topic_table[t].name;
             if (l->out[t].writer > 0) {
@@ -658,14 +687,16 @@ out_return_loan:
     return rc;
 }
 
-/* Whether the topic's writer is matched and alive. */
-static int lab_writer_alive(struct ives_lab *l, enum ives_topic t, bool *alive, struct ives_err *err)
+/* Whether the topic's writer is still matched, and whether it is alive. */
+static int lab_writer_state(struct ives_lab *l, enum ives_topic t, bool *matched, bool *alive,
+                            struct ives_err *err)
 {
     dds_liveliness_changed_status_t ls;
     dds_subscription_matched_status_t sm;
     DDS_CHECK(dds_get_liveliness_changed_status(l->in[t].reader, &ls), "liveliness status");
     DDS_CHECK(dds_get_subscription_matched_status(l->in[t].reader, &sm), "matched status");
-    *alive = ls.alive_count > 0 && sm.current_count > 0;
+    *matched = sm.current_count > 0;
+    *alive = ls.alive_count > 0;
     return 0;
 }
 
@@ -674,12 +705,14 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
 {
     const struct ives_topic_info *ti = &ives_topic_table[t];
     struct lab_input *in = &l->in[t];
-    double deadline = -1.0;
+    double deadline = -1.0, dead_since = -1.0;
     bool last_look = false;
     if (in->reader <= 0)
         return ives_err_set(err, "the %s does not read %s", lab_services[l->self].name, ti->name);
     l->run_index = run_index;
     l->t_ns = t_ns;
+    if (ives_lab_signalled())
+        return IVES_LAB_STOPPED;
     for (;;) {
         /* Drop what is older than the request; the front is then the answer,
          * a sample after it (one was lost), or nothing yet. */
@@ -712,24 +745,31 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
         if (ives_lab_signalled())
             return IVES_LAB_STOPPED;
         if (lab_poll_status(l, err) < 0)
+            return lab_signal_follows() ? IVES_LAB_STOPPED : -1;
+        bool matched = false, alive = false;
+        if (lab_writer_state(l, t, &matched, &alive, err) < 0)
             return -1;
-        bool alive = false;
-        if (lab_writer_alive(l, t, &alive, err) < 0)
-            return -1;
-        if (!alive) {
-            /* Look once more: what a writer sent before it went is delivered
-             * before it is reported gone. */
-            if (!last_look) {
-                last_look = true;
-                continue;
-            }
-            return ives_err_set(err, "lost the %s: its %s writer is gone or not alive (lease %g s) "
-                                "while the %s waits for run %u at t = %.6f s",
-                                lab_services[ti->publisher].name, ti->name, LAB_LEASE_NS * 1e-9,
-                                lab_services[l->self].name, (unsigned)run_index, t_ns * 1e-9);
-        }
-        last_look = false;
         double now = ives_clock_s();
+        if (!matched || !alive) {
+            /* What a writer sent before it went may still be on its way: give
+             * it one more tick and look again before giving up. */
+            if (dead_since < 0)
+                dead_since = now;
+            if (!matched && last_look)
+                return ives_err_set(err, "lost the %s: its %s writer is gone while the %s waits for "
+                                    "run %u at t = %.6f s", lab_services[ti->publisher].name, ti->name,
+                                    lab_services[l->self].name, (unsigned)run_index, t_ns * 1e-9);
+            if (now - dead_since > LAB_DEAD_NS * 1e-9)
+                return ives_err_set(err, "lost the %s: its %s writer has not been alive for %g s "
+                                    "(lease %g s) while the %s waits for run %u at t = %.6f s",
+                                    lab_services[ti->publisher].name, ti->name, LAB_DEAD_NS * 1e-9,
+                                    LAB_LEASE_NS * 1e-9, lab_services[l->self].name,
+                                    (unsigned)run_index, t_ns * 1e-9);
+            last_look = !matched;
+        } else {
+            dead_since = -1.0;
+            last_look = false;
+        }
         if (deadline < 0)
             deadline = now + l->o.timeout_s;
         else if (now > deadline)
@@ -781,9 +821,17 @@ void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const char *messa
     };
     struct ives_err err;
     (void)lab_status_put(l, states[end], message, &err);
+    /* Deleting a writer drops what its readers have not acknowledged (after
+     * Cyclone's 1 s linger): wait for the acknowledgements first, as long as
+     * a process may be late (--timeout) after a complete run, and briefly
+     * after a failure, when a reader may be gone for good. */
+    dds_duration_t wait = end == IVES_LAB_END_DONE ? (dds_duration_t)(l->o.timeout_s * 1e9) : DDS_SECS(1);
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        if (l->out[t].writer > 0)
+            (void)dds_wait_for_acks(l->out[t].writer, wait);
+    (void)dds_wait_for_acks(l->status_writer, wait);
     atomic_store(&lab_guard, 0);
-    /* One delete frees the whole entity tree; writers linger until their
-     * data is acknowledged. */
+    /* One delete frees the whole entity tree. */
     dds_delete(l->participant);
     lab_free_memory(l);
 }

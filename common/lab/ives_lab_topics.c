@@ -146,6 +146,8 @@ static int srm_to_mem(const void *idl, void *mem, struct ives_err *err)
     o->count = (int)m->samples._length;
     CHECK1(o->dt_s, "dt_s");
     CHECK1(o->i_ref_a, "i_ref_a");
+    if (!(o->dt_s > 0.0))
+        return ives_err_set(err, "dt_s is %g, not positive", o->dt_s);
     for (int j = 0; j < o->count; j++) {
         memcpy(o->radial_nm[j], m->samples._buffer[j].radial_nm, sizeof o->radial_nm[j]);
         o->torque_nm[j] = m->samples._buffer[j].torque_nm;
@@ -192,6 +194,8 @@ static int tire_to_mem(const void *idl, void *mem, struct ives_err *err)
     const double scalars[] = {o->dt_s, o->mu_x, o->dmu_domega, o->dmu_dv, o->omega_ref, o->v_ref};
     if (check_finite(scalars, sizeof scalars / sizeof scalars[0], "dt_s, mu_x, dmu_domega, dmu_dv, omega_ref, v_ref", err) < 0)
         return -1;
+    if (!(o->dt_s > 0.0))
+        return ives_err_set(err, "dt_s is %g, not positive", o->dt_s);
     for (int j = 0; j < o->count; j++) {
         const ives_TireSample *t = &m->samples._buffer[j];
         o->fz_n[j] = t->fz_n;

@@ -140,8 +140,10 @@ int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
     ives_lab_log_start(c->lab, stderr, rate);
 
     int got = ives_lab_handshake(c->lab, &err);
-    if (got == 0)
+    if (got == 0) {
+        fprintf(stderr, "%s: all %d processes ready; running\n", prog, IVES_NSERVICES);
         got = ops->run(c, &err);
+    }
     if (got == IVES_LAB_STOPPED) {
         fprintf(stderr, "%s: stopped by a signal\n", prog);
         ives_lab_close(c->lab, IVES_LAB_END_STOPPED, NULL);
@@ -151,11 +153,13 @@ int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
         ives_lab_close(c->lab, IVES_LAB_END_FAILED, err.msg);
     } else {
         ives_lab_close(c->lab, IVES_LAB_END_DONE, NULL);
+        /* the launcher takes this line as the proof of a complete run */
         struct rusage ru;
-        if (getrusage(RUSAGE_SELF, &ru) == 0)
-            fprintf(stderr, "%s: done; CPU time %.3f s user, %.3f s system\n", prog,
-                    ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6,
-                    ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6);
+        memset(&ru, 0, sizeof ru);
+        (void)getrusage(RUSAGE_SELF, &ru);
+        fprintf(stderr, "%s: done; CPU time %.3f s user, %.3f s system\n", prog,
+                ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6,
+                ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6);
         rc = 0;
     }
     c->lab = NULL;

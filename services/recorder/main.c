@@ -5,8 +5,9 @@
  * --out files as ives-sim (sim_report.c), and counts the samples lost or late
  * on each topic from their sequence numbers.
  *
- * It takes the samples in stamp order, topic by topic, so it never holds more
- * than one step's worth of them; a lost sample is counted and skipped.
+ * It takes the samples in stamp order, topic by topic, so its own queues hold
+ * about one step's worth; what it has not taken yet waits in the DDS reader
+ * caches. A lost sample is counted and skipped.
  */
 #include <errno.h>
 #include <stdio.h>

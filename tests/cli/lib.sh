@@ -32,15 +32,32 @@ short_sets="--set run.duration_s=1.0 --set run.rms_start_s=0.3 --set run.rms_end
 
 # lab_start DOMAIN RUN_ID ARGS...: starts every service by hand in the
 # background, logs in $tmp/<run_id>.<service>.log; pids in lab_pid_<service>
+# (sh has no local variables: the helpers' own are prefixed with _)
 lab_start() {
-    d=$1; id=$2; shift 2
-    for s in $lab_services; do
-        "$IVES_BIN/ives-$s" "$@" --domain "$d" --run-id "$id" >"$tmp/$id.$s.log" 2>&1 &
-        eval "lab_pid_$s=$!"
+    _d=$1; _id=$2; shift 2
+    for _s in $lab_services; do
+        "$IVES_BIN/ives-$_s" "$@" --domain "$_d" --run-id "$_id" >"$tmp/$_id.$_s.log" 2>&1 &
+        eval "lab_pid_$_s=$!"
     done
 }
 
 # lab_leftovers RUN_ID: prints the processes of a run that are still alive
+# (the run id as a whole word on their command line)
 lab_leftovers() {
-    pgrep -af -- "--run-id $1" | grep -v pgrep || true
+    pgrep -af -- "--run-id $1( |\$)" || true
+}
+
+# lab_wait_running RUN_ID SERVICES...: waits (up to 120 s) until each
+# service started by lab_start has passed the start handshake
+lab_wait_running() {
+    _id=$1; shift
+    for _i in $(seq 1 1200); do
+        _ready=1
+        for _s in "$@"; do
+            grep -q "ready; running" "$tmp/$_id.$_s.log" 2>/dev/null || _ready=0
+        done
+        [ $_ready -eq 1 ] && return 0
+        sleep 0.1
+    done
+    return 1
 }

@@ -6,7 +6,7 @@
 short="--set run.duration_s=0.6 --set run.rms_start_s=0.2 --set run.rms_end_s=0.6 \
 --set tables.table3_cases= --set tables.fig9_case=0"
 for seed in 3 4; do
-    "$lab" run "$paper" $short --set road.seed=$seed --run-id "conc-$seed" --json "$tmp/lab$seed.json" \
+    "$lab" run "$paper" $short --set road.seed=$seed --run-id "conc-$seed-$$" --json "$tmp/lab$seed.json" \
         >"$tmp/lab$seed.txt" 2>"$tmp/lab$seed.err" &
     eval "pid$seed=$!"
 done

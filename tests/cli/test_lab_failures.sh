@@ -2,20 +2,22 @@
 # it, show its log and exit 1 with nothing left running; without the
 # launcher, the others notice through liveliness and stop with a message in
 # bounded time; SIGTERM stops a service cleanly (exit 0) and the others stop;
-# Ctrl-C (SIGINT) on the launcher stops every process.
+# SIGTERM to every process stops each with exit 0; a pause of 3 s (SIGSTOP)
+# is survived; Ctrl-C (SIGINT) and SIGTERM on the launcher stop every process.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
 long="--set run.duration_s=20"
+id=$$
 
 # 1. Kill the tire under the launcher.
-"$lab" run "$paper" $long --run-id kill-a --out "$tmp/kill" >"$tmp/kill.txt" 2>"$tmp/kill.err" &
+"$lab" run "$paper" $long --run-id kill-$id --out "$tmp/kill" >"$tmp/kill.txt" 2>"$tmp/kill.err" &
 lab_pid=$!
 tire=""
-for i in $(seq 1 100); do
-    tire=$(sed -n 's/^ives-tire: .* pid \([0-9]*\):.*/\1/p' "$tmp/kill/logs/tire.log" 2>/dev/null)
-    [ -n "$tire" ] && grep -q . "$tmp/kill/logs/plant.log" 2>/dev/null && break
+for i in $(seq 1 1200); do
+    grep -q "ready; running" "$tmp/kill/logs/tire.log" 2>/dev/null && break
     sleep 0.1
 done
+tire=$(sed -n 's/^ives-tire: .* pid \([0-9]*\):.*/\1/p' "$tmp/kill/logs/tire.log")
 sleep 1
 kill -9 "$tire"
 wait "$lab_pid"
@@ -23,17 +25,18 @@ wait "$lab_pid"
 check "launcher exits 1 when a service is killed" $?
 grep -q "ives-tire (pid $tire) was killed by signal 9" "$tmp/kill.err"
 check "launcher names the killed service" $?
-grep -q "last lines of .*tire.log" "$tmp/kill.err" && grep -q "  | ives-tire: run kill-a" "$tmp/kill.err"
+grep -q "last lines of .*tire.log" "$tmp/kill.err" && grep -q "  | ives-tire: run kill-$id" "$tmp/kill.err"
 check "launcher shows its last log lines" $?
 [ ! -s "$tmp/kill.txt" ]
 check "no results table from a failed run" $?
-[ -z "$(lab_leftovers kill-a)" ]
+[ -z "$(lab_leftovers kill-$id)" ]
 check "nothing left running" $?
 
 # 2. Without the launcher: kill -9 the srm; the others stop by themselves.
 d=$((220 + $$ % 10))
-lab_start $d live-b "$paper" $long
-sleep 3
+lab_start $d live-$id "$paper" $long
+lab_wait_running live-$id $lab_services
+check "hand-started lab is running" $?
 kill -9 "$lab_pid_srm"
 start=$(date +%s)
 ok=0
@@ -43,22 +46,22 @@ for s in road tire controller plant recorder; do
 done
 took=$(( $(date +%s) - start ))
 check "every other service exits non-zero" $ok
-[ "$took" -le 15 ]
-check "they stop within 15 s (took $took s)" $?
-grep -q "lost the srm: its ives_srm_block writer is gone" "$tmp/live-b.plant.log"
+[ "$took" -le 20 ]
+check "they stop within 20 s (took $took s)" $?
+grep -q "lost the srm: its ives_srm_block writer" "$tmp/live-$id.plant.log"
 check "the plant says it lost the srm" $?
-grep -q "stopping: .*srm" "$tmp/live-b.road.log"
+grep -q "stopping: .*srm" "$tmp/live-$id.road.log"
 check "the road says why it stops" $?
-[ -z "$(lab_leftovers live-b)" ]
+[ -z "$(lab_leftovers live-$id)" ]
 check "nothing left running" $?
 
 # 3. SIGTERM to one service: it exits 0, the others stop with a message.
-lab_start $d term-c "$paper" $long
-sleep 3
+lab_start $d term-$id "$paper" $long
+lab_wait_running term-$id $lab_services
 kill -TERM "$lab_pid_controller"
 wait "$lab_pid_controller"
 check "SIGTERM: the controller exits 0" $?
-grep -q "ives-controller: stopped by a signal" "$tmp/term-c.controller.log"
+grep -q "ives-controller: stopped by a signal" "$tmp/term-$id.controller.log"
 check "SIGTERM: the controller logs it" $?
 ok=0
 for s in road srm tire plant recorder; do
@@ -66,22 +69,57 @@ for s in road srm tire plant recorder; do
     wait "$p" && ok=1
 done
 check "SIGTERM: the others exit non-zero" $ok
-grep -q "stopping: the controller (pid $lab_pid_controller) was stopped by a signal" "$tmp/term-c.plant.log"
+grep -q "stopping: the controller (pid $lab_pid_controller) was stopped by a signal" "$tmp/term-$id.plant.log"
 check "SIGTERM: the plant says why" $?
 
-# 4. SIGINT to the launcher, as Ctrl-C. (A background job starts with SIGINT
-# ignored, which a shell cannot undo: env restores the default.)
-env --default-signal=INT "$lab" run "$paper" $long --run-id int-d >"$tmp/int.txt" 2>"$tmp/int.err" &
-lab_pid=$!
-for i in $(seq 1 100); do
-    grep -q "on DDS domain" "$tmp/int.err" && break
-    sleep 0.1
+# 4. SIGTERM to every process at once (as a Ctrl-C to the group): all exit 0.
+lab_start $d all-$id "$paper" $long
+lab_wait_running all-$id $lab_services
+pids=""
+for s in $lab_services; do
+    eval "pids=\"\$pids \$lab_pid_$s\""
 done
-sleep 2
-kill -INT "$lab_pid"
-wait "$lab_pid"
-[ $? -eq 130 ]
-check "Ctrl-C: the launcher exits 130" $?
-[ -z "$(lab_leftovers int-d)" ]
-check "Ctrl-C: nothing left running" $?
+kill -TERM $pids
+ok=0
+for p in $pids; do wait "$p" || ok=1; done
+check "SIGTERM to all: every process exits 0" $ok
+n=$(cat "$tmp"/all-$id.*.log | grep -c ": stopped by a signal")
+[ "$n" -eq 6 ]
+check "SIGTERM to all: every process logs that it was stopped ($n of 6)" $?
+
+# 5. A pause of 3 s (SIGSTOP, SIGCONT) of the recorder is survived.
+short="--set run.duration_s=0.5 --set run.rms_start_s=0.1 --set run.rms_end_s=0.5 \
+--set tables.table3_cases= --set tables.fig9_case=0"
+lab_start $d pause-$id "$paper" $short
+lab_wait_running pause-$id $lab_services
+kill -STOP "$lab_pid_recorder"
+sleep 3
+kill -CONT "$lab_pid_recorder"
+ok=0
+for s in $lab_services; do
+    eval "p=\$lab_pid_$s"
+    wait "$p" || ok=1
+done
+check "a 3 s pause of the recorder: every process exits 0" $ok
+
+# 6. SIGINT (Ctrl-C) and SIGTERM to the launcher. (A background job starts
+# with SIGINT ignored, which a shell cannot undo: env restores the default.)
+for sig in INT TERM; do
+    env --default-signal=INT "$lab" run "$paper" $long --run-id sig$sig-$id --logs "$tmp/sig$sig" \
+        >"$tmp/sig.txt" 2>"$tmp/sig.err" &
+    lab_pid=$!
+    for i in $(seq 1 1200); do
+        grep -q "ready; running" "$tmp/sig$sig/plant.log" 2>/dev/null && break
+        sleep 0.1
+    done
+    kill -$sig "$lab_pid"
+    wait "$lab_pid"
+    st=$?
+    want=130
+    [ $sig = TERM ] && want=143
+    [ $st -eq $want ]
+    check "SIG$sig: the launcher exits $want (got $st)" $?
+    [ -z "$(lab_leftovers sig$sig-$id)" ]
+    check "SIG$sig: nothing left running" $?
+done
 finish

@@ -10,7 +10,7 @@ check "ives-sim reference run" $?
 grep -q '"tau_ms":	15' "$tmp/sim.json" && grep -q '"uemf":	false' "$tmp/sim.json"
 check "the reference has case 4 at 15 ms and a UEMF-off run" $?
 
-"$lab" run "$paper" $short_sets --run-id lockstep-a --json "$tmp/lab.json" --out "$tmp/out" \
+"$lab" run "$paper" $short_sets --run-id lockstep-$$ --json "$tmp/lab.json" --out "$tmp/out" \
     >"$tmp/lab.txt" 2>"$tmp/lab.err"
 check "ives-lab run exits 0" $?
 cmp "$tmp/sim.json" "$tmp/lab.json"
@@ -24,7 +24,7 @@ for t in plant_state road_window srm_block tire_block control; do
     [ "$(wc -l <"$tmp/out/topics/ives_$t.csv")" -gt 100 ]
     check "topic CSV ives_$t.csv written" $?
 done
-[ -z "$(lab_leftovers lockstep-a)" ]
+[ -z "$(lab_leftovers lockstep-$$)" ]
 check "no process left after the run" $?
 
 # Late start: the srm comes up 3 s after the others.
@@ -33,11 +33,11 @@ pids=""
 for s in road tire controller plant recorder; do
     extra=""
     [ $s = recorder ] && extra="--json $tmp/late.json"
-    "$IVES_BIN/ives-$s" "$paper" $short_sets --domain $d --run-id late $extra >"$tmp/late.$s.log" 2>&1 &
+    "$IVES_BIN/ives-$s" "$paper" $short_sets --domain $d --run-id late-$$ $extra >"$tmp/late.$s.log" 2>&1 &
     pids="$pids $!"
 done
 sleep 3
-"$IVES_BIN/ives-srm" "$paper" $short_sets --domain $d --run-id late >"$tmp/late.srm.log" 2>&1 &
+"$IVES_BIN/ives-srm" "$paper" $short_sets --domain $d --run-id late-$$ >"$tmp/late.srm.log" 2>&1 &
 pids="$pids $!"
 ok=0
 for p in $pids; do wait "$p" || ok=1; done
