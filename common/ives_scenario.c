@@ -416,7 +416,25 @@ int ives_scenario_hash(const struct ives_scenario *s, uint64_t *out, struct ives
         free(text);
         return ives_err_set(err, "scenario hash: out of memory");
     }
-    *out = ives_fnv1a64(IVES_FNV1A64_INIT, text, len);
+    uint64_t h = ives_fnv1a64(IVES_FNV1A64_INIT, text, len);
     free(text);
+    /* and what the files it names hold (gains, a CSV road): regenerating
+     * the gains between two process starts must not go unnoticed. A file
+     * that cannot be read adds nothing here; its loader reports it. */
+    const struct cfg_table *t = ives_scenario_table();
+    for (size_t i = 0; i < t->count; i++) {
+        const char *path = (const char *)s + t->keys[i].offset;
+        if (t->keys[i].type != CFG_PATH || !path[0])
+            continue;
+        FILE *f = fopen(path, "rb");
+        if (!f)
+            continue;
+        char buf[4096];
+        size_t n;
+        while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+            h = ives_fnv1a64(h, buf, n);
+        fclose(f);
+    }
+    *out = h;
     return 0;
 }

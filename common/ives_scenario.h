@@ -121,7 +121,8 @@ void ives_plant_hash(const struct ives_scenario *s, char out[IVES_PLANT_HASH_LEN
 #define IVES_FNV1A64_INIT 1469598103934665603ULL
 uint64_t ives_fnv1a64(uint64_t h, const void *data, size_t len);
 
-/* FNV-1a 64 of the effective scenario values (not of where they came from):
+/* FNV-1a 64 of the effective scenario values (not of where they came from)
+ * and of the contents of the files they name (gains, CSV road):
  * every lab sample carries it, so processes fed different scenarios refuse
  * each other's samples. */
 int ives_scenario_hash(const struct ives_scenario *s, uint64_t *out, struct ives_err *err);

@@ -1,7 +1,6 @@
 # The lab's topics (ives.idl), compiled once by idlc into ives_topics, the
 # one IDL library that every lab executable links.
-idlc_generate(TARGET ives_topics_generated FILES ${CMAKE_CURRENT_SOURCE_DIR}/ives.idl
-  WARNINGS no-implicit-extensibility)
+idlc_generate(TARGET ives_topics_generated FILES ${CMAKE_CURRENT_SOURCE_DIR}/ives.idl)
 add_library(ives_topics STATIC)
 # PRIVATE: the generated sources are compiled here once, not in every user.
 target_link_libraries(ives_topics PRIVATE ives_topics_generated)

@@ -1,6 +1,7 @@
 # A bad scenario is refused by every service, by the recorder, by ives-sim
 # and by the launcher with the same message (file, line, key, reason) and a
-# non-zero exit, before any DDS entity exists.
+# non-zero exit, before any DDS entity exists. And processes started by hand
+# with different scenarios refuse to run together.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
 printf '[run]\nduration_s = 3\n[plant]\nk_s = -5\n' >"$tmp/neg.ini"
@@ -38,4 +39,20 @@ refused "unknown run.mode" "$tmp/mode.ini"
 refused "infinite speed" "$tmp/inf.ini"
 refused "NaN override" "$paper" --set plant.c_s=nan
 refused "unknown key" "$paper" --set run.not_a_key=1
+
+# One service with another road seed: every process stops at the start.
+sets="--set run.duration_s=0.2 --set run.rms_start_s=0.1 --set run.rms_end_s=0.2"
+pids=""
+for s in $lab_services; do
+    extra=""
+    [ $s = tire ] && extra="--set road.seed=9"
+    "$IVES_BIN/ives-$s" "$paper" $sets $extra --domain 232 --run-id mixed-$$ --timeout 30 \
+        >"$tmp/mixed.$s.log" 2>&1 &
+    pids="$pids $!"
+done
+ok=0
+for p in $pids; do wait "$p" && ok=1; done
+check "mixed scenarios: every process exits non-zero" $ok
+grep -q "the tire (pid [0-9]*) runs another scenario" "$tmp/mixed.plant.log"
+check "mixed scenarios: the plant names the tire" $?
 finish

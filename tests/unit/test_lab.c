@@ -7,9 +7,11 @@
  * of each topic in a run matches the boundaries of sim_runner.c; and that an
  * arriving sample with a NaN or Inf anywhere, or too many block samples, is
  * refused with a message naming the field, while a clean one round-trips
- * exactly. Units: ns (stamps), SI payloads.
+ * exactly; and that the scenario hash follows the values and the contents of
+ * the files they name. Units: ns (stamps), SI payloads.
  */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "ives_lab_topics.h"
@@ -147,6 +149,40 @@ static void test_road_checks(void)
     CHECK(ti->to_mem(&idl, &out, &err) < 0 && strstr(err.msg, "z_m[17]"), "NaN elevation: '%s'", err.msg);
 }
 
+/* The scenario hash changes with a value and with the contents of a file it
+ * names, and not with anything else. */
+static void test_scenario_hash(void)
+{
+    static struct ives_scenario s;
+    s = *ives_test_defaults();
+    char dir[256];
+    if (!ives_test_mkdtemp(dir, sizeof dir, "test_lab")) {
+        CHECK(0, "mkdtemp failed");
+        return;
+    }
+    snprintf(s.cases[3].gains, sizeof s.cases[3].gains, "%s/gains.json", dir);
+    FILE *f = fopen(s.cases[3].gains, "w");
+    CHECK(f != NULL, "cannot write %s", s.cases[3].gains);
+    if (!f)
+        return;
+    fputs("{\"K\": [1]}\n", f);
+    fclose(f);
+    uint64_t h0 = 0, h1 = 0, h2 = 0, h3 = 0;
+    struct ives_err err = {{0}};
+    CHECK(ives_scenario_hash(&s, &h0, &err) == 0, "hash: %s", err.msg);
+    CHECK(ives_scenario_hash(&s, &h1, &err) == 0 && h1 == h0, "the hash is not repeatable");
+    f = fopen(s.cases[3].gains, "w");
+    if (f) {
+        fputs("{\"K\": [2]}\n", f);
+        fclose(f);
+    }
+    CHECK(ives_scenario_hash(&s, &h2, &err) == 0 && h2 != h0, "a changed gains file keeps the hash");
+    s.road.seed += 1;
+    CHECK(ives_scenario_hash(&s, &h3, &err) == 0 && h3 != h2, "a changed seed keeps the hash");
+    remove(s.cases[3].gains);
+    remove(dir);
+}
+
 int main(void)
 {
     test_tables();
@@ -155,5 +191,6 @@ int main(void)
     test_block_checks();
     test_plant_checks();
     test_road_checks();
+    test_scenario_hash();
     return ives_test_finish("test_lab");
 }
