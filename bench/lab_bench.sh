@@ -7,7 +7,10 @@
 #      recorder from the end of the start handshake to the last sample;
 #   4. the datagrams the lab sends per exchange step (/proc/net/snmp) and the
 #      CPU time of each process;
-# then prints the ratios as a Markdown table.
+# then prints the ratios as a Markdown table. The critical path of a step is
+# counted two ways (docs/performance.md): the 2 hops of its causal chain
+# (state out, block back), and the 8 messages the plant handles one after the
+# other (its state to 5 readers without multicast, 3 blocks back).
 # Usage: bench/lab_bench.sh [BUILD_DIR] [SCENARIO.ini]
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -61,7 +64,9 @@ awk -v sims="$sim_seconds" -v lab="$lab_s" -v sim1="$sim1_s" -v simj="$simj_s" -
     printf "| lockstep lab (after the handshake) | %.3f s wall: %.2f x real time, %.1f us per step |\n", lab, sims / lab, lab_step
     printf "| lab JSON equal to ives-sim JSON | %s |\n", same
     printf "| per-step overhead (lab - ives-sim --jobs 1) | %.1f us |\n", over
-    printf "| overhead budget: 3 x %d messages x one-way | %.1f us (%s) |\n", crit, budget, (over <= budget) ? "met" : "not met"
+    printf "| overhead budget: 3 x %d hops of the causal chain x one-way | %.1f us (%s) |\n", crit, budget, (over <= budget) ? "met" : "not met"
+    serial = 8; budget8 = 3 * serial * ow
+    printf "| overhead budget: 3 x %d messages the plant handles in turn x one-way | %.1f us (%s) |\n", serial, budget8, (over <= budget8) ? "met" : "not met"
     printf "| speed target: 10 x real time | %s |\n", (sims / lab >= 10) ? "met" : "not met"
     printf "| UDP datagrams sent during the lab run | %d (%.1f per step) |\n", dg, dg / steps
 }'
