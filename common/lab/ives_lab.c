@@ -488,11 +488,13 @@ static int lab_poll_status(struct ives_lab *l, struct ives_err *err)
                 l->peer_pid[s] = st->pid;
                 snprintf(l->peer_message[s], sizeof l->peer_message[s], "%s", st->message);
                 if (st->scenario_hash != l->hash) {
+                    /* the message first: the loan is gone once returned */
+                    ives_err_set(err, "the %s (pid %d) runs another scenario (hash %016" PRIx64
+                                 ", ours %016" PRIx64 "): start every service with the same "
+                                 "scenario and --set options", lab_services[s].name,
+                                 (int)st->pid, st->scenario_hash, l->hash);
                     dds_return_loan(l->status_reader, ptrs, n);
-                    return ives_err_set(err, "the %s (pid %d) runs another scenario (hash %016" PRIx64
-                                        ", ours %016" PRIx64 "): start every service with the same "
-                                        "scenario and --set options", lab_services[s].name,
-                                        (int)st->pid, st->scenario_hash, l->hash);
+                    return -1;
                 }
             }
         }
@@ -823,13 +825,18 @@ void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const char *messa
     (void)lab_status_put(l, states[end], message, &err);
     /* Deleting a writer drops what its readers have not acknowledged (after
      * Cyclone's 1 s linger): wait for the acknowledgements first, as long as
-     * a process may be late (--timeout) after a complete run, and briefly
-     * after a failure, when a reader may be gone for good. */
-    dds_duration_t wait = end == IVES_LAB_END_DONE ? (dds_duration_t)(l->o.timeout_s * 1e9) : DDS_SECS(1);
-    for (int t = 0; t < IVES_NTOPICS; t++)
-        if (l->out[t].writer > 0)
-            (void)dds_wait_for_acks(l->out[t].writer, wait);
-    (void)dds_wait_for_acks(l->status_writer, wait);
+     * a process may be late (--timeout) after a complete run; after a failure
+     * or a signal, up to 1 s for the status only, as a reader may be gone. */
+    if (end == IVES_LAB_END_DONE) {
+        dds_duration_t wait = (dds_duration_t)(l->o.timeout_s * 1e9);
+        for (int t = 0; t < IVES_NTOPICS; t++)
+            if (l->out[t].writer > 0)
+                (void)dds_wait_for_acks(l->out[t].writer, wait);
+        (void)dds_wait_for_acks(l->status_writer, wait);
+    } else {
+        /* the data no longer matter, only the reason */
+        (void)dds_wait_for_acks(l->status_writer, DDS_SECS(1));
+    }
     atomic_store(&lab_guard, 0);
     /* One delete frees the whole entity tree. */
     dds_delete(l->participant);

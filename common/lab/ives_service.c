@@ -51,8 +51,12 @@ static void service_rate_line(const struct ives_service_ctx *c, char *buf, size_
     if (steps == 0)
         snprintf(buf, len, "event-driven (records what arrives), %d runs of %g s, mode lockstep",
                  c->n_runs, c->s.run.duration_s);
+    else if (c->self == IVES_S_PLANT)
+        snprintf(buf, len, "every %g ms of simulation (the base step, run.exchange_us = %d us), "
+                 "%d runs of %g s, mode lockstep", c->h_ns * 1e-6, c->s.run.exchange_us, c->n_runs,
+                 c->s.run.duration_s);
     else
-        snprintf(buf, len, "every %g ms of simulation (%s: %d base steps of %g ms), %d runs of %g s, "
+        snprintf(buf, len, "every %g ms of simulation (%s = %d base steps of %g ms), %d runs of %g s, "
                  "mode lockstep", steps * c->h_ns * 1e-6, ives_service_period_key(c->self), steps,
                  c->h_ns * 1e-6, c->n_runs, c->s.run.duration_s);
 }

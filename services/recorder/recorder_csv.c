@@ -82,7 +82,7 @@ int recorder_csv_write(struct recorder_csv *c, enum ives_topic t, uint32_t run_i
         break;
     }
     if (ferror(fp))
-        return ives_err_set(err, "%s/%s.csv: write failed", c->dir, ives_topic_name(t));
+        return ives_err_set(err, "%s/%s.csv: write failed: %s", c->dir, ives_topic_name(t), strerror(errno));
     return 0;
 }
 
@@ -93,7 +93,8 @@ int recorder_csv_close(struct recorder_csv *c, struct ives_err *err)
         if (!c->fp[t])
             continue;
         if ((ferror(c->fp[t]) | fclose(c->fp[t])) != 0 && rc == 0)
-            rc = ives_err_set(err, "%s/%s.csv: write failed", c->dir, ives_topic_name((enum ives_topic)t));
+            rc = ives_err_set(err, "%s/%s.csv: write failed: %s", c->dir,
+                              ives_topic_name((enum ives_topic)t), strerror(errno));
         c->fp[t] = NULL;
     }
     return rc;

@@ -40,6 +40,14 @@ refused "infinite speed" "$tmp/inf.ini"
 refused "NaN override" "$paper" --set plant.c_s=nan
 refused "unknown key" "$paper" --set run.not_a_key=1
 
+# Bad launcher options are refused before anything starts.
+for opt in "--run-id a/b" "--run-id $(printf 'x%.0s' $(seq 1 48))" "--timeout 0" "--timeout abc" "--domain 233"; do
+    "$lab" run "$paper" $opt >/dev/null 2>"$tmp/opt.err"
+    st=$?
+    [ $st -eq 2 ] && grep -q "^ives-lab: ${opt%% *} " "$tmp/opt.err" && ! grep -q "DDS domain" "$tmp/opt.err"
+    check "ives-lab $opt: usage error, nothing started (exit $st)" $?
+done
+
 # One service with another road seed: every process stops at the start.
 sets="--set run.duration_s=0.2 --set run.rms_start_s=0.1 --set run.rms_end_s=0.2"
 pids=""
@@ -53,6 +61,6 @@ done
 ok=0
 for p in $pids; do wait "$p" && ok=1; done
 check "mixed scenarios: every process exits non-zero" $ok
-grep -q "the tire (pid [0-9]*) runs another scenario" "$tmp/mixed.plant.log"
+grep -q "the tire (pid [1-9][0-9]*) runs another scenario (hash [0-9a-f]*[1-9a-f][0-9a-f]*," "$tmp/mixed.plant.log"
 check "mixed scenarios: the plant names the tire" $?
 finish

@@ -32,6 +32,24 @@ check "no results table from a failed run" $?
 [ -z "$(lab_leftovers kill-$id)" ]
 check "nothing left running" $?
 
+# 1b. SIGTERM to the srm under the launcher: the others end first, but the
+# launcher names the srm, the cause.
+"$lab" run "$paper" $long --run-id blame-$id --logs "$tmp/blame" >/dev/null 2>"$tmp/blame.err" &
+lab_pid=$!
+for i in $(seq 1 1200); do
+    grep -q "ready; running" "$tmp/blame/plant.log" 2>/dev/null && break
+    sleep 0.1
+done
+srm=$(sed -n 's/^ives-srm: .* pid \([0-9]*\):.*/\1/p' "$tmp/blame/srm.log")
+kill -TERM "$srm"
+wait "$lab_pid"
+[ $? -eq 1 ]
+check "a stopped srm: the launcher exits 1" $?
+grep -q "ives-srm (pid $srm) was stopped by a signal before the run ended" "$tmp/blame.err"
+check "a stopped srm: the launcher names the srm" $?
+[ -z "$(lab_leftovers blame-$id)" ]
+check "a stopped srm: nothing left running" $?
+
 # 2. Without the launcher: kill -9 the srm; the others stop by themselves.
 d=$((220 + $$ % 10))
 lab_start $d live-$id "$paper" $long
