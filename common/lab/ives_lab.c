@@ -10,7 +10,6 @@
  */
 #include "ives_lab.h"
 
-#include <errno.h>
 #include <stddef.h>
 #include <inttypes.h>
 #include <pthread.h>
@@ -23,6 +22,7 @@
 
 #include "dds/dds.h"
 #include "ives.h"
+#include "ives_array.h"
 #include "ives_clock.h"
 #include "ives_lab_topics.h"
 #include "ives_scenario.h"
@@ -234,9 +234,9 @@ struct lab_item {
 struct lab_input {
     dds_entity_t reader, readcond, waitset;
     struct lab_item *q;    /* samples not yet asked for, in arrival order */
-    int q_len, q_cap;
+    size_t q_len, q_cap;
     void **pool;           /* free in-memory samples */
-    int pool_len, pool_cap;
+    size_t pool_len, pool_cap;
     bool seq_seen;
     uint64_t last_seq;
     struct ives_lab_counts counts;
@@ -272,22 +272,14 @@ struct ives_lab {
             return ives_err_set(err, "%s: %s", what, dds_strretcode(rc_));                     \
     } while (0)
 
-static dds_qos_t *lab_data_qos(void)
+/* Every lab writer and reader is reliable and automatic-liveliness; the data
+ * topics keep all (volatile), the status keeps its last (transient-local). */
+static dds_qos_t *lab_qos(dds_history_kind_t history, int32_t depth, dds_durability_kind_t durability)
 {
     dds_qos_t *q = dds_create_qos();
     dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, LAB_MAX_BLOCKING_NS);
-    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
-    dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-    dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, LAB_LEASE_NS);
-    return q;
-}
-
-static dds_qos_t *lab_status_qos(void)
-{
-    dds_qos_t *q = dds_create_qos();
-    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, LAB_MAX_BLOCKING_NS);
-    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
-    dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(q, history, depth);
+    dds_qset_durability(q, durability);
     dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, LAB_LEASE_NS);
     return q;
 }
@@ -322,7 +314,7 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
     l->guard = dds_create_guardcondition(l->participant);
     DDS_CHECK(l->guard, "dds_create_guardcondition");
 
-    dds_qos_t *sq = lab_status_qos();
+    dds_qos_t *sq = lab_qos(DDS_HISTORY_KEEP_LAST, 1, DDS_DURABILITY_TRANSIENT_LOCAL);
     l->status_topic = dds_create_topic(l->participant, &ives_Status_desc, "ives_status", sq, NULL);
     if (l->status_topic < 0) {
         dds_delete_qos(sq);
@@ -340,7 +332,7 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
     DDS_CHECK(dds_waitset_attach(l->status_waitset, l->status_readcond, 0), "dds_waitset_attach");
     DDS_CHECK(dds_waitset_attach(l->status_waitset, l->guard, 0), "dds_waitset_attach");
 
-    dds_qos_t *dq = lab_data_qos();
+    dds_qos_t *dq = lab_qos(DDS_HISTORY_KEEP_ALL, 0, DDS_DURABILITY_VOLATILE);
     for (int t = 0; t < IVES_NTOPICS; t++) {
         const struct ives_topic_info *ti = &ives_topic_table[t];
         bool r = ives_service_reads(l->self, (enum ives_topic)t);
@@ -398,9 +390,9 @@ static void lab_free_memory(struct ives_lab *l)
 {
     for (int t = 0; t < IVES_NTOPICS; t++) {
         struct lab_input *in = &l->in[t];
-        for (int i = 0; i < in->q_len; i++)
+        for (size_t i = 0; i < in->q_len; i++)
             free(in->q[i].mem);
-        for (int i = 0; i < in->pool_len; i++)
+        for (size_t i = 0; i < in->pool_len; i++)
             free(in->pool[i]);
         free(in->q);
         free(in->pool);
@@ -599,16 +591,12 @@ static void *lab_pool_get(struct lab_input *in, size_t size)
 
 static void lab_pool_put(struct lab_input *in, void *mem)
 {
-    if (in->pool_len == in->pool_cap) {
-        int cap = in->pool_cap ? 2 * in->pool_cap : 8;
-        void **p = realloc(in->pool, (size_t)cap * sizeof *p);
-        if (!p) {
-            free(mem);
-            return;
-        }
-        in->pool = p;
-        in->pool_cap = cap;
+    void **p = ives_array_reserve(in->pool, &in->pool_cap, in->pool_len + 1, sizeof *p, 8);
+    if (!p) {
+        free(mem);
+        return;
     }
+    in->pool = p;
     in->pool[in->pool_len++] = mem;
 }
 
@@ -671,17 +659,13 @@ static int lab_take_one(struct ives_lab *l, enum ives_topic t, struct ives_err *
         rc = ives_err_set(err, "%s: inconsistent time stamp", ti->name);
         goto out_return_loan;
     }
-    if (in->q_len == in->q_cap) {
-        int cap = in->q_cap ? 2 * in->q_cap : 16;
-        struct lab_item *q = realloc(in->q, (size_t)cap * sizeof *q);
-        if (!q) {
-            lab_pool_put(in, mem);
-            rc = ives_err_set(err, "out of memory");
-            goto out_return_loan;
-        }
-        in->q = q;
-        in->q_cap = cap;
+    struct lab_item *q = ives_array_reserve(in->q, &in->q_cap, in->q_len + 1, sizeof *q, 16);
+    if (!q) {
+        lab_pool_put(in, mem);
+        rc = ives_err_set(err, "out of memory");
+        goto out_return_loan;
     }
+    in->q = q;
     in->q[in->q_len++] = (struct lab_item){.run_index = run_index, .t_ns = t_ns, .mem = mem};
 
 out_return_loan:
@@ -718,7 +702,7 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
     for (;;) {
         /* Drop what is older than the request; the front is then the answer,
          * a sample after it (one was lost), or nothing yet. */
-        int drop = 0;
+        size_t drop = 0;
         while (drop < in->q_len && key_cmp(in->q[drop].run_index, in->q[drop].t_ns, run_index, t_ns) < 0)
             lab_pool_put(in, in->q[drop++].mem);
         if (drop) {

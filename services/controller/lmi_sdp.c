@@ -25,6 +25,8 @@
 #include <csdp/declarations.h>
 #include <lapacke.h>
 
+#include "ives_array.h"
+
 #define LMI_NAME_LEN 32
 /* Largest matrix dimension accepted: keeps every n*n product far from INT_MAX
  * (CSDP indexes with int). */
@@ -60,14 +62,17 @@ struct lmi_lmi {
     double margin;
     double *f0;  /* n x n constant part, kept exactly symmetric */
     struct lmi_term *terms;
-    int nterms, cap_terms;
+    int nterms;
+    size_t cap_terms;
 };
 
 struct lmi_problem {
     struct lmi_var *vars;
-    int nvars, cap_vars;
+    int nvars;
+    size_t cap_vars;
     struct lmi_lmi *lmis;
-    int nlmis, cap_lmis;
+    int nlmis;
+    size_t cap_lmis;
     int nscalar; /* total scalar entries of all variables */
 };
 
@@ -85,20 +90,6 @@ struct lmi_trips {
 
 /* ------------------------------------------------------------ helpers */
 
-static int lmi_grow(void **arr, int *cap, int need, size_t elem)
-{
-    if (need <= *cap)
-        return 0;
-    int ncap = *cap ? *cap * 2 : 8;
-    while (ncap < need)
-        ncap *= 2;
-    void *p = realloc(*arr, (size_t)ncap * elem);
-    if (!p)
-        return -1;
-    *arr = p;
-    *cap = ncap;
-    return 0;
-}
 
 static int lmi_check_var(const struct lmi_problem *p, int var, const char *what,
                          struct ives_err *err)
@@ -217,8 +208,10 @@ static int lmi_var_add(struct lmi_problem *p, int rows, int cols, bool sym, cons
     if (nscalar > INT_MAX - p->nscalar)
         return ives_err_set(err, "lmi: %s '%s': too many scalar variables", kind,
                             name ? name : "?");
-    if (lmi_grow((void **)&p->vars, &p->cap_vars, p->nvars + 1, sizeof *p->vars))
+    struct lmi_var *vars = ives_array_reserve(p->vars, &p->cap_vars, (size_t)p->nvars + 1, sizeof *vars, 8);
+    if (!vars)
         return ives_err_set(err, "lmi: %s: out of memory", kind);
+    p->vars = vars;
     struct lmi_var *v = &p->vars[p->nvars];
     memset(v, 0, sizeof *v);
     if (name && name[0])
@@ -307,8 +300,10 @@ int lmi_new(struct lmi_problem *p, int nblocks, const int *block_sizes, double m
                                 block_sizes[b], LMI_DIM_MAX);
         n += block_sizes[b];
     }
-    if (lmi_grow((void **)&p->lmis, &p->cap_lmis, p->nlmis + 1, sizeof *p->lmis))
+    struct lmi_lmi *lmis = ives_array_reserve(p->lmis, &p->cap_lmis, (size_t)p->nlmis + 1, sizeof *lmis, 8);
+    if (!lmis)
         return ives_err_set(err, "lmi: new: out of memory");
+    p->lmis = lmis;
     struct lmi_lmi *m = &p->lmis[p->nlmis];
     memset(m, 0, sizeof *m);
     m->size = malloc((size_t)nblocks * sizeof *m->size);
@@ -473,8 +468,10 @@ int lmi_term(struct lmi_problem *p, int lmi, int bi, int bj, const double *l, in
         free(mm);
     }
 
-    if (lmi_grow((void **)&m->terms, &m->cap_terms, m->nterms + 1, sizeof *m->terms))
+    struct lmi_term *terms = ives_array_reserve(m->terms, &m->cap_terms, (size_t)m->nterms + 1, sizeof *terms, 8);
+    if (!terms)
         goto out_free_r;
+    m->terms = terms;
     m->terms[m->nterms++] = t;
     return 0;
 
@@ -703,14 +700,10 @@ static int lmi_trip_push(struct lmi_trips *b, int y, int blk, int gi, int gj, do
 {
     if (v == 0.0)
         return 0;
-    if (b->n == b->cap) {
-        size_t ncap = b->cap ? 2 * b->cap : 1024;
-        struct lmi_trip *t = realloc(b->t, ncap * sizeof *t);
-        if (!t)
-            return -1;
-        b->t = t;
-        b->cap = ncap;
-    }
+    struct lmi_trip *t = ives_array_reserve(b->t, &b->cap, b->n + 1, sizeof *t, 1024);
+    if (!t)
+        return -1;
+    b->t = t;
     int lo = gi < gj ? gi : gj, hi = gi < gj ? gj : gi;
     b->t[b->n++] = (struct lmi_trip){.y = y, .blk = blk, .i = lo + 1, .j = hi + 1, .v = v};
     return 0;

@@ -69,26 +69,6 @@ static int recorder_prepare(struct ives_service_ctx *c, struct ives_err *err)
     return 0;
 }
 
-static int recorder_add_records(struct sim_run_result *res, const struct ives_plant_msg *m,
-                                struct ives_err *err)
-{
-    if (m->n_rec == 0)
-        return 0;
-    if (res->n_rec + (size_t)m->n_rec > res->cap_rec) {
-        size_t cap = res->cap_rec ? 2 * res->cap_rec : 4096;
-        while (cap < res->n_rec + (size_t)m->n_rec)
-            cap *= 2;
-        struct plant_record *p = realloc(res->rec, cap * sizeof *p);
-        if (!p)
-            return ives_err_set(err, "out of memory");
-        res->rec = p;
-        res->cap_rec = cap;
-    }
-    memcpy(res->rec + res->n_rec, m->rec, (size_t)m->n_rec * sizeof m->rec[0]);
-    res->n_rec += (size_t)m->n_rec;
-    return 0;
-}
-
 /* Every sample of run `run`, in stamp order. */
 static int recorder_take_run(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
 {
@@ -98,16 +78,18 @@ static int recorder_take_run(struct ives_service_ctx *c, uint32_t run, struct iv
     res->spec = *spec;
     snprintf(res->controller, sizeof res->controller, "%s",
              spec->structure == PLANT_ASS_DVAS ? r->gains[spec->case_no - 1].name : "none");
-    int64_t t_end = 0;
-    for (int t = 0; t < IVES_NTOPICS; t++)
-        if (ives_topic_in_run(c, (enum ives_topic)t, (int)run) &&
-            ives_topic_last_stamp(c, (enum ives_topic)t) > t_end)
-            t_end = ives_topic_last_stamp(c, (enum ives_topic)t);
+    /* each topic's grid in this run: period and last stamp (-1: not in it) */
+    int64_t period[IVES_NTOPICS], last[IVES_NTOPICS], t_end = 0;
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        period[t] = ives_topic_period_ns(&c->s, (enum ives_topic)t);
+        last[t] = ives_topic_in_run(c, (enum ives_topic)t, (int)run) ? ives_topic_last_stamp(c, (enum ives_topic)t) : -1;
+        if (last[t] > t_end)
+            t_end = last[t];
+    }
     for (int64_t ts = 0; ts <= t_end; ts += c->h_ns) {
         for (int t = 0; t < IVES_NTOPICS; t++) {
             enum ives_topic topic = (enum ives_topic)t;
-            if (!ives_topic_in_run(c, topic, (int)run) || ts % ives_topic_period_ns(&c->s, topic) != 0 ||
-                ts > ives_topic_last_stamp(c, topic))
+            if (ts > last[t] || ts % period[t] != 0)
                 continue;
             const void *sample;
             int rc = ives_lab_get(c->lab, topic, run, ts, true, &sample, err);
@@ -115,8 +97,11 @@ static int recorder_take_run(struct ives_service_ctx *c, uint32_t run, struct iv
                 continue;
             if (rc != 0)
                 return rc;
-            if (topic == IVES_T_PLANT_STATE && recorder_add_records(res, sample, err) < 0)
-                return -1;
+            if (topic == IVES_T_PLANT_STATE) {
+                const struct ives_plant_msg *m = sample;
+                if (sim_run_result_append(res, m->rec, (size_t)m->n_rec) < 0)
+                    return ives_err_set(err, "out of memory");
+            }
             if (r->csv_open && recorder_csv_write(&r->csv, topic, run, sample, err) < 0)
                 return -1;
         }

@@ -24,6 +24,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ives_array.h"
+
 #define ROAD_TWO_PI 6.283185307179586476925286766559
 #define ROAD_N0_CPM 0.1
 #define ROAD_ISO_CLASSES 8
@@ -392,7 +394,7 @@ static int road_csv_load(struct road_model *m, struct ives_err *err)
 
     char *line = NULL;
     size_t line_cap = 0;
-    long long cap = 0;
+    size_t cap_x = 0, cap_z = 0;
     long long n = 0;
     long line_no = 0;
     int seen_header = 0;
@@ -440,22 +442,15 @@ static int road_csv_load(struct road_model *m, struct ives_err *err)
                          path, line_no, tok_x, prev_tok);
             goto out_free_line;
         }
-        if (n == cap) {
-            long long new_cap = cap ? 2 * cap : 256;
-            double *nx = realloc(m->csv_x_m, (size_t)new_cap * sizeof *nx);
-            if (!nx) {
-                ives_err_set(err, "%s:%ld: out of memory", path, line_no);
-                goto out_free_line;
-            }
+        double *nx = ives_array_reserve(m->csv_x_m, &cap_x, (size_t)n + 1, sizeof *nx, 256);
+        if (nx)
             m->csv_x_m = nx;
-            double *nz = realloc(m->csv_z_m, (size_t)new_cap * sizeof *nz);
-            if (!nz) {
-                ives_err_set(err, "%s:%ld: out of memory", path, line_no);
-                goto out_free_line;
-            }
-            m->csv_z_m = nz;
-            cap = new_cap;
+        double *nz = nx ? ives_array_reserve(m->csv_z_m, &cap_z, (size_t)n + 1, sizeof *nz, 256) : NULL;
+        if (!nz) {
+            ives_err_set(err, "%s:%ld: out of memory", path, line_no);
+            goto out_free_line;
         }
+        m->csv_z_m = nz;
         m->csv_x_m[n] = x;
         m->csv_z_m[n] = z;
         n++;

@@ -15,6 +15,7 @@
 #include <pthread.h>
 
 #include "controller_model.h"
+#include "ives_array.h"
 #include "ives_clock.h"
 #include "srm_model.h"
 #include "tire_model.h"
@@ -61,19 +62,22 @@ void sim_road_range(const struct ives_scenario *s, double *x_min, double *x_max)
              s->road.window_ahead_m + 1.0;
 }
 
+int sim_run_result_append(struct sim_run_result *res, const struct plant_record *rec, size_t n)
+{
+    if (n == 0)
+        return 0;
+    struct plant_record *p = ives_array_reserve(res->rec, &res->cap_rec, res->n_rec + n, sizeof *p, 4096);
+    if (!p)
+        return -1;
+    res->rec = p;
+    memcpy(res->rec + res->n_rec, rec, n * sizeof *rec);
+    res->n_rec += n;
+    return 0;
+}
+
 static int record_sample(void *user, const struct plant_record *rec)
 {
-    struct sim_run_result *res = user;
-    if (res->n_rec == res->cap_rec) {
-        size_t cap = res->cap_rec ? 2 * res->cap_rec : 4096;
-        struct plant_record *p = realloc(res->rec, cap * sizeof *p);
-        if (!p)
-            return -1;
-        res->rec = p;
-        res->cap_rec = cap;
-    }
-    res->rec[res->n_rec++] = *rec;
-    return 0;
+    return sim_run_result_append(user, rec, 1);
 }
 
 void sim_rms_window(const struct ives_scenario *s, const struct sim_run_result *res, size_t *i0, size_t *i1)

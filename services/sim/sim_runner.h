@@ -54,6 +54,8 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
             const struct ives_run_spec *spec, const struct controller_gains *gains,
             struct sim_run_result *res, struct ives_err *err);
 void sim_run_result_free(struct sim_run_result *res);
+/* Appends n records to res->rec; fails only when out of memory. */
+int sim_run_result_append(struct sim_run_result *res, const struct plant_record *rec, size_t n);
 
 /* Runs every spec on `jobs` threads. gains[c - 1] holds the gains of case c
  * (read only, loaded once by the caller). The results do not depend on jobs.
