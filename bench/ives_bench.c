@@ -8,71 +8,70 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ives_args.h"
 #include "ives_clock.h"
+#include "ives_gains.h"
 #include "ives_scenario.h"
 #include "road_model.h"
 #include "sim_runner.h"
 
-#define BENCH_MAX_SETS 128
-
-static void bench_usage(void)
+static void bench_usage(FILE *f)
 {
-    fprintf(stderr, "usage: ives-bench SCENARIO.ini [--set section.key=value ...] [--repeat N]\n");
+    fprintf(f, "usage: ives-bench SCENARIO.ini [--set section.key=value ...] [--repeat N]\n");
+}
+
+static int bench_parse_opt(void *user, int argc, char **argv, int *i, struct ives_err *err)
+{
+    if (strcmp(argv[*i], "--repeat") != 0)
+        return 0;
+    long v;
+    if (ives_args_int(argc, argv, i, 1, 100, &v, err) < 0)
+        return -1;
+    *(int *)user = (int)v;
+    return 1;
 }
 
 int main(int argc, char **argv)
 {
-    const char *path = NULL;
-    const char *sets[BENCH_MAX_SETS];
-    int n_sets = 0, repeat = 3;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--set") == 0 && i + 1 < argc && n_sets < BENCH_MAX_SETS) {
-            sets[n_sets++] = argv[++i];
-        } else if (strcmp(argv[i], "--repeat") == 0 && i + 1 < argc) {
-            char *end = NULL;
-            long v = strtol(argv[++i], &end, 10);
-            if (!end || *end || v < 1 || v > 100) {
-                fprintf(stderr, "ives-bench: --repeat takes an integer from 1 to 100\n");
-                return 2;
-            }
-            repeat = (int)v;
-        } else if (argv[i][0] != '-' && !path) {
-            path = argv[i];
-        } else {
-            bench_usage();
-            return 2;
-        }
-    }
-    if (!path) {
-        bench_usage();
-        return 2;
-    }
-
-    int rc = 1;
+    int repeat = 3;
+    struct ives_args args;
     struct ives_err err;
+    switch (ives_args_parse(&args, argc, argv, true, bench_parse_opt, &repeat, &err)) {
+    case IVES_ARGS_HELP:
+        bench_usage(stdout);
+        return 0;
+    case IVES_ARGS_BAD:
+        fprintf(stderr, "ives-bench: %s\n", err.msg);
+        bench_usage(stderr);
+        return 2;
+    case IVES_ARGS_OK:
+        break;
+    }
+    int rc = 1;
     struct ives_scenario s;
-    if (ives_scenario_load(&s, path, sets, n_sets, &err) < 0) {
+    int loaded = ives_args_load_scenario(&args, &s, &err);
+    ives_args_free(&args);
+    if (loaded < 0) {
         fprintf(stderr, "ives-bench: %s\n", err.msg);
         return 1;
     }
     struct ives_run_spec specs[IVES_MAX_RUNS];
     struct controller_gains gains[IVES_NCASES];
     int n = ives_scenario_runs(&s, specs, IVES_MAX_RUNS, &err);
-    if (n < 0 || sim_load_gains(&s, gains, &err) < 0) {
+    if (n < 0 || ives_gains_load_cases(&s, gains, &err) < 0) {
         fprintf(stderr, "ives-bench: %s\n", err.msg);
         goto out_free_scenario;
     }
-    double x0, x1;
-    sim_road_range(&s, &x0, &x1);
     struct road_model *road = NULL;
     double tr0 = ives_clock_s();
-    if (road_model_create(&road, &s.road, s.run.speed_mps, x0, x1, &err) < 0) {
+    if (sim_road_create(&s, &road, &err) < 0) {
         fprintf(stderr, "ives-bench: %s\n", err.msg);
         goto out_free_scenario;
     }
     double road_build = ives_clock_s() - tr0;
-    struct sim_run_result *res = calloc((size_t)n, sizeof *res);
-    if (!res) {
+    struct ives_run_result *res = calloc((size_t)n, sizeof *res);
+    struct sim_run_stats *stats = calloc((size_t)n, sizeof *stats);
+    if (!res || !stats) {
         fprintf(stderr, "ives-bench: out of memory\n");
         goto out_free_road;
     }
@@ -84,9 +83,9 @@ int main(int argc, char **argv)
         double best = 1e30;
         for (int r = 0; r < repeat; r++) {
             for (int i = 0; i < n; i++)
-                sim_run_result_free(&res[i]);
+                ives_run_result_free(&res[i]);
             double t0 = ives_clock_s();
-            if (sim_run_all(&s, road, specs, gains, res, n, threads, &err) < 0) {
+            if (sim_run_all(&s, road, specs, gains, res, stats, n, threads, &err) < 0) {
                 fprintf(stderr, "ives-bench: %s\n", err.msg);
                 goto out_free_results;
             }
@@ -102,10 +101,10 @@ int main(int argc, char **argv)
         long steps = 0;
         for (int i = 0; i < n; i++) {
             for (int k = 0; k < SIM_NMODELS; k++)
-                model[k] += res[i].model_wall_s[k];
+                model[k] += stats[i].model_wall_s[k];
             sim_s += s.run.duration_s;
-            wall += res[i].wall_s;
-            steps += res[i].cvode_steps;
+            wall += stats[i].wall_s;
+            steps += stats[i].cvode_steps;
         }
         printf("cost per simulated second (last repetition, 2 threads, summed over runs):\n");
         for (int k = 0; k < SIM_NMODELS; k++)
@@ -117,7 +116,8 @@ int main(int argc, char **argv)
 
 out_free_results:
     for (int i = 0; i < n; i++)
-        sim_run_result_free(&res[i]);
+        ives_run_result_free(&res[i]);
+    free(stats);
     free(res);
 out_free_road:
     road_model_free(road);

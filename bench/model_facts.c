@@ -9,7 +9,7 @@
  *   road: ISO 8608 band variance (road_iso_band_variance), eq. 11 line
  *         spectrum against it (road_iso_harmonic), profile creation time
  *   srm:  UEMF stiffness k_u = 2 sum N_k cos^2 beta_k / l_g^2 of eq. 9
- *         (srm_step, srm_uemf_vertical), chopping period, peak current,
+ *         (srm_step, ives_uemf_vertical), chopping period, peak current,
  *         step-size accuracy and cost, sizing (eqs. 1-7)
  *   tire: eq. 14 coefficients and their series accuracy, static deflection
  *         and stiffness split of eqs. 13-18, magic-formula peak, block cost
@@ -26,6 +26,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "ives_args.h"
 #include "ives_clock.h"
 #include "ives_err.h"
 #include "ives_scenario.h"
@@ -36,7 +37,6 @@
 
 #define FACTS_PI 3.14159265358979323846
 #define FACTS_DEG (FACTS_PI / 180.0)
-#define FACTS_MAX_SETS 128
 #define FACTS_ISO_CLASSES 8
 
 /* ---------------------------------------------------------------- helpers */
@@ -233,7 +233,7 @@ static int facts_srm_uemf(const struct ives_scenario *s, double omega, int64_t b
         int j0 = (int)lround(t0 / tr.dt_s), j1 = (int)lround(t1 / tr.dt_s), used = j1 - j0;
         for (int j = j0; j < j1; j++) {
             double fu, dfu;
-            if (srm_uemf_vertical(tr.radial_nm[j], 0.0, s->srm.air_gap_m, &fu, &dfu, err) < 0) {
+            if (ives_uemf_vertical(tr.radial_nm[j], 0.0, s->srm.air_gap_m, &fu, &dfu, err) < 0) {
                 facts_srm_trace_free(&tr);
                 return -1;
             }
@@ -766,26 +766,24 @@ static void facts_usage(FILE *f)
 
 int main(int argc, char **argv)
 {
-    const char *path = NULL;
-    const char *sets[FACTS_MAX_SETS];
-    int n_sets = 0;
-    for (int a = 1; a < argc; a++) {
-        if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "-h") == 0) {
-            facts_usage(stdout);
-            return 0;
-        }
-        if (strcmp(argv[a], "--set") == 0 && a + 1 < argc && n_sets < FACTS_MAX_SETS) {
-            sets[n_sets++] = argv[++a];
-        } else if (argv[a][0] != '-' && !path) {
-            path = argv[a];
-        } else {
-            facts_usage(stderr);
-            return 2;
-        }
-    }
+    struct ives_args args;
     struct ives_err err = { { 0 } };
+    switch (ives_args_parse(&args, argc, argv, false, NULL, NULL, &err)) {
+    case IVES_ARGS_HELP:
+        facts_usage(stdout);
+        return 0;
+    case IVES_ARGS_BAD:
+        fprintf(stderr, "ives-model-facts: %s\n", err.msg);
+        facts_usage(stderr);
+        return 2;
+    case IVES_ARGS_OK:
+        break;
+    }
     struct ives_scenario s;
-    if (ives_scenario_load(&s, path, sets, n_sets, &err) < 0) {
+    const char *path = args.scenario;
+    int loaded = ives_args_load_scenario(&args, &s, &err);
+    ives_args_free(&args);
+    if (loaded < 0) {
         fprintf(stderr, "ives-model-facts: %s\n", err.msg);
         return 1;
     }

@@ -1,12 +1,8 @@
-# Shared code: errors, exchanged signals, scenario/config, results output.
-file(GLOB IVES_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-add_library(ives_common STATIC ${IVES_COMMON_SOURCES})
-target_include_directories(ives_common PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}
-  ${PROJECT_SOURCE_DIR}/services/road
-  ${PROJECT_SOURCE_DIR}/services/srm
-  ${PROJECT_SOURCE_DIR}/services/tire
-  ${PROJECT_SOURCE_DIR}/services/plant
-  ${PROJECT_SOURCE_DIR}/services/controller)
-target_link_libraries(ives_common PUBLIC PkgConfig::INIH PkgConfig::CJSON m)
+# The ground floor: errors, time, arrays, config parsing, the exchanged
+# signals and the models' parameter structs. It includes nothing above it.
+add_library(ives_common STATIC
+  ives_array.c ives_clock.c ives_config.c ives_err.c ives_signals.c)
+target_include_directories(ives_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ives_common PUBLIC PkgConfig::INIH m)
+add_subdirectory(scenario)
 add_subdirectory(lab)

@@ -1,9 +1,10 @@
 /*
- * ives_signals: the values the models exchange at their period boundaries.
+ * ives_signals: the values the models exchange at their period boundaries,
+ * and the few formulas that read them.
  *
- * These are the payloads that the distributed services will carry as DDS
- * topics; ives-sim passes them in memory with exactly the same content and the
- * same exchange rule (docs/architecture.md):
+ * These are the payloads of the lab's DDS topics (idl/ives.idl, converted in
+ * common/lab/ives_lab_topics.c); ives-sim passes them in memory with exactly
+ * the same content and the same exchange rule (docs/architecture.md):
  *
  *   every model M, at each of its boundaries t_n, reads the latest sample of
  *   each input stamped <= t_n, advances, and publishes a sample stamped
@@ -35,6 +36,24 @@ struct ives_plant_state {
     double zdot_t_mps;          /* its velocity, m/s */
     double ecc_m;               /* ECC = z_stator - z_rotor, m */
     double x22[IVES_NSTATE22];  /* eq. 22 state (DVAS structures; zero for passive), m/s and m */
+};
+
+/* One recorded sample of the plant outputs, every run.substep_us; the
+ * plant_state topic carries those of the step that ended at its stamp. */
+struct ives_plant_record {
+    double t_s;
+    double sma;        /* sprung mass acceleration, m/s^2 */
+    double rs;         /* rattle space z_s - z_ax (passive: z_s - z_ams), m */
+    double td;         /* tyre deformation z_ax - z_t (passive: z_mr - z_t), m */
+    double ecc;        /* eccentricity z_stator - z_rotor, m */
+    double u_n;        /* applied actuator force, N */
+    double ftz_n;      /* contact force F_tz, N */
+    double fu_n;       /* UEMF on the stator, N */
+    double fx_n;       /* longitudinal tyre force, N */
+    double torque_nm;  /* motor torque, N*m */
+    double omega_radps;
+    double v_mps;
+    double zr_m;       /* road under the wheel centre, m */
 };
 
 /* Published by the road: elevation samples on a uniform grid,
@@ -111,10 +130,22 @@ int ives_road_window_slope(const struct ives_road_window *w, double x_m,
 void ives_block_locate(int count, double t0_s, double dt_s, double t_s, int *j0, int *j1,
                        double *frac);
 
-/* Linear interpolation of block channel `y` at time t (ives_block_locate). */
-double ives_block_interp(const double *y, int count, double t0_s, double dt_s, double t_s);
-
 /* Samples in the block of a model with the given period: both ends included. */
 int ives_block_samples(int period_steps, int exchange_us, int substep_us);
+
+/* Name of eq. 22 state component i ("zdot_s", ..., "z_ax - z_t"), for
+ * messages; "?" out of range. */
+const char *ives_state22_name(int i);
+
+/*
+ * Eq. 9: vertical UEMF on the stator, N, from an SRM block's per-phase
+ * numerators radial_nm[k] = |T_k| delta_k (N*m*rad) and the eccentricity
+ * eps = z_rotor - z_stator (m), with the nominal air gap l_g (m). It lives
+ * here because it is how the plant reads the SRM block's payload.
+ * dfu_deps (may be NULL) receives dF_u/d eps, N/m. Fails when the gap closes
+ * (|eps cos beta_k| >= 0.95 l_g) or on a non-finite input.
+ */
+int ives_uemf_vertical(const double radial_nm[IVES_NPHASE], double eps_m, double air_gap_m,
+                       double *fu_n, double *dfu_deps, struct ives_err *err);
 
 #endif

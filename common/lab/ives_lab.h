@@ -25,7 +25,6 @@
 
 #include "ives_err.h"
 #include "ives_signals.h"
-#include "plant_model.h"
 
 enum ives_topic {
     IVES_T_PLANT_STATE,
@@ -53,7 +52,7 @@ enum ives_service {
 struct ives_plant_msg {
     struct ives_plant_state st;
     int n_rec;
-    struct plant_record rec[IVES_BLOCK_MAX];
+    struct ives_plant_record rec[IVES_BLOCK_MAX];
 };
 
 /* Deployment options every service takes besides the scenario. */

@@ -56,8 +56,8 @@ static int plant_to_mem(const void *idl, void *mem, struct ives_err *err)
     o->n_rec = (int)m->records._length;
     for (int i = 0; i < o->n_rec; i++) {
         const ives_PlantRecord *r = &m->records._buffer[i];
-        struct plant_record *d = &o->rec[i];
-        *d = (struct plant_record){
+        struct ives_plant_record *d = &o->rec[i];
+        *d = (struct ives_plant_record){
             .t_s = r->t_s, .sma = r->sma_mps2, .rs = r->rs_m, .td = r->td_m, .ecc = r->ecc_m,
             .u_n = r->u_n, .ftz_n = r->ftz_n, .fu_n = r->fu_n, .fx_n = r->fx_n,
             .torque_nm = r->torque_nm, .omega_radps = r->omega_radps, .v_mps = r->v_mps,
@@ -84,7 +84,7 @@ static void plant_to_idl(const void *mem, void *idl, void *scratch)
     m->ecc_m = o->st.ecc_m;
     memcpy(m->x22, o->st.x22, sizeof m->x22);
     for (int i = 0; i < o->n_rec; i++) {
-        const struct plant_record *r = &o->rec[i];
+        const struct ives_plant_record *r = &o->rec[i];
         buf[i] = (ives_PlantRecord){
             .t_s = r->t_s, .sma_mps2 = r->sma, .rs_m = r->rs, .td_m = r->td, .ecc_m = r->ecc,
             .u_n = r->u_n, .ftz_n = r->ftz_n, .fu_n = r->fu_n, .fx_n = r->fx_n,

@@ -8,7 +8,7 @@
 #include <string.h>
 #include <sys/resource.h>
 
-#define SERVICE_MAX_SETS 256
+#include "ives_args.h"
 
 int64_t ives_topic_period_ns(const struct ives_scenario *s, enum ives_topic t)
 {
@@ -24,10 +24,10 @@ int64_t ives_topic_visible_stamp(const struct ives_scenario *s, enum ives_topic 
 int64_t ives_topic_last_stamp(const struct ives_service_ctx *c, enum ives_topic t)
 {
     if (t == IVES_T_PLANT_STATE)
-        return c->n_steps * c->h_ns;
+        return c->x.n_steps * c->x.h_ns;
     /* boundaries k < n_steps on the publisher's grid, each stamped k h + P */
     int64_t p = ives_topic_period_ns(&c->s, t);
-    int64_t last_boundary = (c->n_steps - 1) * c->h_ns / p * p;
+    int64_t last_boundary = (c->x.n_steps - 1) * c->x.h_ns / p * p;
     return last_boundary + p;
 }
 
@@ -53,12 +53,27 @@ static void service_rate_line(const struct ives_service_ctx *c, char *buf, size_
                  c->n_runs, c->s.run.duration_s);
     else if (c->self == IVES_S_PLANT)
         snprintf(buf, len, "every %g ms of simulation (the base step, run.exchange_us = %d us), "
-                 "%d runs of %g s, mode lockstep", c->h_ns * 1e-6, c->s.run.exchange_us, c->n_runs,
+                 "%d runs of %g s, mode lockstep", c->x.h_ns * 1e-6, c->s.run.exchange_us, c->n_runs,
                  c->s.run.duration_s);
     else
         snprintf(buf, len, "every %g ms of simulation (%s = %d base steps of %g ms), %d runs of %g s, "
-                 "mode lockstep", steps * c->h_ns * 1e-6, ives_service_period_key(c->self), steps,
-                 c->h_ns * 1e-6, c->n_runs, c->s.run.duration_s);
+                 "mode lockstep", steps * c->x.h_ns * 1e-6, ives_service_period_key(c->self), steps,
+                 c->x.h_ns * 1e-6, c->n_runs, c->s.run.duration_s);
+}
+
+/* The lab's options, then the service's own. */
+struct service_parse_ctx {
+    struct ives_service_ctx *c;
+    const struct ives_service_ops *ops;
+};
+
+static int service_parse_opt(void *user, int argc, char **argv, int *i, struct ives_err *err)
+{
+    struct service_parse_ctx *pc = user;
+    int taken = ives_lab_parse_opt(&pc->c->opts, argc, argv, i, err);
+    if (taken == 0 && pc->ops->parse_opt)
+        taken = pc->ops->parse_opt(pc->c, argc, argv, i, err);
+    return taken;
 }
 
 int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
@@ -77,50 +92,25 @@ int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         return 1;
     }
-    const char *scenario = NULL;
-    const char *sets[SERVICE_MAX_SETS];
-    int n_sets = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        int taken;
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            service_usage(stdout, ops, prog);
-            return 0;
-        } else if (strcmp(a, "--set") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "%s: --set needs a value\n", prog);
-                return 2;
-            }
-            if (n_sets >= SERVICE_MAX_SETS) {
-                fprintf(stderr, "%s: more than %d --set options\n", prog, SERVICE_MAX_SETS);
-                return 2;
-            }
-            sets[n_sets++] = argv[++i];
-        } else if ((taken = ives_lab_parse_opt(&c->opts, argc, argv, &i, &err)) != 0 ||
-                   (ops->parse_opt && (taken = ops->parse_opt(c, argc, argv, &i, &err)) != 0)) {
-            if (taken < 0) {
-                fprintf(stderr, "%s: %s\n", prog, err.msg);
-                return 2;
-            }
-        } else if (a[0] == '-') {
-            fprintf(stderr, "%s: unknown option %s\n", prog, a);
-            service_usage(stderr, ops, prog);
-            return 2;
-        } else if (!scenario) {
-            scenario = a;
-        } else {
-            fprintf(stderr, "%s: more than one scenario file (%s, %s)\n", prog, scenario, a);
-            return 2;
-        }
-    }
-    if (!scenario) {
+    struct service_parse_ctx pc = {.c = c, .ops = ops};
+    struct ives_args args;
+    switch (ives_args_parse(&args, argc, argv, true, service_parse_opt, &pc, &err)) {
+    case IVES_ARGS_HELP:
+        service_usage(stdout, ops, prog);
+        return 0;
+    case IVES_ARGS_BAD:
+        fprintf(stderr, "%s: %s\n", prog, err.msg);
         service_usage(stderr, ops, prog);
         return 2;
+    case IVES_ARGS_OK:
+        break;
     }
 
     int rc = 1;
     uint64_t hash = 0;
-    if (ives_scenario_load(&c->s, scenario, sets, n_sets, &err) < 0) {
+    int loaded = ives_args_load_scenario(&args, &c->s, &err);
+    ives_args_free(&args);
+    if (loaded < 0) {
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         return 1;
     }
@@ -129,8 +119,7 @@ int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         goto out_free_scenario;
     }
-    c->h_ns = ives_exchange_ns(&c->s);
-    c->n_steps = (int64_t)llround(c->s.run.duration_s * 1e9) / c->h_ns;
+    ives_exchange_init(&c->x, &c->s);
     if (ops->prepare && ops->prepare(c, &err) < 0) {
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         goto out_cleanup;

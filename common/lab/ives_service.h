@@ -12,6 +12,7 @@
 
 #include <stdint.h>
 
+#include "ives_exchange.h"
 #include "ives_lab.h"
 #include "ives_scenario.h"
 
@@ -21,8 +22,7 @@ struct ives_service_ctx {
     struct ives_scenario s;
     struct ives_run_spec specs[IVES_MAX_RUNS];
     int n_runs;
-    int64_t h_ns;                              /* base exchange step, ns */
-    int64_t n_steps;                           /* base steps per run */
+    struct ives_exchange x;                    /* base step, steps per run, block sizes, ... */
     struct ives_lab_opts opts;
     struct ives_lab *lab;
     void *user;                                /* the service's own state */
@@ -31,7 +31,8 @@ struct ives_service_ctx {
 struct ives_service_ops {
     enum ives_service self;
     const char *extra_usage;                   /* usage lines of its own options, or NULL */
-    /* Its own option at argv[*i]: 1 taken, 0 not its own, -1 bad (err). */
+    /* Its own option at argv[*i] (ives_args_opt_fn, called with the context):
+     * 1 taken, 0 not its own, -1 bad (err). */
     int (*parse_opt)(struct ives_service_ctx *c, int argc, char **argv, int *i, struct ives_err *err);
     /* After the scenario, before DDS: load what the runs need. */
     int (*prepare)(struct ives_service_ctx *c, struct ives_err *err);

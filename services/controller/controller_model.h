@@ -14,37 +14,10 @@
 #include <stdint.h>
 
 #include "ives_err.h"
+#include "ives_params.h"
 #include "ives_signals.h"
 
-#define CONTROLLER_NAME_MAX 128
-#define CONTROLLER_HASH_MAX 32
-#define CONTROLLER_GAINS_FILE_MAX (1024 * 1024) /* bytes; larger gains files are refused */
 #define CONTROLLER_DELAY_MAX_STEPS 1000000            /* 1000 s at 1 ms: bounds the allocation */
-
-struct controller_gains {
-    char name[CONTROLLER_NAME_MAX];   /* "name" of the gains file */
-    double k[IVES_NSTATE22];          /* "K" */
-    double gamma;                     /* "gamma" (NaN when the file has none) */
-    double tau_max_ms;                /* "tau_max_ms" (NaN when absent) */
-    char plant_hash[CONTROLLER_HASH_MAX]; /* "plant_hash" of the design model ("" when absent) */
-    double eta;                       /* "eta" of the delay-dependent design (NaN when absent) */
-    double rho;                       /* "rho" of eqs. 32/34 (NaN when absent) */
-    int solver_status;                /* "solver"."status" (-1 when absent) */
-    double solver_rel_gap;            /* "solver"."rel_gap" (NaN when absent) */
-};
-
-/* Name of eq. 22 state component i ("zdot_s", ..., "z_ax - z_t"); "?" out of range. */
-const char *controller_state_name(int i);
-
-/* Reads a gains JSON file (see also the keys written by ives-synth: plant_hash,
- * eta, rho and a "solver" object with status, status_text, rel_gap,
- * primal_obj, dual_obj, name): {"name": str, "K": [9 numbers], "gamma": num?,
- * "tau_max_ms": num?, "source": str?}. Unknown or repeated keys, a K of the
- * wrong length, non-finite numbers, gamma <= 0, tau_max_ms < 0, an empty name
- * and files over CONTROLLER_GAINS_FILE_MAX bytes are errors naming the file
- * and key. "source" is checked to be a string and not kept. *g is written
- * only on success. */
-int controller_gains_load(const char *path, struct controller_gains *g, struct ives_err *err);
 
 /* A pure delay line of `delay_steps` samples of IVES_NSTATE22 values:
  * push(x_n) returns x_{n - delay_steps}, zeros (equilibrium) before the start;

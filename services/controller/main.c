@@ -6,14 +6,14 @@
  * as in ives-sim; runs without an active suspension publish nothing.
  */
 #include "controller_model.h"
+#include "ives_gains.h"
 #include "ives_service.h"
-#include "sim_runner.h"
 
 static struct controller_gains controller_gains_of_case[IVES_NCASES];
 
 static int controller_prepare(struct ives_service_ctx *c, struct ives_err *err)
 {
-    return sim_load_gains(&c->s, controller_gains_of_case, err);
+    return ives_gains_load_cases(&c->s, controller_gains_of_case, err);
 }
 
 static int controller_run_one(struct ives_service_ctx *c, uint32_t run, struct controller_model *m,
@@ -22,7 +22,7 @@ static int controller_run_one(struct ives_service_ctx *c, uint32_t run, struct c
     const int64_t p = ives_topic_period_ns(&c->s, IVES_T_CONTROL);
     struct ives_control u = {.t_ns = 0, .u_n = 0.0, .u_raw_n = 0.0};
     int rc = ives_lab_put(c->lab, IVES_T_CONTROL, run, &u, err);
-    for (int64_t t = 0; rc == 0 && t < c->n_steps * c->h_ns; t += p) {
+    for (int64_t t = 0; rc == 0 && t < c->x.n_steps * c->x.h_ns; t += p) {
         const struct ives_plant_msg *ps;
         rc = ives_lab_get(c->lab, IVES_T_PLANT_STATE, run, t, false, (const void **)&ps, err);
         if (rc != 0)

@@ -1,10 +1,10 @@
 # plant model: quarter-car structures (eqs. 19-21) and wheel rotation (eq. 10),
-# integrated with SUNDIALS CVODE.
+# integrated with SUNDIALS CVODE. Pure, no DDS.
 add_library(ives_plant STATIC plant_model.c)
 target_include_directories(ives_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ives_plant PUBLIC ives_common ives_srm
+target_link_libraries(ives_plant PUBLIC ives_common
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense m)
 
 # ives-plant: the plant service of the lab (main.c: its loop; common/lab: DDS).
 add_executable(ives-plant main.c)
-target_link_libraries(ives-plant PRIVATE ives_lab ives_sim)
+target_link_libraries(ives-plant PRIVATE ives_plant ives_scenario ives_lab)

@@ -10,7 +10,7 @@
 #include "ives_service.h"
 #include "plant_model.h"
 
-static int plant_collect(void *user, const struct plant_record *rec)
+static int plant_collect(void *user, const struct ives_plant_record *rec)
 {
     struct ives_plant_msg *msg = user;
     if (msg->n_rec >= IVES_BLOCK_MAX)
@@ -26,11 +26,11 @@ static int plant_run_one(struct ives_service_ctx *c, uint32_t run, struct plant_
     const bool controlled = ives_topic_in_run(c, IVES_T_CONTROL, (int)run);
     msg->n_rec = 0;
     for (int64_t k = 0;; k++) {
-        const int64_t t = k * c->h_ns;
+        const int64_t t = k * c->x.h_ns;
         plant_output(m, &msg->st);
         int rc = ives_lab_put(c->lab, IVES_T_PLANT_STATE, run, msg, err);
         msg->n_rec = 0;
-        if (rc != 0 || k == c->n_steps)
+        if (rc != 0 || k == c->x.n_steps)
             return rc;
         const struct ives_srm_block *srm;
         const struct ives_tire_block *tire;
@@ -46,7 +46,7 @@ static int plant_run_one(struct ives_service_ctx *c, uint32_t run, struct plant_
                               false, (const void **)&u, err);
         if (rc != 0)
             return rc;
-        if (plant_step(m, srm, tire, u, t + c->h_ns, s->run.substep_us * 1e-6, plant_collect, msg, err) < 0)
+        if (plant_step(m, srm, tire, u, t + c->x.h_ns, c->x.substep_s, plant_collect, msg, err) < 0)
             return ives_err_prefix(err, "plant at t = %.6f s: ", t * 1e-9);
     }
 }

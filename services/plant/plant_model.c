@@ -22,7 +22,6 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
-#include "srm_model.h"
 
 #define PLANT_NEXTRA 3 /* omega, v, x */
 #define PLANT_NMAX (2 * PLANT_MAX_DOF + PLANT_NEXTRA)
@@ -244,7 +243,7 @@ static int plant_coupling(struct plant_model *m, double t, const double *y,
             for (int k = 0; k < IVES_NPHASE; k++)
                 radial[k] = sb->radial_nm[j0][k] + frac * (sb->radial_nm[j1][k] - sb->radial_nm[j0][k]);
             double eps = y[rotor_dof(m->structure)] - y[stator_dof(m->structure)];
-            if (srm_uemf_vertical(radial, eps, m->air_gap_m, &f->fu_n, &f->dfu_deps, err) < 0)
+            if (ives_uemf_vertical(radial, eps, m->air_gap_m, &f->fu_n, &f->dfu_deps, err) < 0)
                 return -1;
         }
     }
@@ -571,7 +570,7 @@ int plant_model_set_vertical(struct plant_model *m, const double *z, const doubl
 }
 
 static void plant_fill_record(struct plant_model *m, double t, const double *y,
-                              const struct plant_forces *f, struct plant_record *rec)
+                              const struct plant_forces *f, struct ives_plant_record *rec)
 {
     double yd[PLANT_NMAX];
     const int n = m->ndof;
@@ -694,7 +693,7 @@ int plant_step(struct plant_model *m, const struct ives_srm_block *srm,
         }
         if (target_ns == next_rec) {
             struct plant_forces f;
-            struct plant_record rec;
+            struct ives_plant_record rec;
             if (plant_coupling(m, tout, y, &f, err) < 0)
                 goto out_clear_inputs;
             plant_fill_record(m, tout, y, &f, &rec);

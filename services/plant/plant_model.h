@@ -17,57 +17,12 @@
 #include <stdint.h>
 
 #include "ives_err.h"
+#include "ives_params.h"
 #include "ives_signals.h"
-
-enum plant_structure { PLANT_PASSIVE, PLANT_DVAS, PLANT_ASS_DVAS };
 
 #define PLANT_MAX_DOF 5
 
-struct plant_params {
-    double m_s;    /* quarter sprung mass, kg */
-    double m_ams;  /* passive: stator + axle (eq. 19), kg */
-    double m_mr;   /* rotor, kg */
-    double m_ms;   /* DVAS: stator, kg */
-    double m_ax;   /* DVAS: axle, kg */
-    double m_t;    /* tyre ring, kg */
-    double k_s;    /* suspension stiffness, N/m */
-    double c_s;    /* suspension damping, N*s/m */
-    double k_b;    /* motor bearing stiffness, N/m */
-    double k_d;    /* DVAS stiffness, N/m */
-    double c_d;    /* DVAS damping, N*s/m */
-    double k_t;    /* tyre sidewall stiffness, N/m */
-    double c_t;    /* tyre damping, N*s/m */
-    double rtol;   /* CVODE relative tolerance, - */
-    double atol_m; /* CVODE absolute tolerance on displacements, m (velocities: x100 /s) */
-};
-
-struct wheel_params {
-    double r_t;          /* effective rolling radius R_t, m */
-    double mu_rr;        /* rolling resistance coefficient mu, - */
-    double i_t;          /* wheel rotational inertia I_t, kg*m^2 */
-    double m_quarter;    /* quarter vehicle mass (sum m) for the forward motion, kg */
-    double cda_m2;       /* drag area per quarter car (C_d A / 4), m^2 */
-    double rho_air;      /* air density, kg/m^3 */
-};
-
-/* One recorded sample of the plant outputs. */
-struct plant_record {
-    double t_s;
-    double sma;        /* sprung mass acceleration, m/s^2 */
-    double rs;         /* rattle space z_s - z_ax (passive: z_s - z_ams), m */
-    double td;         /* tyre deformation z_ax - z_t (passive: z_mr - z_t), m */
-    double ecc;        /* eccentricity z_stator - z_rotor, m */
-    double u_n;        /* applied actuator force, N */
-    double ftz_n;      /* contact force F_tz, N */
-    double fu_n;       /* UEMF on the stator, N */
-    double fx_n;       /* longitudinal tyre force, N */
-    double torque_nm;  /* motor torque, N*m */
-    double omega_radps;
-    double v_mps;
-    double zr_m;       /* road under the wheel centre, m */
-};
-
-typedef int (*plant_record_fn)(void *user, const struct plant_record *rec);
+typedef int (*plant_record_fn)(void *user, const struct ives_plant_record *rec);
 
 struct plant_model;
 

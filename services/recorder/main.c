@@ -15,10 +15,11 @@
 #include <string.h>
 
 #include "ives_clock.h"
+#include "ives_gains.h"
+#include "ives_report.h"
+#include "ives_run_result.h"
 #include "ives_service.h"
 #include "recorder_csv.h"
-#include "sim_report.h"
-#include "sim_runner.h"
 
 struct recorder {
     const char *json, *outdir;
@@ -26,7 +27,7 @@ struct recorder {
     struct recorder_csv csv;
     bool csv_open;
     struct controller_gains gains[IVES_NCASES];
-    struct sim_run_result *results;
+    struct ives_run_result *results;
 };
 
 static struct recorder recorder;
@@ -51,7 +52,7 @@ static int recorder_prepare(struct ives_service_ctx *c, struct ives_err *err)
 {
     struct recorder *r = &recorder;
     c->user = r;
-    if (sim_report_check_paths(r->json, r->outdir, err) < 0 || sim_load_gains(&c->s, r->gains, err) < 0)
+    if (ives_report_check_paths(r->json, r->outdir, err) < 0 || ives_gains_load_cases(&c->s, r->gains, err) < 0)
         return -1;
     r->results = calloc((size_t)c->n_runs, sizeof *r->results);
     if (!r->results)
@@ -62,7 +63,7 @@ static int recorder_prepare(struct ives_service_ctx *c, struct ives_err *err)
      * they become topics/ only when the run completes. */
     snprintf(r->topics_dir, sizeof r->topics_dir, "%s/topics", r->outdir);
     snprintf(r->topics_partial, sizeof r->topics_partial, "%s/topics.incomplete", r->outdir);
-    if (sim_report_make_dir(r->topics_partial, err) < 0 ||
+    if (ives_report_make_dir(r->topics_partial, err) < 0 ||
         recorder_csv_open(&r->csv, r->topics_partial, err) < 0)
         return -1;
     r->csv_open = true;
@@ -73,11 +74,10 @@ static int recorder_prepare(struct ives_service_ctx *c, struct ives_err *err)
 static int recorder_take_run(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
 {
     struct recorder *r = c->user;
-    struct sim_run_result *res = &r->results[run];
+    struct ives_run_result *res = &r->results[run];
     const struct ives_run_spec *spec = &c->specs[run];
-    res->spec = *spec;
-    snprintf(res->controller, sizeof res->controller, "%s",
-             spec->structure == PLANT_ASS_DVAS ? r->gains[spec->case_no - 1].name : "none");
+    ives_run_result_init(res, spec,
+                         spec->structure == PLANT_ASS_DVAS ? r->gains[spec->case_no - 1].name : NULL);
     /* each topic's grid in this run: period and last stamp (-1: not in it) */
     int64_t period[IVES_NTOPICS], last[IVES_NTOPICS], t_end = 0;
     for (int t = 0; t < IVES_NTOPICS; t++) {
@@ -86,7 +86,7 @@ static int recorder_take_run(struct ives_service_ctx *c, uint32_t run, struct iv
         if (last[t] > t_end)
             t_end = last[t];
     }
-    for (int64_t ts = 0; ts <= t_end; ts += c->h_ns) {
+    for (int64_t ts = 0; ts <= t_end; ts += c->x.h_ns) {
         for (int t = 0; t < IVES_NTOPICS; t++) {
             enum ives_topic topic = (enum ives_topic)t;
             if (ts > last[t] || ts % period[t] != 0)
@@ -99,14 +99,14 @@ static int recorder_take_run(struct ives_service_ctx *c, uint32_t run, struct iv
                 return rc;
             if (topic == IVES_T_PLANT_STATE) {
                 const struct ives_plant_msg *m = sample;
-                if (sim_run_result_append(res, m->rec, (size_t)m->n_rec) < 0)
+                if (ives_run_result_append(res, m->rec, (size_t)m->n_rec) < 0)
                     return ives_err_set(err, "out of memory");
             }
             if (r->csv_open && recorder_csv_write(&r->csv, topic, run, sample, err) < 0)
                 return -1;
         }
     }
-    return sim_compute_rms(&c->s, res, err);
+    return ives_run_result_rms(&c->s, res, err);
 }
 
 static void recorder_print_counts(const struct ives_service_ctx *c, FILE *out)
@@ -153,17 +153,17 @@ static int recorder_run(struct ives_service_ctx *c, struct ives_err *err)
     }
     /* From the end of the start handshake to the last sample of the last run. */
     const double wall = ives_clock_s() - wall0;
-    const double sim_s = c->n_runs * c->n_steps * c->h_ns * 1e-9;
+    const double sim_s = c->n_runs * c->x.n_steps * c->x.h_ns * 1e-9;
     fprintf(stderr, "ives-recorder: %g s simulated in %.3f s after the start handshake: %.2f x real "
             "time, %.1f us per exchange step (%lld steps)\n", sim_s, wall, sim_s / wall,
-            wall / (double)(c->n_runs * c->n_steps) * 1e6, (long long)(c->n_runs * c->n_steps));
+            wall / (double)(c->n_runs * c->x.n_steps) * 1e6, (long long)(c->n_runs * c->x.n_steps));
     if (recorder_finish_topics(r, err) < 0)
         return -1;
-    if (r->json && sim_report_json(r->json, &c->s, r->results, c->n_runs, err) < 0)
+    if (r->json && ives_report_json(r->json, &c->s, r->results, c->n_runs, err) < 0)
         return -1;
-    if (r->outdir && sim_report_outdir(r->outdir, &c->s, r->results, c->n_runs, err) < 0)
+    if (r->outdir && ives_report_outdir(r->outdir, &c->s, r->results, c->n_runs, err) < 0)
         return -1;
-    sim_report_tables(stdout, &c->s, r->results, c->n_runs);
+    ives_report_tables(stdout, &c->s, r->results, c->n_runs);
     recorder_print_counts(c, stdout);
     fflush(stdout);
     return 0;
@@ -177,7 +177,7 @@ static void recorder_cleanup(struct ives_service_ctx *c)
         (void)recorder_csv_close(&r->csv, &err); /* flushed; stays in topics.incomplete/ */
     if (r->results)
         for (int i = 0; i < c->n_runs; i++)
-            sim_run_result_free(&r->results[i]);
+            ives_run_result_free(&r->results[i]);
     free(r->results);
 }
 

@@ -5,4 +5,4 @@ target_link_libraries(ives_road PUBLIC ives_common m)
 
 # ives-road: the road service of the lab (main.c: its loop; common/lab: DDS).
 add_executable(ives-road main.c)
-target_link_libraries(ives-road PRIVATE ives_lab ives_sim)
+target_link_libraries(ives-road PRIVATE ives_road ives_scenario ives_lab)

@@ -8,7 +8,6 @@
 
 #include "ives_service.h"
 #include "road_model.h"
-#include "sim_runner.h"
 
 struct road_service {
     struct road_model *road;
@@ -21,9 +20,8 @@ static int road_prepare(struct ives_service_ctx *c, struct ives_err *err)
     if (!r)
         return ives_err_set(err, "out of memory");
     c->user = r;
-    double x_min, x_max;
-    sim_road_range(&c->s, &x_min, &x_max);
-    return road_model_create(&r->road, &c->s.road, c->s.run.speed_mps, x_min, x_max, err);
+    return road_model_create(&r->road, &c->s.road, c->s.run.speed_mps, c->x.road_x_min_m,
+                             c->x.road_x_max_m, err);
 }
 
 /* The window from the plant state of run `run` at t_ns, stamped `stamp`. */
@@ -35,7 +33,7 @@ static int road_publish(struct ives_service_ctx *c, uint32_t run, int64_t t_ns, 
     int rc = ives_lab_get(c->lab, IVES_T_PLANT_STATE, run, t_ns, false, (const void **)&ps, err);
     if (rc != 0)
         return rc;
-    if (road_fill_window(r->road, ps->st.x_m, ps->st.v_mps, sim_road_lookahead_s(&c->s), stamp,
+    if (road_fill_window(r->road, ps->st.x_m, ps->st.v_mps, c->x.road_lookahead_s, stamp,
                          &r->window, err) < 0)
         return ives_err_prefix(err, "road at t = %.6f s: ", t_ns * 1e-9);
     return ives_lab_put(c->lab, IVES_T_ROAD_WINDOW, run, &r->window, err);
@@ -47,7 +45,7 @@ static int road_run(struct ives_service_ctx *c, struct ives_err *err)
     for (uint32_t run = 0; run < (uint32_t)c->n_runs; run++) {
         /* the initial sample, stamped 0, then one per boundary */
         int rc = road_publish(c, run, 0, 0, err);
-        for (int64_t t = 0; rc == 0 && t < c->n_steps * c->h_ns; t += p)
+        for (int64_t t = 0; rc == 0 && t < c->x.n_steps * c->x.h_ns; t += p)
             rc = road_publish(c, run, t, t + p, err);
         if (rc != 0)
             return rc;

@@ -17,29 +17,9 @@
 #include <stdint.h>
 
 #include "ives_err.h"
+#include "ives_params.h"
 #include "ives_signals.h"
 
-enum road_profile { ROAD_PROFILE_ISO, ROAD_PROFILE_SINE, ROAD_PROFILE_BUMP, ROAD_PROFILE_CSV };
-
-#define ROAD_PATH_MAX 1024
-
-struct road_params {
-    int profile;               /* enum road_profile */
-    int iso_class;             /* 0 = A ... 7 = H */
-    double n_min_cpm;          /* lowest spatial frequency of the band, cycle/m */
-    double n_max_cpm;          /* highest, cycle/m */
-    int harmonics;             /* M of eq. 11 */
-    int seed;                  /* seed of the random phases phi_k */
-    double dx_m;               /* grid spacing of the sampled profile and of the windows, m */
-    double sine_amplitude_m;   /* sine: amplitude, m */
-    double sine_frequency_hz;  /* sine: temporal frequency at the set speed, Hz */
-    double bump_height_m;      /* bump: height, m */
-    double bump_length_m;      /* bump: length, m */
-    double bump_start_m;       /* bump: position of its start, m */
-    char csv_path[ROAD_PATH_MAX]; /* csv: file of "distance_m,elevation_m" rows */
-    double window_back_m;      /* window extent behind the wheel, m */
-    double window_ahead_m;     /* window extent ahead of the wheel beyond the look-ahead, m */
-};
 
 struct road_model;
 

@@ -5,8 +5,8 @@ target_link_libraries(ives_srm PUBLIC ives_common m)
 
 # Fig. 3a,b: T_mean and T_std over the turn-on/turn-off angles.
 add_executable(ives-srm-sweep srm_sweep_main.c)
-target_link_libraries(ives-srm-sweep PRIVATE ives_srm ives_common)
+target_link_libraries(ives-srm-sweep PRIVATE ives_srm ives_scenario)
 
 # ives-srm: the srm service of the lab (main.c: its loop; common/lab: DDS).
 add_executable(ives-srm main.c)
-target_link_libraries(ives-srm PRIVATE ives_lab ives_sim)
+target_link_libraries(ives-srm PRIVATE ives_srm ives_scenario ives_lab)

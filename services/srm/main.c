@@ -12,13 +12,11 @@ static int srm_run_one(struct ives_service_ctx *c, uint32_t run, struct srm_mode
                        struct ives_srm_block *blk, struct ives_err *err)
 {
     const int64_t p = ives_topic_period_ns(&c->s, IVES_T_SRM_BLOCK);
-    const double sub_s = c->s.run.substep_us * 1e-6;
+    const double sub_s = c->x.substep_s;
     /* the drive is not yet energised: a zero block stamped 0 */
-    *blk = (struct ives_srm_block){
-        .t_ns = 0, .dt_s = sub_s,
-        .count = ives_block_samples(c->s.srm_period_steps, c->s.run.exchange_us, c->s.run.substep_us)};
+    *blk = (struct ives_srm_block){.t_ns = 0, .dt_s = sub_s, .count = c->x.srm_block_samples};
     int rc = ives_lab_put(c->lab, IVES_T_SRM_BLOCK, run, blk, err);
-    for (int64_t t = 0; rc == 0 && t < c->n_steps * c->h_ns; t += p) {
+    for (int64_t t = 0; rc == 0 && t < c->x.n_steps * c->x.h_ns; t += p) {
         const struct ives_plant_msg *ps;
         rc = ives_lab_get(c->lab, IVES_T_PLANT_STATE, run, t, false, (const void **)&ps, err);
         if (rc != 0)

@@ -28,7 +28,6 @@
 #define SRM_PITCH_RAD (SRM_PI / 3.0)     /* rotor pole pitch, 60 deg: one electrical period */
 #define SRM_ALIGNED_RAD (SRM_PI / 6.0)   /* 30 deg */
 #define SRM_SHIFT_RAD (SRM_PI / 12.0)    /* 15 deg between consecutive phases */
-#define SRM_GAP_CLOSED_FRAC 0.95
 /* The chopper and the dwell test decide once per internal step; beyond this
  * rotation per step the commutation angles are no longer resolved. */
 #define SRM_MAX_ROT_PER_STEP_RAD (0.5 * SRM_DEG)
@@ -246,10 +245,6 @@ double srm_beta(int phase)
     return phase * 45.0 * SRM_DEG;
 }
 
-/* cos(beta_k) exactly, so that the third phase (index 2, 90 deg) contributes nothing */
-static const double srm_cos_beta[IVES_NPHASE] = { 1.0, 0.70710678118654752440, 0.0,
-                                                  -0.70710678118654752440 };
-
 double srm_phase_angle(double theta_mech_rad, int phase)
 {
     if (phase < 0 || phase >= IVES_NPHASE)
@@ -299,42 +294,6 @@ double srm_overlap(const struct srm_params *p, double theta_rad)
 double srm_radial_force(const struct srm_params *p, double theta_rad, double i_a)
 {
     return -fabs(srm_phase_torque(p, theta_rad, i_a)) * srm_overlap(p, theta_rad) / p->air_gap_m;
-}
-
-int srm_uemf_vertical(const double radial_nm[IVES_NPHASE], double eps_m, double air_gap_m,
-                      double *fu_n, double *dfu_deps, struct ives_err *err)
-{
-    if (!radial_nm || !fu_n)
-        return ives_err_set(err, "srm uemf: radial_nm or fu_n is NULL");
-    if (!ives_finite(eps_m))
-        return ives_err_set(err, "srm uemf: eccentricity eps = %g m is not finite", eps_m);
-    if (!ives_finite(air_gap_m) || air_gap_m <= 0.0)
-        return ives_err_set(err, "srm uemf: air gap l_g = %g m must be finite and positive",
-                            air_gap_m);
-    double fu = 0.0, dfu = 0.0;
-    for (int k = 0; k < IVES_NPHASE; k++) {
-        double n = radial_nm[k];
-        if (!ives_finite(n))
-            return ives_err_set(err, "srm uemf: radial numerator N_%d = %g N*m*rad is not finite",
-                                k, n);
-        if (n == 0.0)
-            continue;
-        double cb = srm_cos_beta[k];
-        double e = eps_m * cb;
-        if (fabs(e) >= SRM_GAP_CLOSED_FRAC * air_gap_m)
-            return ives_err_set(err, "srm uemf: rotor-stator gap closed: phase %d, "
-                                "|eps cos beta| = %g m >= %g l_g = %g m (eps = %g m)",
-                                k, fabs(e), SRM_GAP_CLOSED_FRAC, SRM_GAP_CLOSED_FRAC * air_gap_m,
-                                eps_m);
-        double closing = air_gap_m - e;  /* gap under the pole at beta_k + 180 deg */
-        double opening = air_gap_m + e;  /* gap under the pole at beta_k */
-        fu += (-n / closing + n / opening) * cb;
-        dfu += -n * cb * cb / (closing * closing) - n * cb * cb / (opening * opening);
-    }
-    *fu_n = fu;
-    if (dfu_deps)
-        *dfu_deps = dfu;
-    return 0;
 }
 
 static void srm_model_init(struct srm_model *m, const struct srm_params *p, double v_set_mps,

@@ -14,29 +14,11 @@
 #include <stdint.h>
 
 #include "ives_err.h"
+#include "ives_params.h"
 #include "ives_signals.h"
 
 #define SRM_NR 6           /* rotor poles */
 #define SRM_NS 8           /* stator poles */
-#define SRM_NPOLY 4        /* polynomial coefficients of L_a(i) and L_m(i) */
-
-struct srm_params {
-    double la_coef[SRM_NPOLY];  /* L_a(i) = sum a_n i^n, H/A^n (aligned) */
-    double lm_coef[SRM_NPOLY];  /* L_m(i) = sum b_n i^n, H/A^n (midway) */
-    double lu_h;                /* L_u, unaligned, H */
-    double r_phase_ohm;         /* phase resistance, ohm */
-    double v_dc_v;              /* DC-link voltage, V */
-    double i_max_a;             /* chopping current limit, A */
-    double i_band_a;            /* hysteresis band (full width), A */
-    double theta_on_deg;        /* turn-on angle, deg (mechanical, from unaligned) */
-    double theta_off_deg;       /* turn-off angle, deg */
-    double pole_arc_stator_deg; /* stator pole arc, deg */
-    double pole_arc_rotor_deg;  /* rotor pole arc, deg */
-    double air_gap_m;           /* nominal air gap l_g, m */
-    double dt_us;               /* internal integration step, us */
-    double speed_kp;            /* speed loop proportional gain, A/(m/s) */
-    double speed_ki;            /* speed loop integral gain, A/m */
-};
 
 struct srm_model;
 
@@ -59,14 +41,6 @@ double srm_overlap(const struct srm_params *p, double theta_rad);               
 /* Eq. 8: F_rk = -|T_k| delta / l_g, N (attractive, negative). */
 double srm_radial_force(const struct srm_params *p, double theta_rad, double i_a);
 
-/*
- * Eq. 9: vertical UEMF on the stator, N, for the per-phase numerators
- * radial_nm[k] = |T_k| delta_k and eccentricity eps = z_rotor - z_stator (m).
- * dfu_deps (may be NULL) receives dF_u/d eps, N/m. Fails when the gap closes
- * (|eps cos beta_k| >= 0.95 l_g).
- */
-int srm_uemf_vertical(const double radial_nm[IVES_NPHASE], double eps_m, double air_gap_m,
-                      double *fu_n, double *dfu_deps, struct ives_err *err);
 
 /* Drive: rotor angle, four phase currents, chopper states, speed loop. */
 int srm_model_create(struct srm_model **out, const struct srm_params *p,

@@ -9,12 +9,12 @@
  *
  * Exit status: 0 ok, 1 model failure, 2 bad arguments.
  */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "ives_args.h"
 #include "ives_err.h"
 #include "ives_scenario.h"
 #include "srm_model.h"
@@ -38,18 +38,15 @@ static void sweep_usage(FILE *f)
                "  --revs N      measured revolutions after one of settling (default 3)\n");
 }
 
-static int sweep_parse_int(const char *opt, const char *text, int lo, int hi, int *out)
+static int sweep_parse_opt(void *user, int argc, char **argv, int *i, struct ives_err *err)
 {
-    char *end = NULL;
-    errno = 0;
-    long x = strtol(text, &end, 10);
-    if (end == text || *end != '\0' || errno == ERANGE || x < lo || x > hi) {
-        fprintf(stderr, "ives-srm-sweep: %s '%s': expected an integer in [%d, %d]\n",
-                opt, text, lo, hi);
+    if (strcmp(argv[*i], "--revs") != 0)
+        return 0;
+    long v;
+    if (ives_args_int(argc, argv, i, 1, SWEEP_MAX_REVS, &v, err) < 0)
         return -1;
-    }
-    *out = (int)x;
-    return 0;
+    *(int *)user = (int)v;
+    return 1;
 }
 
 static void sweep_print_table(const char *title, double table[SWEEP_N_ON][SWEEP_N_OFF])
@@ -71,47 +68,24 @@ static void sweep_print_table(const char *title, double table[SWEEP_N_ON][SWEEP_
 
 int main(int argc, char **argv)
 {
-    const char *path = NULL;
-    const char *sets[128];
-    int n_sets = 0, revs = 3;
-    for (int a = 1; a < argc; a++) {
-        const char *opt = argv[a];
-        if (strcmp(opt, "--help") == 0 || strcmp(opt, "-h") == 0) {
-            sweep_usage(stdout);
-            return 0;
-        }
-        if (opt[0] != '-') {
-            if (path) {
-                fprintf(stderr, "ives-srm-sweep: more than one scenario file\n");
-                return 2;
-            }
-            path = opt;
-            continue;
-        }
-        if (a + 1 >= argc) {
-            fprintf(stderr, "ives-srm-sweep: %s: missing value\n", opt);
-            sweep_usage(stderr);
-            return 2;
-        }
-        const char *val = argv[++a];
-        if (strcmp(opt, "--set") == 0) {
-            if (n_sets >= 128) {
-                fprintf(stderr, "ives-srm-sweep: too many --set options\n");
-                return 2;
-            }
-            sets[n_sets++] = val;
-        } else if (strcmp(opt, "--revs") == 0) {
-            if (sweep_parse_int(opt, val, 1, SWEEP_MAX_REVS, &revs) < 0)
-                return 2;
-        } else {
-            fprintf(stderr, "ives-srm-sweep: unknown option '%s'\n", opt);
-            sweep_usage(stderr);
-            return 2;
-        }
-    }
+    int revs = 3;
+    struct ives_args args;
     struct ives_err err = { { 0 } };
+    switch (ives_args_parse(&args, argc, argv, false, sweep_parse_opt, &revs, &err)) {
+    case IVES_ARGS_HELP:
+        sweep_usage(stdout);
+        return 0;
+    case IVES_ARGS_BAD:
+        fprintf(stderr, "ives-srm-sweep: %s\n", err.msg);
+        sweep_usage(stderr);
+        return 2;
+    case IVES_ARGS_OK:
+        break;
+    }
     struct ives_scenario sc;
-    if (ives_scenario_load(&sc, path, sets, n_sets, &err) < 0) {
+    int loaded = ives_args_load_scenario(&args, &sc, &err);
+    ives_args_free(&args);
+    if (loaded < 0) {
         fprintf(stderr, "ives-srm-sweep: %s\n", err.msg);
         return 1;
     }

@@ -5,4 +5,4 @@ target_link_libraries(ives_tire PUBLIC ives_common m)
 
 # ives-tire: the tire service of the lab (main.c: its loop; common/lab: DDS).
 add_executable(ives-tire main.c)
-target_link_libraries(ives-tire PRIVATE ives_lab ives_sim)
+target_link_libraries(ives-tire PRIVATE ives_tire ives_scenario ives_lab)

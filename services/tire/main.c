@@ -20,9 +20,7 @@ static int tire_publish(struct ives_service_ctx *c, const struct tire_model *m, 
                           (const void **)&w, err);
     if (rc != 0)
         return rc;
-    if (tire_compute_block(m, &ps->st, w, stamp, c->s.run.substep_us * 1e-6,
-                           ives_block_samples(c->s.tire_period_steps, c->s.run.exchange_us, c->s.run.substep_us),
-                           blk, err) < 0)
+    if (tire_compute_block(m, &ps->st, w, stamp, c->x.substep_s, c->x.tire_block_samples, blk, err) < 0)
         return ives_err_prefix(err, "tire at t = %.6f s: ", t_ns * 1e-9);
     return ives_lab_put(c->lab, IVES_T_TIRE_BLOCK, run, blk, err);
 }
@@ -38,7 +36,7 @@ static int tire_run(struct ives_service_ctx *c, struct ives_err *err)
                               c->s.run.speed_mps / c->s.wheel.r_t, err) < 0)
             return -1;
         int rc = tire_publish(c, m, run, 0, 0, &blk, err);
-        for (int64_t t = 0; rc == 0 && t < c->n_steps * c->h_ns; t += p)
+        for (int64_t t = 0; rc == 0 && t < c->x.n_steps * c->x.h_ns; t += p)
             rc = tire_publish(c, m, run, t, t + p, &blk, err);
         tire_model_free(m);
         if (rc != 0)

@@ -19,26 +19,9 @@
 #include <stdint.h>
 
 #include "ives_err.h"
+#include "ives_params.h"
 #include "ives_signals.h"
 
-enum tire_kind { TIRE_SPRING, TIRE_RRM, TIRE_FCT };
-
-struct tire_params {
-    int model;           /* enum tire_kind */
-    double q_v1;         /* m*s^2 */
-    double q_v2;         /* s */
-    double q_fz1;        /* N/m */
-    double q_fz2;        /* N/m^2 */
-    int n_tr;            /* number of radial elements N_tr */
-    double sigma_c_m;    /* half contact length sigma_c, m */
-    double k_trd;        /* radial element stiffness, N/m */
-    double c_trd;        /* radial element damping, N*s/m */
-    double damping_ramp_m; /* deflection over which element damping fades in, m */
-    double mf_b;         /* magic formula B, - */
-    double mf_c;         /* C, - */
-    double mf_d;         /* D as a friction coefficient (peak F_x / F_z), - */
-    double mf_e;         /* E, - */
-};
 
 struct tire_model;
 

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "controller_model.h"
+#include "ives_gains.h"
 #include "ives_test.h"
 
 /* ------------------------------------------------------------ delay line */
@@ -294,7 +295,7 @@ static void test_presets_are_the_paper_numbers(void)
         preset_path(path, sizeof path, presets[p].file);
         struct controller_gains g;
         struct ives_err err = {{0}};
-        int rc = controller_gains_load(path, &g, &err);
+        int rc = ives_gains_load(path, &g, &err);
         CHECK(rc == 0, "%s: %s", path, err.msg);
         if (rc != 0)
             continue;
@@ -344,7 +345,7 @@ static void expect_rejected(const char *file, const char *text, const char *cons
     memset(&g, 0x5a, sizeof g);
     struct controller_gains before = g;
     struct ives_err err = {{0}};
-    int rc = controller_gains_load(path, &g, &err);
+    int rc = ives_gains_load(path, &g, &err);
     CHECK(rc != 0, "%s accepted", file);
     CHECK(strstr(err.msg, path) != NULL, "%s: message does not name the file: %s", file, err.msg);
     for (int i = 0; needles[i]; i++)
@@ -404,7 +405,7 @@ static void test_gains_rejected(void)
                     (const char *const[]){"not JSON", "after the top-level value", NULL});
 
     /* Just over 1 MiB of valid JSON whitespace: refused for its size alone. */
-    size_t big_len = (size_t)CONTROLLER_GAINS_FILE_MAX + 1;
+    size_t big_len = (size_t)IVES_GAINS_FILE_MAX + 1;
     char *big = malloc(big_len);
     CHECK(big != NULL, "malloc");
     if (big) {
@@ -416,11 +417,11 @@ static void test_gains_rejected(void)
         write_file(path, big, big_len);
         struct controller_gains g;
         struct ives_err err = {{0}};
-        CHECK(controller_gains_load(path, &g, &err) != 0, "1 MiB + 1 byte file accepted");
+        CHECK(ives_gains_load(path, &g, &err) != 0, "1 MiB + 1 byte file accepted");
         CHECK(strstr(err.msg, "1 MiB") != NULL, "message: %s", err.msg);
         /* Exactly 1 MiB is still accepted. */
         write_file(path, big, big_len - 1);
-        CHECK(controller_gains_load(path, &g, &err) == 0, "1 MiB file refused: %s", err.msg);
+        CHECK(ives_gains_load(path, &g, &err) == 0, "1 MiB file refused: %s", err.msg);
         unlink(path);
         free(big);
     }
@@ -429,9 +430,9 @@ static void test_gains_rejected(void)
     snprintf(missing, sizeof missing, "%s/does-not-exist.json", tmp_dir);
     struct controller_gains g;
     struct ives_err err = {{0}};
-    CHECK(controller_gains_load(missing, &g, &err) != 0, "missing file accepted");
+    CHECK(ives_gains_load(missing, &g, &err) != 0, "missing file accepted");
     CHECK(strstr(err.msg, missing) && strstr(err.msg, "cannot open"), "message: %s", err.msg);
-    CHECK(controller_gains_load(tmp_dir, &g, &err) != 0, "directory accepted");
+    CHECK(ives_gains_load(tmp_dir, &g, &err) != 0, "directory accepted");
 }
 
 static void test_gains_optional_keys(void)
@@ -442,7 +443,7 @@ static void test_gains_optional_keys(void)
     write_file(path, text, strlen(text));
     struct controller_gains g;
     struct ives_err err = {{0}};
-    CHECK(controller_gains_load(path, &g, &err) == 0, "minimal file refused: %s", err.msg);
+    CHECK(ives_gains_load(path, &g, &err) == 0, "minimal file refused: %s", err.msg);
     CHECK(strcmp(g.name, "minimal") == 0, "name");
     CHECK(g.k[0] == 1e-3 && g.k[2] == 3.5 && g.k[8] == -9e4, "K values");
     CHECK(isnan(g.gamma) && isnan(g.tau_max_ms), "absent optional values are not NaN");

@@ -39,23 +39,23 @@ static void test_stamps(void)
     struct ives_service_ctx c;
     memset(&c, 0, sizeof c);
     c.s = *ives_test_defaults();
-    c.h_ns = ives_exchange_ns(&c.s);
-    CHECK(c.h_ns == 1000000, "base step %lld ns", (long long)c.h_ns);
-    CHECK(ives_topic_period_ns(&c.s, IVES_T_ROAD_WINDOW) == 10 * c.h_ns, "road period");
-    CHECK(ives_topic_period_ns(&c.s, IVES_T_PLANT_STATE) == c.h_ns, "plant period");
+    c.x.h_ns = ives_exchange_ns(&c.s);
+    CHECK(c.x.h_ns == 1000000, "base step %lld ns", (long long)c.x.h_ns);
+    CHECK(ives_topic_period_ns(&c.s, IVES_T_ROAD_WINDOW) == 10 * c.x.h_ns, "road period");
+    CHECK(ives_topic_period_ns(&c.s, IVES_T_PLANT_STATE) == c.x.h_ns, "plant period");
     /* the road window visible at 0..9 ms is the one stamped 0, at 10 ms the next */
-    CHECK(ives_topic_visible_stamp(&c.s, IVES_T_ROAD_WINDOW, 9 * c.h_ns) == 0, "road at 9 ms");
-    CHECK(ives_topic_visible_stamp(&c.s, IVES_T_ROAD_WINDOW, 10 * c.h_ns) == 10 * c.h_ns, "road at 10 ms");
-    CHECK(ives_topic_visible_stamp(&c.s, IVES_T_ROAD_WINDOW, 25 * c.h_ns) == 20 * c.h_ns, "road at 25 ms");
-    CHECK(ives_topic_visible_stamp(&c.s, IVES_T_SRM_BLOCK, 7 * c.h_ns) == 7 * c.h_ns, "srm at 7 ms");
+    CHECK(ives_topic_visible_stamp(&c.s, IVES_T_ROAD_WINDOW, 9 * c.x.h_ns) == 0, "road at 9 ms");
+    CHECK(ives_topic_visible_stamp(&c.s, IVES_T_ROAD_WINDOW, 10 * c.x.h_ns) == 10 * c.x.h_ns, "road at 10 ms");
+    CHECK(ives_topic_visible_stamp(&c.s, IVES_T_ROAD_WINDOW, 25 * c.x.h_ns) == 20 * c.x.h_ns, "road at 25 ms");
+    CHECK(ives_topic_visible_stamp(&c.s, IVES_T_SRM_BLOCK, 7 * c.x.h_ns) == 7 * c.x.h_ns, "srm at 7 ms");
     /* 3 s: boundaries 0..2999; the road's last is 2990, stamped 3000 ms;
      * 25 steps: the road's last boundary is 20, stamped 30 ms */
-    c.n_steps = 3000;
-    CHECK(ives_topic_last_stamp(&c, IVES_T_ROAD_WINDOW) == 3000 * c.h_ns, "road last, 3000 steps");
-    CHECK(ives_topic_last_stamp(&c, IVES_T_SRM_BLOCK) == 3000 * c.h_ns, "srm last, 3000 steps");
-    CHECK(ives_topic_last_stamp(&c, IVES_T_PLANT_STATE) == 3000 * c.h_ns, "plant last");
-    c.n_steps = 25;
-    CHECK(ives_topic_last_stamp(&c, IVES_T_ROAD_WINDOW) == 30 * c.h_ns, "road last, 25 steps");
+    c.x.n_steps = 3000;
+    CHECK(ives_topic_last_stamp(&c, IVES_T_ROAD_WINDOW) == 3000 * c.x.h_ns, "road last, 3000 steps");
+    CHECK(ives_topic_last_stamp(&c, IVES_T_SRM_BLOCK) == 3000 * c.x.h_ns, "srm last, 3000 steps");
+    CHECK(ives_topic_last_stamp(&c, IVES_T_PLANT_STATE) == 3000 * c.x.h_ns, "plant last");
+    c.x.n_steps = 25;
+    CHECK(ives_topic_last_stamp(&c, IVES_T_ROAD_WINDOW) == 30 * c.x.h_ns, "road last, 25 steps");
     CHECK(ives_service_period_steps(&c.s, IVES_S_RECORDER) == 0, "the recorder has no period");
 }
 

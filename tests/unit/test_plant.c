@@ -79,7 +79,7 @@ struct trace {
     int ndof;
 };
 
-static int trace_record(void *user, const struct plant_record *rec)
+static int trace_record(void *user, const struct ives_plant_record *rec)
 {
     struct trace *tr = user;
     double z[NDOF_MAX], zd[NDOF_MAX];
@@ -218,7 +218,7 @@ static void test_uemf_negative_stiffness(void)
         ku += 2.0 * radial[k] * pow(cos(srm_beta(k)), 2) / (lg * lg);
     double fu, dfu;
     struct ives_err err;
-    CHECK(srm_uemf_vertical(radial, 0.0, lg, &fu, &dfu, &err) == 0, "uemf: %s", err.msg);
+    CHECK(ives_uemf_vertical(radial, 0.0, lg, &fu, &dfu, &err) == 0, "uemf: %s", err.msg);
     CHECK_NEAR(dfu, -ku, 1e-9 * ku, "dF_u/d eps at 0 equals -k_u");
 
     double mass[NDOF_MAX * NDOF_MAX], stiff[NDOF_MAX * NDOF_MAX], damp[NDOF_MAX * NDOF_MAX];
@@ -266,7 +266,7 @@ static double energy(const struct energy_trace *et)
     return e;
 }
 
-static int energy_record(void *user, const struct plant_record *rec)
+static int energy_record(void *user, const struct ives_plant_record *rec)
 {
     (void)rec;
     struct energy_trace *et = user;

@@ -176,7 +176,7 @@ static void test_uemf(const struct srm_params *p)
     struct ives_err err;
     const double n[IVES_NPHASE] = { 3.0, 7.0, 5.0, 2.0 };
     double lg = p->air_gap_m, fu, dfu, fu2, dfu2;
-    CHECK(srm_uemf_vertical(n, 0.0, lg, &fu, &dfu, &err) == 0, "uemf at 0");
+    CHECK(ives_uemf_vertical(n, 0.0, lg, &fu, &dfu, &err) == 0, "uemf at 0");
     CHECK_NEAR(fu, 0.0, 1e-12, "F_u(0) = 0");
     double expect_k0 = 0.0;
     for (int k = 0; k < IVES_NPHASE; k++)
@@ -185,34 +185,34 @@ static void test_uemf(const struct srm_params *p)
     const double eps_list[] = { 1e-5, 1e-4, 3e-4, 6e-4 };
     for (size_t a = 0; a < sizeof eps_list / sizeof eps_list[0]; a++) {
         double e = eps_list[a];
-        CHECK(srm_uemf_vertical(n, e, lg, &fu, &dfu, &err) == 0, "uemf +eps: %s", err.msg);
-        CHECK(srm_uemf_vertical(n, -e, lg, &fu2, &dfu2, &err) == 0, "uemf -eps: %s", err.msg);
+        CHECK(ives_uemf_vertical(n, e, lg, &fu, &dfu, &err) == 0, "uemf +eps: %s", err.msg);
+        CHECK(ives_uemf_vertical(n, -e, lg, &fu2, &dfu2, &err) == 0, "uemf -eps: %s", err.msg);
         CHECK(fu < 0.0, "F_u(%g) < 0 (stator pulled towards the closing gap): %g", e, fu);
         CHECK_NEAR(fu2, -fu, 1e-9 * fabs(fu), "F_u odd");
         CHECK_NEAR(dfu2, dfu, 1e-9 * fabs(dfu), "dF_u/deps even");
         CHECK(dfu < 0.0, "negative stiffness");
         double h = 1e-9, fp, fm;
-        srm_uemf_vertical(n, e + h, lg, &fp, NULL, &err);
-        srm_uemf_vertical(n, e - h, lg, &fm, NULL, &err);
+        ives_uemf_vertical(n, e + h, lg, &fp, NULL, &err);
+        ives_uemf_vertical(n, e - h, lg, &fm, NULL, &err);
         CHECK_NEAR(dfu, (fp - fm) / (2 * h), 1e-5 * fabs(dfu), "dF_u/deps vs FD");
     }
     /* phase at beta = 90 deg (index 2) does not act vertically */
     const double only2[IVES_NPHASE] = { 0.0, 0.0, 9.0, 0.0 };
-    srm_uemf_vertical(only2, 3e-4, lg, &fu, &dfu, &err);
+    ives_uemf_vertical(only2, 3e-4, lg, &fu, &dfu, &err);
     CHECK(fu == 0.0 && dfu == 0.0, "beta = 90 deg: no vertical force (%g, %g)", fu, dfu);
     /* one phase at beta = 0: exact eq. 9 */
     const double only0[IVES_NPHASE] = { 4.0, 0.0, 0.0, 0.0 };
-    srm_uemf_vertical(only0, 2e-4, lg, &fu, NULL, &err);
+    ives_uemf_vertical(only0, 2e-4, lg, &fu, NULL, &err);
     CHECK_NEAR(fu, -4.0 / (lg - 2e-4) + 4.0 / (lg + 2e-4), 1e-9, "eq. 9 single phase");
     /* gap closed */
-    CHECK(srm_uemf_vertical(n, 0.96 * lg, lg, &fu, &dfu, &err) < 0 && strstr(err.msg, "gap closed"),
+    CHECK(ives_uemf_vertical(n, 0.96 * lg, lg, &fu, &dfu, &err) < 0 && strstr(err.msg, "gap closed"),
           "gap closed error: %s", err.msg);
-    CHECK(srm_uemf_vertical(n, NAN, lg, &fu, &dfu, &err) < 0, "NaN eps rejected");
+    CHECK(ives_uemf_vertical(n, NAN, lg, &fu, &dfu, &err) < 0, "NaN eps rejected");
     const double bad[IVES_NPHASE] = { 1.0, INFINITY, 0.0, 0.0 };
-    CHECK(srm_uemf_vertical(bad, 0.0, lg, &fu, &dfu, &err) < 0, "Inf N rejected");
+    CHECK(ives_uemf_vertical(bad, 0.0, lg, &fu, &dfu, &err) < 0, "Inf N rejected");
     /* the gap check ignores phases without force */
     const double none0[IVES_NPHASE] = { 0.0, 0.0, 1.0, 0.0 };
-    CHECK(srm_uemf_vertical(none0, 0.99 * lg, lg, &fu, &dfu, &err) == 0, "gap check only for N != 0");
+    CHECK(ives_uemf_vertical(none0, 0.99 * lg, lg, &fu, &dfu, &err) == 0, "gap check only for N != 0");
 }
 
 static void test_phase_angles(void)

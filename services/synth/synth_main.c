@@ -20,16 +20,15 @@
 
 #include <cjson/cJSON.h>
 
-#include "controller_model.h"
+#include "ives_args.h"
 #include "ives_clock.h"
 #include "ives_err.h"
+#include "ives_gains.h"
 #include "ives_scenario.h"
 #include "loop_analysis.h"
 #include "road_model.h"
 #include "sim_runner.h"
 #include "synth_model.h"
-
-#define SYNTH_MAX_SETS 128
 #define SYNTH_F_MIN_HZ 1e-3
 #define SYNTH_F_MAX_HZ 5e3
 
@@ -299,10 +298,8 @@ static void print_report(const char *label, const struct loop_report *r)
 static int synth_z2_along(const struct ives_scenario *s, const struct controller_gains *g,
                           double z2max[SYNTH_NZ2], struct ives_err *err)
 {
-    double x0, x1;
-    sim_road_range(s, &x0, &x1);
     struct road_model *road = NULL;
-    if (road_model_create(&road, &s->road, s->run.speed_mps, x0, x1, err) < 0)
+    if (sim_road_create(s, &road, err) < 0)
         return -1;
     struct ives_run_spec spec;
     memset(&spec, 0, sizeof spec);
@@ -310,8 +307,8 @@ static int synth_z2_along(const struct ives_scenario *s, const struct controller
     spec.structure = PLANT_ASS_DVAS;
     spec.tau_ms = 0.0;
     spec.uemf = s->run.uemf;
-    struct sim_run_result res;
-    int rc = sim_run(s, road, &spec, g, &res, err);
+    struct ives_run_result res;
+    int rc = sim_run(s, road, &spec, g, &res, NULL, err);
     road_model_free(road);
     if (rc < 0)
         return -1;
@@ -321,7 +318,7 @@ static int synth_z2_along(const struct ives_scenario *s, const struct controller
         z2max[1] = fmax(z2max[1], fabs(res.rec[i].td) / s->controller.z2_max_m);
         z2max[2] = fmax(z2max[2], fabs(res.rec[i].u_n) / s->controller.u_max_n);
     }
-    sim_run_result_free(&res);
+    ives_run_result_free(&res);
     return 0;
 }
 
@@ -329,7 +326,7 @@ static int synth_check(const struct ives_scenario *s, const char *gains_path, co
 {
     struct ives_err err;
     struct controller_gains g;
-    if (controller_gains_load(gains_path, &g, &err) < 0) {
+    if (ives_gains_load(gains_path, &g, &err) < 0) {
         fprintf(stderr, "ives-synth: %s\n", err.msg);
         return 1;
     }
@@ -391,64 +388,58 @@ static int synth_check(const struct ives_scenario *s, const char *gains_path, co
     return rc;
 }
 
+struct synth_opts {
+    const char *check, *json, *outdir;
+};
+
+static int synth_parse_opt(void *user, int argc, char **argv, int *i, struct ives_err *err)
+{
+    struct synth_opts *o = user;
+    const char *a = argv[*i];
+    const char **dst = strcmp(a, "--check") == 0 ? &o->check
+                     : strcmp(a, "--json") == 0  ? &o->json
+                     : strcmp(a, "--out") == 0   ? &o->outdir
+                                                 : NULL;
+    if (!dst)
+        return 0;
+    return ives_args_value(argc, argv, i, dst, err) < 0 ? -1 : 1;
+}
+
 int main(int argc, char **argv)
 {
-    const char *scenario = NULL, *check = NULL, *json = NULL, *outdir = NULL;
-    const char *sets[SYNTH_MAX_SETS];
-    int n_sets = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            synth_usage(stdout);
-            return 0;
-        }
-        if ((strcmp(a, "--set") == 0 || strcmp(a, "--check") == 0 || strcmp(a, "--json") == 0 ||
-             strcmp(a, "--out") == 0) && i + 1 >= argc) {
-            fprintf(stderr, "ives-synth: %s needs a value\n", a);
-            return 2;
-        }
-        if (strcmp(a, "--set") == 0) {
-            if (n_sets >= SYNTH_MAX_SETS) {
-                fprintf(stderr, "ives-synth: too many --set options\n");
-                return 2;
-            }
-            sets[n_sets++] = argv[++i];
-        } else if (strcmp(a, "--check") == 0) {
-            check = argv[++i];
-        } else if (strcmp(a, "--json") == 0) {
-            json = argv[++i];
-        } else if (strcmp(a, "--out") == 0) {
-            outdir = argv[++i];
-        } else if (a[0] == '-') {
-            fprintf(stderr, "ives-synth: unknown option %s\n", a);
-            synth_usage(stderr);
-            return 2;
-        } else if (!scenario) {
-            scenario = a;
-        } else {
-            fprintf(stderr, "ives-synth: more than one scenario file\n");
-            return 2;
-        }
-    }
-    if (!check && !scenario) {
+    struct synth_opts o = {0};
+    struct ives_args args;
+    struct ives_err err;
+    switch (ives_args_parse(&args, argc, argv, false, synth_parse_opt, &o, &err)) {
+    case IVES_ARGS_HELP:
+        synth_usage(stdout);
+        return 0;
+    case IVES_ARGS_BAD:
+        fprintf(stderr, "ives-synth: %s\n", err.msg);
         synth_usage(stderr);
         return 2;
+    case IVES_ARGS_OK:
+        break;
     }
-    if (json && !check) {
-        fprintf(stderr, "ives-synth: --json goes with --check\n");
+    const char *bad = !o.check && !args.scenario ? "a synthesis needs SCENARIO.ini"
+                    : o.json && !o.check         ? "--json goes with --check"
+                    : o.outdir && o.check        ? "--out goes with a synthesis, not with --check"
+                                                 : NULL;
+    if (bad) {
+        fprintf(stderr, "ives-synth: %s\n", bad);
+        synth_usage(stderr);
+        ives_args_free(&args);
         return 2;
     }
-    if (outdir && check) {
-        fprintf(stderr, "ives-synth: --out goes with a synthesis, not with --check\n");
-        return 2;
-    }
-    struct ives_err err;
     struct ives_scenario s;
-    if (ives_scenario_load(&s, scenario, sets, n_sets, &err) < 0) {
+    int loaded = ives_args_load_scenario(&args, &s, &err);
+    const char *scenario = args.scenario;
+    ives_args_free(&args);
+    if (loaded < 0) {
         fprintf(stderr, "ives-synth: %s\n", err.msg);
         return 1;
     }
-    int rc = check ? synth_check(&s, check, json) : synth_run(&s, outdir, scenario);
+    int rc = o.check ? synth_check(&s, o.check, o.json) : synth_run(&s, o.outdir, scenario);
     ives_scenario_free(&s);
     return rc;
 }

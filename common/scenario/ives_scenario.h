@@ -13,11 +13,7 @@
 
 #include "ives_config.h"
 #include "ives_err.h"
-#include "controller_model.h"
-#include "plant_model.h"
-#include "road_model.h"
-#include "srm_model.h"
-#include "tire_model.h"
+#include "ives_params.h"
 
 #define IVES_NCASES 4
 #define IVES_MAX_RUNS 64

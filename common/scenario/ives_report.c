@@ -1,10 +1,10 @@
 /*
- * sim_report: the printed tables (Table 2, Table 3, Fig. 9), the results JSON,
+ * ives_report: the printed tables (Table 2, Table 3, Fig. 9), the results JSON,
  * CSV time series, FFTW amplitude spectra and gnuplot figures of a set of runs.
  * Units in files are SI (m/s^2, m, N); the printed tables use the paper's
  * scaling (ECC in 1e-5 m, RS in 1e-3 m, TD in 1e-4 m).
  */
-#include "sim_report.h"
+#include "ives_report.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -29,13 +29,13 @@ static int join_path(char *buf, size_t len, const char *dir, const char *stem, c
     return 0;
 }
 
-void sim_run_stem(const struct sim_run_result *r, char *buf, size_t len)
+void ives_report_run_stem(const struct ives_run_result *r, char *buf, size_t len)
 {
     snprintf(buf, len, "case%d_tau%gms_uemf%s", r->spec.case_no, r->spec.tau_ms,
              r->spec.uemf ? "on" : "off");
 }
 
-static const struct sim_run_result *find_run(const struct sim_run_result *runs, int n,
+static const struct ives_run_result *find_run(const struct ives_run_result *runs, int n,
                                              int case_no, double tau_ms, int uemf)
 {
     for (int i = 0; i < n; i++)
@@ -55,21 +55,21 @@ static void fmt_change(char *buf, size_t len, double x, double ref, const char *
     snprintf(buf, len, "%s%.1f%%", pct <= 0 ? down : up, fabs(pct));
 }
 
-void sim_report_tables(FILE *out, const struct ives_scenario *s,
-                       const struct sim_run_result *runs, int n_runs)
+void ives_report_tables(FILE *out, const struct ives_scenario *s,
+                       const struct ives_run_result *runs, int n_runs)
 {
     const struct ives_run_params *r = &s->run;
     fprintf(out, "Scenario %s: ISO 8608 road, %.1f m/s, %.2f s, RMS over %.2f-%.2f s, exchange step %d us\n\n",
             r->name, r->speed_mps, r->duration_s, r->rms_start_s, r->rms_end_s, r->exchange_us);
 
     /* Table 2 */
-    const struct sim_run_result *ref = find_run(runs, n_runs, 1, 0.0, r->uemf);
+    const struct ives_run_result *ref = find_run(runs, n_runs, 1, 0.0, r->uemf);
     fprintf(out, "Table 2. RMS values and decrement against case 1\n");
     fprintf(out, "%-5s %-9s %-10s %6s | %-18s | %-18s | %-18s | %-18s | %8s\n", "case", "structure",
             "controller", "tau_ms", "SMA (m/s^2)", "ECC (1e-5 m)", "RS (1e-3 m)", "TD (1e-4 m)", "max|u| N");
     for (int c = 1; c <= IVES_NCASES; c++) {
         double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
-        const struct sim_run_result *x = find_run(runs, n_runs, c, tau, r->uemf);
+        const struct ives_run_result *x = find_run(runs, n_runs, c, tau, r->uemf);
         if (!x)
             continue;
         char d[4][24];
@@ -94,10 +94,10 @@ void sim_report_tables(FILE *out, const struct ives_scenario *s,
                 "SMA (m/s^2)", "ECC (1e-5 m)", "max|u| N");
         for (int i = 0; i < s->tables.table3_cases.count; i++) {
             int c = s->tables.table3_cases.v[i];
-            const struct sim_run_result *base =
+            const struct ives_run_result *base =
                 find_run(runs, n_runs, c, s->tables.table3_tau_ms.v[0], r->uemf);
             for (int j = 0; j < s->tables.table3_tau_ms.count; j++) {
-                const struct sim_run_result *x =
+                const struct ives_run_result *x =
                     find_run(runs, n_runs, c, s->tables.table3_tau_ms.v[j], r->uemf);
                 if (!x || !base)
                     continue;
@@ -119,8 +119,8 @@ void sim_report_tables(FILE *out, const struct ives_scenario *s,
     if (s->tables.fig9_case > 0) {
         int c = s->tables.fig9_case;
         double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
-        const struct sim_run_result *on = find_run(runs, n_runs, c, tau, 1);
-        const struct sim_run_result *off = find_run(runs, n_runs, c, tau, 0);
+        const struct ives_run_result *on = find_run(runs, n_runs, c, tau, 1);
+        const struct ives_run_result *off = find_run(runs, n_runs, c, tau, 0);
         if (on && off) {
             char d0[24], d1[24];
             fmt_change(d0, sizeof d0, on->rms.sma, off->rms.sma, "v", "^");
@@ -135,8 +135,8 @@ void sim_report_tables(FILE *out, const struct ives_scenario *s,
     }
 }
 
-int sim_report_json(const char *path, const struct ives_scenario *s,
-                    const struct sim_run_result *runs, int n_runs, struct ives_err *err)
+int ives_report_json(const char *path, const struct ives_scenario *s,
+                    const struct ives_run_result *runs, int n_runs, struct ives_err *err)
 {
     int rc = -1;
     char *text = NULL;
@@ -146,7 +146,7 @@ int sim_report_json(const char *path, const struct ives_scenario *s,
     cJSON_AddStringToObject(root, "scenario", s->run.name);
     cJSON *arr = cJSON_AddArrayToObject(root, "runs");
     for (int i = 0; i < n_runs && arr; i++) {
-        const struct sim_run_result *r = &runs[i];
+        const struct ives_run_result *r = &runs[i];
         cJSON *o = cJSON_CreateObject();
         if (!o)
             break;
@@ -197,7 +197,7 @@ out_free_json:
     return rc;
 }
 
-int sim_amplitude_spectrum(const double *y, int n, double *amp, struct ives_err *err)
+int ives_report_amplitude_spectrum(const double *y, int n, double *amp, struct ives_err *err)
 {
     if (n < 2)
         return ives_err_set(err, "spectrum: needs at least 2 samples");
@@ -232,10 +232,10 @@ int sim_amplitude_spectrum(const double *y, int n, double *amp, struct ives_err 
     return n / 2 + 1;
 }
 
-static int write_run_csv(const char *dir, const struct sim_run_result *r, struct ives_err *err)
+static int write_run_csv(const char *dir, const struct ives_run_result *r, struct ives_err *err)
 {
     char stem[128], path[CFG_PATH_MAX + 160];
-    sim_run_stem(r, stem, sizeof stem);
+    ives_report_run_stem(r, stem, sizeof stem);
     if (join_path(path, sizeof path, dir, stem, ".csv", err) < 0)
         return -1;
     FILE *fp = fopen(path, "w");
@@ -243,7 +243,7 @@ static int write_run_csv(const char *dir, const struct sim_run_result *r, struct
         return ives_err_set(err, "%s: cannot write: %s", path, strerror(errno));
     fprintf(fp, "t_s,sma_mps2,rs_m,td_m,ecc_m,u_n,ftz_n,fu_n,fx_n,torque_nm,omega_radps,v_mps,zr_m\n");
     for (size_t i = 0; i < r->n_rec; i++) {
-        const struct plant_record *p = &r->rec[i];
+        const struct ives_plant_record *p = &r->rec[i];
         fprintf(fp, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", p->t_s, p->sma,
                 p->rs, p->td, p->ecc, p->u_n, p->ftz_n, p->fu_n, p->fx_n, p->torque_nm, p->omega_radps,
                 p->v_mps, p->zr_m);
@@ -254,10 +254,10 @@ static int write_run_csv(const char *dir, const struct sim_run_result *r, struct
 }
 
 static int write_run_spectrum(const char *dir, const struct ives_scenario *s,
-                              const struct sim_run_result *r, struct ives_err *err)
+                              const struct ives_run_result *r, struct ives_err *err)
 {
     size_t i0, i1;
-    sim_rms_window(s, r, &i0, &i1);
+    ives_run_result_rms_window(s, r, &i0, &i1);
     int n = (int)(i1 - i0);
     if (n < 2)
         return ives_err_set(err, "spectrum: the RMS window holds fewer than 2 samples");
@@ -272,11 +272,11 @@ static int write_run_spectrum(const char *dir, const struct ives_scenario *s,
     }
     double dt = s->run.substep_us * 1e-6;
     char stem[128], path[CFG_PATH_MAX + 160];
-    sim_run_stem(r, stem, sizeof stem);
+    ives_report_run_stem(r, stem, sizeof stem);
     if (join_path(path, sizeof path, dir, stem, "_spectrum.csv", err) < 0)
         goto out_free_buf;
-    if (sim_amplitude_spectrum(ecc, n, amp_ecc, err) < 0 ||
-        sim_amplitude_spectrum(sma, n, ecc, err) < 0)  /* ecc[] now holds the SMA amplitude */
+    if (ives_report_amplitude_spectrum(ecc, n, amp_ecc, err) < 0 ||
+        ives_report_amplitude_spectrum(sma, n, ecc, err) < 0)  /* ecc[] now holds the SMA amplitude */
         goto out_free_buf;
     FILE *fp = fopen(path, "w");
     if (!fp) {
@@ -299,7 +299,7 @@ out_free_buf:
 
 /* A 2x2 figure of SMA and ECC in time and frequency for the listed runs. */
 static void gnuplot_figure(FILE *gp, const char *png, const char *title,
-                           const struct sim_run_result *const *list, const char *const *labels, int n,
+                           const struct ives_run_result *const *list, const char *const *labels, int n,
                            const struct ives_scenario *s)
 {
     fprintf(gp, "set terminal pngcairo size 1400,900 font 'Sans,10'\nset output '%s'\n", png);
@@ -323,7 +323,7 @@ static void gnuplot_figure(FILE *gp, const char *png, const char *title,
         fprintf(gp, "plot ");
         for (int i = 0; i < n; i++) {
             char stem[128];
-            sim_run_stem(list[i], stem, sizeof stem);
+            ives_report_run_stem(list[i], stem, sizeof stem);
             fprintf(gp, "%s'%s%s.csv' every ::1 using 1:%s with lines title '%s'", i ? ", " : "",
                     stem, spec ? "_spectrum" : "", panels[p][3], labels[i]);
         }
@@ -354,7 +354,7 @@ static int run_gnuplot(const char *dir, const char *script, struct ives_err *err
 }
 
 static int write_plots(const char *dir, const struct ives_scenario *s,
-                       const struct sim_run_result *runs, int n_runs, struct ives_err *err)
+                       const struct ives_run_result *runs, int n_runs, struct ives_err *err)
 {
     char path[CFG_PATH_MAX + 64];
     if (join_path(path, sizeof path, dir, "figures.gp", "", err) < 0)
@@ -366,7 +366,7 @@ static int write_plots(const char *dir, const struct ives_scenario *s,
     if (s->tables.fig9_case > 0) {
         int c = s->tables.fig9_case;
         double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
-        const struct sim_run_result *list[2] = {find_run(runs, n_runs, c, tau, 0),
+        const struct ives_run_result *list[2] = {find_run(runs, n_runs, c, tau, 0),
                                                 find_run(runs, n_runs, c, tau, 1)};
         const char *labels[2] = {"without UEMF", "with UEMF"};
         if (list[0] && list[1]) {
@@ -375,13 +375,13 @@ static int write_plots(const char *dir, const struct ives_scenario *s,
         }
     }
     {
-        const struct sim_run_result *list[IVES_NCASES];
+        const struct ives_run_result *list[IVES_NCASES];
         char labels_buf[IVES_NCASES][32];
         const char *labels[IVES_NCASES];
         int n = 0;
         for (int c = 1; c <= IVES_NCASES; c++) {
             double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
-            const struct sim_run_result *x = find_run(runs, n_runs, c, tau, s->run.uemf);
+            const struct ives_run_result *x = find_run(runs, n_runs, c, tau, s->run.uemf);
             if (!x)
                 continue;
             snprintf(labels_buf[n], sizeof labels_buf[n], "Case %d", c);
@@ -400,7 +400,7 @@ static int write_plots(const char *dir, const struct ives_scenario *s,
     return run_gnuplot(dir, "figures.gp", err);
 }
 
-int sim_report_make_dir(const char *dir, struct ives_err *err)
+int ives_report_make_dir(const char *dir, struct ives_err *err)
 {
     char buf[CFG_PATH_MAX];
     if (strlen(dir) >= sizeof buf)
@@ -464,10 +464,10 @@ static void remove_tree_files(const char *dir)
     rmdir(dir);
 }
 
-int sim_report_outdir(const char *dir, const struct ives_scenario *s,
-                      const struct sim_run_result *runs, int n_runs, struct ives_err *err)
+int ives_report_outdir(const char *dir, const struct ives_scenario *s,
+                      const struct ives_run_result *runs, int n_runs, struct ives_err *err)
 {
-    if (sim_report_make_dir(dir, err) < 0)
+    if (ives_report_make_dir(dir, err) < 0)
         return -1;
     /* Everything goes to a private folder first, so a failure leaves no
      * partial set of files behind. */
@@ -507,7 +507,7 @@ static void parent_dir(const char *path, char *buf, size_t len)
     }
 }
 
-int sim_report_check_paths(const char *json, const char *outdir, struct ives_err *err)
+int ives_report_check_paths(const char *json, const char *outdir, struct ives_err *err)
 {
     char dir[CFG_PATH_MAX];
     if (json) {
