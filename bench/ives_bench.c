@@ -35,23 +35,13 @@ int main(int argc, char **argv)
 {
     int repeat = 3;
     struct ives_args args;
+    int rc = ives_args_main(&args, argc, argv, "ives-bench", true, bench_parse_opt, &repeat, bench_usage);
+    if (rc >= 0)
+        return rc;
     struct ives_err err;
-    switch (ives_args_parse(&args, argc, argv, true, bench_parse_opt, &repeat, &err)) {
-    case IVES_ARGS_HELP:
-        bench_usage(stdout);
-        return 0;
-    case IVES_ARGS_BAD:
-        fprintf(stderr, "ives-bench: %s\n", err.msg);
-        bench_usage(stderr);
-        return 2;
-    case IVES_ARGS_OK:
-        break;
-    }
-    int rc = 1;
+    rc = 1;
     struct ives_scenario s;
-    int loaded = ives_args_load_scenario(&args, &s, &err);
-    ives_args_free(&args);
-    if (loaded < 0) {
+    if (ives_args_load_scenario(&args, &s, &err) < 0) {
         fprintf(stderr, "ives-bench: %s\n", err.msg);
         return 1;
     }

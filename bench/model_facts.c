@@ -35,8 +35,7 @@
 #include "srm_model.h"
 #include "tire_model.h"
 
-#define FACTS_PI 3.14159265358979323846
-#define FACTS_DEG (FACTS_PI / 180.0)
+#define FACTS_DEG (M_PI / 180.0)
 #define FACTS_ISO_CLASSES 8
 
 /* ---------------------------------------------------------------- helpers */
@@ -327,7 +326,7 @@ static int facts_srm_chopping_run(const struct srm_params *p, double omega, doub
     qsort(periods, (size_t)n_periods, sizeof *periods, facts_cmp_double);
     double median = facts_percentile(periods, n_periods, 0.5);
     /* the block average is a box filter of one sample: |sin(pi f T)/(pi f T)| */
-    double x = FACTS_PI * sample_s / median;
+    double x = M_PI * sample_s / median;
     printf("[srm: chopping frequency] i_ref = %g A (switch-off at %g A), omega = %.2f rad/s, "
            "%d periods over %g s: median %.0f us (%.2g kHz), 10th-90th percentile %.0f-%.0f us; "
            "%g us sample average at the median: sinc = %.2f\n",
@@ -488,7 +487,7 @@ static int facts_srm_sizing(const struct ives_scenario *s, double omega, struct 
     printf("[srm: sizing] at %g A: psi_a = %.3f Wb, psi_u = %.3f Wb; 1/2 (L_a - L_u) i^2 = %.2f J "
            "(%.1f N*m at %d strokes/rev); W'_a - W'_u = %.2f J (%.1f N*m)\n",
            i, srm_flux(p, aligned, i), srm_flux(p, 0.0, i), stroke_j,
-           stroke_j * strokes / (2.0 * FACTS_PI), strokes, dw, dw * strokes / (2.0 * FACTS_PI));
+           stroke_j * strokes / (2.0 * M_PI), strokes, dw, dw * strokes / (2.0 * M_PI));
     const double omegas[4] = { omega, 100.0, 150.0, 200.0 };
     double t_run = 0.0;
     for (int k = 0; k < 4; k++) {
@@ -767,23 +766,13 @@ static void facts_usage(FILE *f)
 int main(int argc, char **argv)
 {
     struct ives_args args;
+    int rc = ives_args_main(&args, argc, argv, "ives-model-facts", false, NULL, NULL, facts_usage);
+    if (rc >= 0)
+        return rc;
     struct ives_err err = { { 0 } };
-    switch (ives_args_parse(&args, argc, argv, false, NULL, NULL, &err)) {
-    case IVES_ARGS_HELP:
-        facts_usage(stdout);
-        return 0;
-    case IVES_ARGS_BAD:
-        fprintf(stderr, "ives-model-facts: %s\n", err.msg);
-        facts_usage(stderr);
-        return 2;
-    case IVES_ARGS_OK:
-        break;
-    }
     struct ives_scenario s;
     const char *path = args.scenario;
-    int loaded = ives_args_load_scenario(&args, &s, &err);
-    ives_args_free(&args);
-    if (loaded < 0) {
+    if (ives_args_load_scenario(&args, &s, &err) < 0) {
         fprintf(stderr, "ives-model-facts: %s\n", err.msg);
         return 1;
     }
@@ -793,7 +782,7 @@ int main(int argc, char **argv)
     printf("# ives-model-facts: scenario %s; speed %g m/s, omega = %.2f rad/s; SRM blocks of "
            "%g ms, samples %g us\n", path ? path : "(defaults)", s.run.speed_mps, omega,
            (double)srm_block_ns * 1e-6, (double)sample_ns * 1e-3);
-    int rc = 1;
+    rc = 1;
     facts_road_band(&s.road);
     if (facts_road_harmonics(&s.road, s.run.speed_mps, &err) < 0
         || facts_road_create_timing(&s.road, s.run.speed_mps, &err) < 0

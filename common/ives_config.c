@@ -30,7 +30,8 @@ struct cfg_parse_ctx {
     bool failed;
 };
 
-int cfg_find(const struct cfg_table *t, const char *section, const char *name)
+/* Index of a key, or -1. */
+static int cfg_find(const struct cfg_table *t, const char *section, const char *name)
 {
     for (size_t i = 0; i < t->count; i++)
         if (strcmp(t->keys[i].section, section) == 0 && strcmp(t->keys[i].name, name) == 0)

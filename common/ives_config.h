@@ -71,9 +71,6 @@ int cfg_parse_file(const struct cfg_table *t, void *base, struct cfg_origin *ori
 int cfg_parse_override(const struct cfg_table *t, void *base, struct cfg_origin *origins,
                        const char *assignment, struct ives_err *err);
 
-/* Index of a key, or -1. */
-int cfg_find(const struct cfg_table *t, const char *section, const char *name);
-
 /* "file:line: key 'section.name'" or "--set section.name" for messages. */
 const char *cfg_where(const struct cfg_table *t, const struct cfg_origin *origins,
                       const char *section, const char *name);

@@ -207,7 +207,8 @@ int ives_lab_signals_init(struct ives_err *err)
     return 0;
 }
 
-bool ives_lab_signalled(void)
+/* True once SIGINT or SIGTERM arrived. */
+static bool lab_signalled(void)
 {
     return atomic_load(&lab_signal_received) != 0;
 }
@@ -216,11 +217,11 @@ bool ives_lab_signalled(void)
  * the peer: the signal to the whole process group may arrive a moment later. */
 static bool lab_signal_follows(void)
 {
-    for (int i = 0; i < 4 && !ives_lab_signalled(); i++) {
+    for (int i = 0; i < 4 && !lab_signalled(); i++) {
         struct timespec ts = {0, 25000000};
         nanosleep(&ts, NULL);
     }
-    return ives_lab_signalled();
+    return lab_signalled();
 }
 
 /* The node ---------------------------------------------------------------- */
@@ -424,7 +425,7 @@ int ives_lab_open(struct ives_lab **out, enum ives_service self, const struct iv
     if (lab_create_endpoints(l, err) < 0)
         goto out_delete_participant;
     atomic_store(&lab_guard, (int)l->guard);
-    if (ives_lab_signalled())
+    if (lab_signalled())
         (void)dds_set_guardcondition(l->guard, true);
     *out = l;
     return 0;
@@ -513,7 +514,7 @@ int ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
     const double deadline = ives_clock_s() + l->o.timeout_s;
     bool announced = false;
     for (;;) {
-        if (ives_lab_signalled())
+        if (lab_signalled())
             return IVES_LAB_STOPPED;
         if (lab_poll_status(l, err) < 0)
             return lab_signal_follows() ? IVES_LAB_STOPPED : -1;
@@ -697,7 +698,7 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
         return ives_err_set(err, "the %s does not read %s", lab_services[l->self].name, ti->name);
     l->run_index = run_index;
     l->t_ns = t_ns;
-    if (ives_lab_signalled())
+    if (lab_signalled())
         return IVES_LAB_STOPPED;
     for (;;) {
         /* Drop what is older than the request; the front is then the answer,
@@ -728,7 +729,7 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
         if (got > 0)
             continue;
         /* Nothing there: is anybody still going to send it? */
-        if (ives_lab_signalled())
+        if (lab_signalled())
             return IVES_LAB_STOPPED;
         if (lab_poll_status(l, err) < 0)
             return lab_signal_follows() ? IVES_LAB_STOPPED : -1;

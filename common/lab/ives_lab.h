@@ -89,8 +89,6 @@ struct ives_lab;
 /* Signals first: blocks SIGINT and SIGTERM in every thread (call before any
  * other thread exists) and starts the thread that waits for them. */
 int ives_lab_signals_init(struct ives_err *err);
-/* True once SIGINT or SIGTERM arrived. */
-bool ives_lab_signalled(void);
 
 /* Creates the participant, topics, readers and writers of service self. */
 int ives_lab_open(struct ives_lab **out, enum ives_service self, const struct ives_lab_opts *o,

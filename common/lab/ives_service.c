@@ -108,9 +108,7 @@ int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
 
     int rc = 1;
     uint64_t hash = 0;
-    int loaded = ives_args_load_scenario(&args, &c->s, &err);
-    ives_args_free(&args);
-    if (loaded < 0) {
+    if (ives_args_load_scenario(&args, &c->s, &err) < 0) {
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         return 1;
     }

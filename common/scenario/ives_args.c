@@ -81,7 +81,27 @@ void ives_args_free(struct ives_args *a)
     a->n_sets = 0;
 }
 
-int ives_args_load_scenario(const struct ives_args *a, struct ives_scenario *s, struct ives_err *err)
+int ives_args_main(struct ives_args *a, int argc, char **argv, const char *prog,
+                   bool scenario_required, ives_args_opt_fn own, void *user, void (*usage)(FILE *))
 {
-    return ives_scenario_load(s, a->scenario, a->sets, a->n_sets, err);
+    struct ives_err err;
+    switch (ives_args_parse(a, argc, argv, scenario_required, own, user, &err)) {
+    case IVES_ARGS_HELP:
+        usage(stdout);
+        return 0;
+    case IVES_ARGS_BAD:
+        fprintf(stderr, "%s: %s\n", prog, err.msg);
+        usage(stderr);
+        return 2;
+    case IVES_ARGS_OK:
+        break;
+    }
+    return -1;
+}
+
+int ives_args_load_scenario(struct ives_args *a, struct ives_scenario *s, struct ives_err *err)
+{
+    int rc = ives_scenario_load(s, a->scenario, a->sets, a->n_sets, err);
+    ives_args_free(a);
+    return rc;
 }

@@ -8,6 +8,7 @@
 #define IVES_ARGS_H
 
 #include <stdbool.h>
+#include <stdio.h>
 
 #include "ives_err.h"
 #include "ives_scenario.h"
@@ -43,8 +44,15 @@ int ives_args_value(int argc, char **argv, int *i, const char **value, struct iv
 /* For hooks: argv[*i]'s value as an integer in [lo, hi], or -1 naming it. */
 int ives_args_int(int argc, char **argv, int *i, long lo, long hi, long *value, struct ives_err *err);
 
+/* ives_args_parse as every executable's main() handles it: -h/--help prints
+ * usage(stdout) and gives 0; a bad command line prints "PROG: reason" and
+ * usage(stderr) and gives 2; a good one gives -1: go on. */
+int ives_args_main(struct ives_args *a, int argc, char **argv, const char *prog,
+                   bool scenario_required, ives_args_opt_fn own, void *user, void (*usage)(FILE *));
+
 /* The scenario of a (the defaults when a->scenario is NULL) with its --set
- * overrides; ives_scenario_load's contract. */
-int ives_args_load_scenario(const struct ives_args *a, struct ives_scenario *s, struct ives_err *err);
+ * overrides (ives_scenario_load's contract). Frees a->sets, whatever the
+ * outcome; a->scenario (a pointer into argv) stays valid. */
+int ives_args_load_scenario(struct ives_args *a, struct ives_scenario *s, struct ives_err *err);
 
 #endif

@@ -25,7 +25,7 @@ static const char *gains_json_type(const cJSON *item)
 /* Reads at most IVES_GAINS_FILE_MAX bytes; one byte more means "too big",
  * which also works for pipes and files whose size changes while read. */
 static int gains_read_file(const char *path, char **out_buf, size_t *out_len,
-                                struct ives_err *err)
+                           struct ives_err *err)
 {
     FILE *f = fopen(path, "rb");
     if (!f)
@@ -101,7 +101,7 @@ static int gains_parse_number(const char *path, const cJSON *item,
 }
 
 static int gains_parse_k(const char *path, const cJSON *item, double k[IVES_NSTATE22],
-                              struct ives_err *err)
+                         struct ives_err *err)
 {
     if (!cJSON_IsArray(item))
         return ives_err_set(err, "%s: key 'K': is a %s, expected an array of %d numbers "
@@ -132,7 +132,7 @@ static int gains_parse_k(const char *path, const cJSON *item, double k[IVES_NSTA
 /* The solver record ives-synth writes: {"name", "status", "status_text",
  * "rel_gap", "primal_obj", "dual_obj"}; only status and rel_gap are kept. */
 static int gains_parse_solver(const char *path, const cJSON *obj, struct controller_gains *g,
-                                   struct ives_err *err)
+                              struct ives_err *err)
 {
     if (!cJSON_IsObject(obj))
         return ives_err_set(err, "%s: key 'solver': is a %s, expected an object", path,

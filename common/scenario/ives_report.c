@@ -29,7 +29,7 @@ static int join_path(char *buf, size_t len, const char *dir, const char *stem, c
     return 0;
 }
 
-void ives_report_run_stem(const struct ives_run_result *r, char *buf, size_t len)
+static void report_run_stem(const struct ives_run_result *r, char *buf, size_t len)
 {
     snprintf(buf, len, "case%d_tau%gms_uemf%s", r->spec.case_no, r->spec.tau_ms,
              r->spec.uemf ? "on" : "off");
@@ -56,7 +56,7 @@ static void fmt_change(char *buf, size_t len, double x, double ref, const char *
 }
 
 void ives_report_tables(FILE *out, const struct ives_scenario *s,
-                       const struct ives_run_result *runs, int n_runs)
+                        const struct ives_run_result *runs, int n_runs)
 {
     const struct ives_run_params *r = &s->run;
     fprintf(out, "Scenario %s: ISO 8608 road, %.1f m/s, %.2f s, RMS over %.2f-%.2f s, exchange step %d us\n\n",
@@ -136,7 +136,7 @@ void ives_report_tables(FILE *out, const struct ives_scenario *s,
 }
 
 int ives_report_json(const char *path, const struct ives_scenario *s,
-                    const struct ives_run_result *runs, int n_runs, struct ives_err *err)
+                     const struct ives_run_result *runs, int n_runs, struct ives_err *err)
 {
     int rc = -1;
     char *text = NULL;
@@ -197,7 +197,7 @@ out_free_json:
     return rc;
 }
 
-int ives_report_amplitude_spectrum(const double *y, int n, double *amp, struct ives_err *err)
+static int report_amplitude_spectrum(const double *y, int n, double *amp, struct ives_err *err)
 {
     if (n < 2)
         return ives_err_set(err, "spectrum: needs at least 2 samples");
@@ -235,7 +235,7 @@ int ives_report_amplitude_spectrum(const double *y, int n, double *amp, struct i
 static int write_run_csv(const char *dir, const struct ives_run_result *r, struct ives_err *err)
 {
     char stem[128], path[CFG_PATH_MAX + 160];
-    ives_report_run_stem(r, stem, sizeof stem);
+    report_run_stem(r, stem, sizeof stem);
     if (join_path(path, sizeof path, dir, stem, ".csv", err) < 0)
         return -1;
     FILE *fp = fopen(path, "w");
@@ -272,11 +272,11 @@ static int write_run_spectrum(const char *dir, const struct ives_scenario *s,
     }
     double dt = s->run.substep_us * 1e-6;
     char stem[128], path[CFG_PATH_MAX + 160];
-    ives_report_run_stem(r, stem, sizeof stem);
+    report_run_stem(r, stem, sizeof stem);
     if (join_path(path, sizeof path, dir, stem, "_spectrum.csv", err) < 0)
         goto out_free_buf;
-    if (ives_report_amplitude_spectrum(ecc, n, amp_ecc, err) < 0 ||
-        ives_report_amplitude_spectrum(sma, n, ecc, err) < 0)  /* ecc[] now holds the SMA amplitude */
+    if (report_amplitude_spectrum(ecc, n, amp_ecc, err) < 0 ||
+        report_amplitude_spectrum(sma, n, ecc, err) < 0)  /* ecc[] now holds the SMA amplitude */
         goto out_free_buf;
     FILE *fp = fopen(path, "w");
     if (!fp) {
@@ -323,7 +323,7 @@ static void gnuplot_figure(FILE *gp, const char *png, const char *title,
         fprintf(gp, "plot ");
         for (int i = 0; i < n; i++) {
             char stem[128];
-            ives_report_run_stem(list[i], stem, sizeof stem);
+            report_run_stem(list[i], stem, sizeof stem);
             fprintf(gp, "%s'%s%s.csv' every ::1 using 1:%s with lines title '%s'", i ? ", " : "",
                     stem, spec ? "_spectrum" : "", panels[p][3], labels[i]);
         }
@@ -465,7 +465,7 @@ static void remove_tree_files(const char *dir)
 }
 
 int ives_report_outdir(const char *dir, const struct ives_scenario *s,
-                      const struct ives_run_result *runs, int n_runs, struct ives_err *err)
+                       const struct ives_run_result *runs, int n_runs, struct ives_err *err)
 {
     if (ives_report_make_dir(dir, err) < 0)
         return -1;

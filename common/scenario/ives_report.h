@@ -10,33 +10,25 @@
 #include <stdio.h>
 
 #include "ives_err.h"
-#include "ives_scenario.h"
 #include "ives_run_result.h"
+#include "ives_scenario.h"
 
 /* Prints Table 2, Table 3 and the Fig. 9 comparison. */
 void ives_report_tables(FILE *out, const struct ives_scenario *s,
-                       const struct ives_run_result *runs, int n_runs);
+                        const struct ives_run_result *runs, int n_runs);
 
 /* Writes the results JSON (atomically: a temporary file renamed into place). */
 int ives_report_json(const char *path, const struct ives_scenario *s,
-                    const struct ives_run_result *runs, int n_runs, struct ives_err *err);
+                     const struct ives_run_result *runs, int n_runs, struct ives_err *err);
 
 /* Checks, before any run, that --json and --out can be written. */
 int ives_report_check_paths(const char *json, const char *outdir, struct ives_err *err);
 
 /* Writes CSV time series, spectra and PNG plots into dir (created if needed). */
 int ives_report_outdir(const char *dir, const struct ives_scenario *s,
-                      const struct ives_run_result *runs, int n_runs, struct ives_err *err);
-
-/* One-sided amplitude spectrum of y (n samples spaced dt) with FFTW: amp[k]
- * is the amplitude at k / (n dt) Hz for k = 0..n/2, after removing the mean.
- * Returns n/2 + 1. */
-int ives_report_amplitude_spectrum(const double *y, int n, double *amp, struct ives_err *err);
+                       const struct ives_run_result *runs, int n_runs, struct ives_err *err);
 
 /* Creates dir and its missing parents. */
 int ives_report_make_dir(const char *dir, struct ives_err *err);
-
-/* A short file-name stem for run i, e.g. "case4_tau15ms_uemf". */
-void ives_report_run_stem(const struct ives_run_result *r, char *buf, size_t len);
 
 #endif

@@ -364,6 +364,18 @@ int ives_scenario_runs(const struct ives_scenario *s, struct ives_run_spec *runs
     return n;
 }
 
+/* FNV-1a 64 over len bytes, continuing from h. */
+#define SCENARIO_FNV1A64_INIT 1469598103934665603ULL
+static uint64_t scenario_fnv1a64(uint64_t h, const void *data, size_t len)
+{
+    const unsigned char *p = data;
+    for (size_t i = 0; i < len; i++) {
+        h ^= p[i];
+        h *= 1099511628211ULL;
+    }
+    return h;
+}
+
 /* The parameters the eq. 23/27 design model and the synthesis model's
  * linearised contact are built from, as text, hashed
  * with FNV-1a 64: a gains file records the hash of the plant it was designed for. */
@@ -383,23 +395,13 @@ void ives_plant_hash(const struct ives_scenario *s, char out[IVES_PLANT_HASH_LEN
         {"tire.sigma_c_m", s->tire.sigma_c_m}, {"tire.k_trd", s->tire.k_trd}, {"tire.c_trd", s->tire.c_trd},
         {"tire.damping_ramp_m", s->tire.damping_ramp_m},
     };
-    uint64_t h = IVES_FNV1A64_INIT;
+    uint64_t h = SCENARIO_FNV1A64_INIT;
     for (size_t i = 0; i < sizeof vals / sizeof vals[0]; i++) {
         char text[96];
         int n = snprintf(text, sizeof text, "%s=%.17g;", vals[i].key, vals[i].v);
-        h = ives_fnv1a64(h, text, n < (int)sizeof text ? (size_t)n : sizeof text - 1);
+        h = scenario_fnv1a64(h, text, n < (int)sizeof text ? (size_t)n : sizeof text - 1);
     }
     snprintf(out, IVES_PLANT_HASH_LEN, "fnv1a64:%016llx", (unsigned long long)h);
-}
-
-uint64_t ives_fnv1a64(uint64_t h, const void *data, size_t len)
-{
-    const unsigned char *p = data;
-    for (size_t i = 0; i < len; i++) {
-        h ^= p[i];
-        h *= 1099511628211ULL;
-    }
-    return h;
 }
 
 int ives_scenario_hash(const struct ives_scenario *s, uint64_t *out, struct ives_err *err)
@@ -416,7 +418,7 @@ int ives_scenario_hash(const struct ives_scenario *s, uint64_t *out, struct ives
         free(text);
         return ives_err_set(err, "scenario hash: out of memory");
     }
-    uint64_t h = ives_fnv1a64(IVES_FNV1A64_INIT, text, len);
+    uint64_t h = scenario_fnv1a64(SCENARIO_FNV1A64_INIT, text, len);
     free(text);
     /* and what the files it names hold (gains, a CSV road): regenerating
      * the gains between two process starts must not go unnoticed. A file
@@ -432,7 +434,7 @@ int ives_scenario_hash(const struct ives_scenario *s, uint64_t *out, struct ives
         char buf[4096];
         size_t n;
         while ((n = fread(buf, 1, sizeof buf, f)) > 0)
-            h = ives_fnv1a64(h, buf, n);
+            h = scenario_fnv1a64(h, buf, n);
         fclose(f);
     }
     *out = h;

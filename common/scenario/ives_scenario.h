@@ -113,10 +113,6 @@ double ives_static_load(const struct ives_scenario *s, int structure);
  * linearised tyre contact depends on (tire.*, wheel.r_t, run.speed_mps). */
 void ives_plant_hash(const struct ives_scenario *s, char out[IVES_PLANT_HASH_LEN]);
 
-/* FNV-1a 64 over len bytes, continuing from h (start with IVES_FNV1A64_INIT). */
-#define IVES_FNV1A64_INIT 1469598103934665603ULL
-uint64_t ives_fnv1a64(uint64_t h, const void *data, size_t len);
-
 /* FNV-1a 64 of the effective scenario values (not of where they came from)
  * and of the contents of the files they name (gains, CSV road):
  * every lab sample carries it, so processes fed different scenarios refuse

@@ -2,11 +2,12 @@
  * plant_model: quarter-car structures (paper eqs. 19, 20, 21) and the wheel's
  * rotation with the vehicle's forward motion (eq. 10), integrated with CVODE.
  *
- * State y = [z_0 .. z_{n-1}, zdot_0 .. zdot_{n-1}, omega, v, x], n = 4
- * (passive: s, ams, mr, t) or 5 (DVAS: s, mr, ms, ax, t). Units: m, m/s,
- * rad/s, N, N*m. The equations are written out one by one as printed (with the
- * sign conventions of docs/model.md); plant_linear_matrices() builds M, K, C
- * separately so the tests can check the right-hand side against them.
+ * The n = 4 (passive: s, ams, mr, t) or 5 (DVAS: s, mr, ms, ax, t) vertical
+ * DOFs and the wheel make up the state; its layout and units are documented
+ * once, at the PLANT_* slot macros below. Forces in N, torques in N*m. The
+ * equations are written out one by one as printed (with the sign conventions
+ * of docs/model.md); plant_linear_matrices() builds M, K, C separately so the
+ * tests can check the right-hand side against them.
  */
 #include "plant_model.h"
 
@@ -25,6 +26,23 @@
 
 #define PLANT_NEXTRA 3 /* omega, v, x */
 #define PLANT_NMAX (2 * PLANT_MAX_DOF + PLANT_NEXTRA)
+
+/*
+ * State layout y = [z_0 .. z_{n-1}, zdot_0 .. zdot_{n-1}, omega, v, x]: the
+ * slots (indices into y, ydot and the rows and columns of the Jacobian), named
+ * as SUNDIALS' examples name them with Ith. n is the number of vertical DOFs
+ * (m->ndof, 4 or 5), not the state length m->n = 2 n + PLANT_NEXTRA.
+ *   PLANT_Z(j)        j         z_j     displacement of DOF j      m
+ *   PLANT_ZDOT(n, j)  n + j     zdot_j  velocity of DOF j          m/s
+ *   PLANT_OMEGA(n)    2 n       omega   wheel angular speed        rad/s
+ *   PLANT_V(n)        2 n + 1   v       forward speed              m/s
+ *   PLANT_X(n)        2 n + 2   x       distance travelled         m
+ */
+#define PLANT_Z(j) (j)
+#define PLANT_ZDOT(n, j) ((n) + (j))
+#define PLANT_OMEGA(n) (2 * (n))
+#define PLANT_V(n) (2 * (n) + 1)
+#define PLANT_X(n) (2 * (n) + 2)
 
 /* DOF indices. */
 enum { PS_S = 0, PS_AMS = 1, PS_MR = 2, PS_T = 3 };            /* passive, eq. 19 */
@@ -204,8 +222,8 @@ static int plant_coupling(struct plant_model *m, double t, const double *y,
 {
     const int n = m->ndof;
     const int it = plant_tire_dof(m->structure);
-    const double z_t = y[it], zd_t = y[n + it];
-    const double omega = y[2 * n], v = y[2 * n + 1];
+    const double z_t = y[PLANT_Z(it)], zd_t = y[PLANT_ZDOT(n, it)];
+    const double omega = y[PLANT_OMEGA(n)], v = y[PLANT_V(n)];
     memset(f, 0, sizeof *f);
 
     const struct ives_tire_block *tb = m->tire;
@@ -242,7 +260,7 @@ static int plant_coupling(struct plant_model *m, double t, const double *y,
             double radial[IVES_NPHASE];
             for (int k = 0; k < IVES_NPHASE; k++)
                 radial[k] = sb->radial_nm[j0][k] + frac * (sb->radial_nm[j1][k] - sb->radial_nm[j0][k]);
-            double eps = y[rotor_dof(m->structure)] - y[stator_dof(m->structure)];
+            double eps = y[PLANT_Z(rotor_dof(m->structure))] - y[PLANT_Z(stator_dof(m->structure))];
             if (ives_uemf_vertical(radial, eps, m->air_gap_m, &f->fu_n, &f->dfu_deps, err) < 0)
                 return -1;
         }
@@ -256,12 +274,12 @@ static void plant_derivatives(const struct plant_model *m, const double *y,
 {
     const struct plant_params *p = &m->p;
     const int n = m->ndof;
-    const double *z = y, *zd = y + n;
-    double *zdd = yd + n;
+    const double *z = &y[PLANT_Z(0)], *zd = &y[PLANT_ZDOT(n, 0)];
+    double *zdd = &yd[PLANT_ZDOT(n, 0)];
     const double dftz = f->ftz_n - m->static_load_n; /* contact force deviation, up */
 
     for (int j = 0; j < n; j++)
-        yd[j] = zd[j];
+        yd[PLANT_Z(j)] = zd[j];
 
     if (m->structure == PLANT_PASSIVE) {
         /* eq. 19, with F_u on the stator (+) and rotor (-): see docs/model.md */
@@ -286,13 +304,13 @@ static void plant_derivatives(const struct plant_model *m, const double *y,
 
     /* eq. 10: I_t omega' = T - F_x R_t - M_r, M_r = mu R_t F_z, F_z = F_tz */
     const struct wheel_params *w = &m->w;
-    double omega = y[2 * n], v = y[2 * n + 1];
+    double omega = y[PLANT_OMEGA(n)], v = y[PLANT_V(n)];
     double m_r = w->mu_rr * w->r_t * f->ftz_n * (omega >= 0.0 ? 1.0 : -1.0);
-    yd[2 * n] = (f->torque_nm - f->fx_n * w->r_t - m_r) / w->i_t;
+    yd[PLANT_OMEGA(n)] = (f->torque_nm - f->fx_n * w->r_t - m_r) / w->i_t;
     /* forward motion of the quarter vehicle: F_x against aerodynamic drag */
     double drag = 0.5 * w->rho_air * w->cda_m2 * v * fabs(v);
-    yd[2 * n + 1] = (f->fx_n - drag) / w->m_quarter;
-    yd[2 * n + 2] = v;
+    yd[PLANT_V(n)] = (f->fx_n - drag) / w->m_quarter;
+    yd[PLANT_X(n)] = v;
 }
 
 static int plant_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *user)
@@ -323,27 +341,26 @@ static int plant_jac(sunrealtype t, N_Vector yv, N_Vector fy, SUNMatrix jm, void
     SUNMatZero(jm);
 #define J(i, j) SM_ELEMENT_D(jm, (i), (j))
     for (int i = 0; i < n; i++) {
-        J(i, n + i) = 1.0;
+        J(PLANT_Z(i), PLANT_ZDOT(n, i)) = 1.0;
         for (int j = 0; j < n; j++) {
-            J(n + i, j) = -m->minv_k[i * n + j];
-            J(n + i, n + j) = -m->minv_c[i * n + j];
+            J(PLANT_ZDOT(n, i), PLANT_Z(j)) = -m->minv_k[i * n + j];
+            J(PLANT_ZDOT(n, i), PLANT_ZDOT(n, j)) = -m->minv_c[i * n + j];
         }
     }
     const int it = plant_tire_dof(m->structure);
     const int ir = rotor_dof(m->structure), is = stator_dof(m->structure);
     /* contact: dF_tz/dz_t, dF_tz/dzdot_t on the tyre row */
-    J(n + it, it) += f.dftz_dz / m->p.m_t;
-    J(n + it, n + it) += f.dftz_dzdot / m->p.m_t;
+    J(PLANT_ZDOT(n, it), PLANT_Z(it)) += f.dftz_dz / m->p.m_t;
+    J(PLANT_ZDOT(n, it), PLANT_ZDOT(n, it)) += f.dftz_dzdot / m->p.m_t;
     /* UEMF: eps = z_r - z_s; stator gets +F_u, rotor -F_u */
     double ms = m->structure == PLANT_PASSIVE ? m->p.m_ams : m->p.m_ms;
-    J(n + is, ir) += f.dfu_deps / ms;
-    J(n + is, is) -= f.dfu_deps / ms;
-    J(n + ir, ir) -= f.dfu_deps / m->p.m_mr;
-    J(n + ir, is) += f.dfu_deps / m->p.m_mr;
+    J(PLANT_ZDOT(n, is), PLANT_Z(ir)) += f.dfu_deps / ms;
+    J(PLANT_ZDOT(n, is), PLANT_Z(is)) -= f.dfu_deps / ms;
+    J(PLANT_ZDOT(n, ir), PLANT_Z(ir)) -= f.dfu_deps / m->p.m_mr;
+    J(PLANT_ZDOT(n, ir), PLANT_Z(is)) += f.dfu_deps / m->p.m_mr;
     /* wheel and forward motion */
     const struct wheel_params *w = &m->w;
-    const int io = 2 * n, iv = 2 * n + 1, ix = 2 * n + 2;
-    double v = y[iv], omega = y[io];
+    double v = y[PLANT_V(n)], omega = y[PLANT_OMEGA(n)];
     double sgn = omega >= 0.0 ? 1.0 : -1.0;
     double dfx_domega = 0.0, dfx_dv = 0.0;
     if (m->tire && f.ftz_n > 0.0) {
@@ -353,15 +370,15 @@ static int plant_jac(sunrealtype t, N_Vector yv, N_Vector fy, SUNMatrix jm, void
     /* F_x and M_r depend on F_tz, hence on z_t and zdot_t */
     double dfx_dftz = f.mu_lin;
     double dmr_dftz = w->mu_rr * w->r_t * sgn;
-    J(io, it) = (-dfx_dftz * w->r_t - dmr_dftz) * f.dftz_dz / w->i_t;
-    J(io, n + it) = (-dfx_dftz * w->r_t - dmr_dftz) * f.dftz_dzdot / w->i_t;
-    J(io, io) = -dfx_domega * w->r_t / w->i_t;
-    J(io, iv) = -dfx_dv * w->r_t / w->i_t;
-    J(iv, it) = dfx_dftz * f.dftz_dz / w->m_quarter;
-    J(iv, n + it) = dfx_dftz * f.dftz_dzdot / w->m_quarter;
-    J(iv, io) = dfx_domega / w->m_quarter;
-    J(iv, iv) = (dfx_dv - w->rho_air * w->cda_m2 * fabs(v)) / w->m_quarter;
-    J(ix, iv) = 1.0;
+    J(PLANT_OMEGA(n), PLANT_Z(it)) = (-dfx_dftz * w->r_t - dmr_dftz) * f.dftz_dz / w->i_t;
+    J(PLANT_OMEGA(n), PLANT_ZDOT(n, it)) = (-dfx_dftz * w->r_t - dmr_dftz) * f.dftz_dzdot / w->i_t;
+    J(PLANT_OMEGA(n), PLANT_OMEGA(n)) = -dfx_domega * w->r_t / w->i_t;
+    J(PLANT_OMEGA(n), PLANT_V(n)) = -dfx_dv * w->r_t / w->i_t;
+    J(PLANT_V(n), PLANT_Z(it)) = dfx_dftz * f.dftz_dz / w->m_quarter;
+    J(PLANT_V(n), PLANT_ZDOT(n, it)) = dfx_dftz * f.dftz_dzdot / w->m_quarter;
+    J(PLANT_V(n), PLANT_OMEGA(n)) = dfx_domega / w->m_quarter;
+    J(PLANT_V(n), PLANT_V(n)) = (dfx_dv - w->rho_air * w->cda_m2 * fabs(v)) / w->m_quarter;
+    J(PLANT_X(n), PLANT_V(n)) = 1.0;
 #undef J
     return 0;
 }
@@ -472,8 +489,8 @@ int plant_model_create(struct plant_model **out, enum plant_structure s,
     }
     double *y = N_VGetArrayPointer(m->y);
     memset(y, 0, sizeof(double) * (size_t)m->n);
-    y[2 * m->ndof] = v0_mps / w->r_t;  /* rolling without slip */
-    y[2 * m->ndof + 1] = v0_mps;
+    y[PLANT_OMEGA(m->ndof)] = v0_mps / w->r_t;  /* rolling without slip */
+    y[PLANT_V(m->ndof)] = v0_mps;
 
     m->cvode = CVodeCreate(CV_BDF, m->sunctx);
     if (!m->cvode) {
@@ -500,12 +517,12 @@ int plant_model_create(struct plant_model **out, enum plant_structure s,
         }
         double *a = N_VGetArrayPointer(atol);
         for (int j = 0; j < m->ndof; j++) {
-            a[j] = p->atol_m;
-            a[m->ndof + j] = 100.0 * p->atol_m;
+            a[PLANT_Z(j)] = p->atol_m;
+            a[PLANT_ZDOT(m->ndof, j)] = 100.0 * p->atol_m;
         }
-        a[2 * m->ndof] = 100.0 * p->atol_m / w->r_t;
-        a[2 * m->ndof + 1] = 100.0 * p->atol_m;
-        a[2 * m->ndof + 2] = 100.0 * p->atol_m;
+        a[PLANT_OMEGA(m->ndof)] = 100.0 * p->atol_m / w->r_t;
+        a[PLANT_V(m->ndof)] = 100.0 * p->atol_m;
+        a[PLANT_X(m->ndof)] = 100.0 * p->atol_m;
         flag = CVodeSVtolerances(m->cvode, p->rtol, atol);
         N_VDestroy(atol);
         if (cvode_check(flag, "CVodeSVtolerances", err) < 0)
@@ -563,8 +580,8 @@ int plant_model_set_vertical(struct plant_model *m, const double *z, const doubl
         if (!ives_finite(z[j]) || !ives_finite(zdot[j]))
             return ives_err_set(err, "plant: initial state of DOF %s is not finite",
                                 plant_dof_name(m->structure, j));
-        y[j] = z[j];
-        y[m->ndof + j] = zdot[j];
+        y[PLANT_Z(j)] = z[j];
+        y[PLANT_ZDOT(m->ndof, j)] = zdot[j];
     }
     return 0;
 }
@@ -577,26 +594,26 @@ static void plant_fill_record(struct plant_model *m, double t, const double *y,
     plant_derivatives(m, y, f, yd);
     const int ir = rotor_dof(m->structure), is = stator_dof(m->structure);
     rec->t_s = t;
-    rec->sma = yd[n + 0];
+    rec->sma = yd[PLANT_ZDOT(n, PS_S)]; /* zdd_s, body acceleration (PS_S = DV_S = 0) */
     if (m->structure == PLANT_PASSIVE) {
-        rec->rs = y[PS_S] - y[PS_AMS];
-        rec->td = y[PS_MR] - y[PS_T];
+        rec->rs = y[PLANT_Z(PS_S)] - y[PLANT_Z(PS_AMS)];
+        rec->td = y[PLANT_Z(PS_MR)] - y[PLANT_Z(PS_T)];
     } else {
-        rec->rs = y[DV_S] - y[DV_AX];
-        rec->td = y[DV_AX] - y[DV_T];
+        rec->rs = y[PLANT_Z(DV_S)] - y[PLANT_Z(DV_AX)];
+        rec->td = y[PLANT_Z(DV_AX)] - y[PLANT_Z(DV_T)];
     }
-    rec->ecc = y[is] - y[ir];
+    rec->ecc = y[PLANT_Z(is)] - y[PLANT_Z(ir)];
     rec->u_n = m->structure == PLANT_ASS_DVAS ? m->u_n : 0.0;
     rec->ftz_n = f->ftz_n;
     rec->fu_n = f->fu_n;
     rec->fx_n = f->fx_n;
     rec->torque_nm = f->torque_nm;
-    rec->omega_radps = y[2 * n];
-    rec->v_mps = y[2 * n + 1];
+    rec->omega_radps = y[PLANT_OMEGA(n)];
+    rec->v_mps = y[PLANT_V(n)];
     rec->zr_m = f->zr_m;
 }
 
-/* Inputs cross a process boundary later on: refuse NaN and Inf here. */
+/* Inputs may come from another process (the lab): refuse NaN and Inf here too. */
 static int plant_check_blocks(const struct ives_srm_block *srm, const struct ives_tire_block *tire,
                               struct ives_err *err)
 {
@@ -734,14 +751,14 @@ void plant_output(const struct plant_model *m, struct ives_plant_state *out)
     const int it = plant_tire_dof(m->structure);
     memset(out, 0, sizeof *out);
     out->t_ns = m->t_ns;
-    out->omega_radps = y[2 * n];
-    out->v_mps = y[2 * n + 1];
-    out->x_m = y[2 * n + 2];
-    out->z_t_m = y[it];
-    out->zdot_t_mps = y[n + it];
-    out->ecc_m = y[stator_dof(m->structure)] - y[rotor_dof(m->structure)];
+    out->omega_radps = y[PLANT_OMEGA(n)];
+    out->v_mps = y[PLANT_V(n)];
+    out->x_m = y[PLANT_X(n)];
+    out->z_t_m = y[PLANT_Z(it)];
+    out->zdot_t_mps = y[PLANT_ZDOT(n, it)];
+    out->ecc_m = y[PLANT_Z(stator_dof(m->structure))] - y[PLANT_Z(rotor_dof(m->structure))];
     if (m->structure != PLANT_PASSIVE) {
-        const double *z = y, *zd = y + n;
+        const double *z = &y[PLANT_Z(0)], *zd = &y[PLANT_ZDOT(n, 0)];
         out->x22[0] = zd[DV_S];
         out->x22[1] = zd[DV_MR];
         out->x22[2] = zd[DV_MS];
@@ -758,8 +775,8 @@ void plant_vertical_state(const struct plant_model *m, double *z, double *zdot)
 {
     const double *y = N_VGetArrayPointer(m->y);
     for (int j = 0; j < m->ndof; j++) {
-        z[j] = y[j];
-        zdot[j] = y[m->ndof + j];
+        z[j] = y[PLANT_Z(j)];
+        zdot[j] = y[PLANT_ZDOT(m->ndof, j)];
     }
 }
 

@@ -2,8 +2,8 @@
  * ives-recorder: subscribes to every topic of a lab run. It writes one CSV
  * per topic (--out DIR/topics/), rebuilds each run's plant records from the
  * plant_state samples and writes the same tables, results JSON (--json) and
- * --out files as ives-sim (sim_report.c), and counts the samples lost or late
- * on each topic from their sequence numbers.
+ * --out files as ives-sim (common/scenario/ives_report.c), and counts the
+ * samples lost or late on each topic from their sequence numbers.
  *
  * It takes the samples in stamp order, topic by topic, so its own queues hold
  * about one step's worth; what it has not taken yet waits in the DDS reader

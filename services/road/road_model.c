@@ -26,7 +26,6 @@
 
 #include "ives_array.h"
 
-#define ROAD_TWO_PI 6.283185307179586476925286766559
 #define ROAD_N0_CPM 0.1
 #define ROAD_ISO_CLASSES 8
 /* Samples added beyond each end of the requested range: Catmull-Rom reads one
@@ -110,8 +109,8 @@ static void road_xoshiro_seed(struct road_xoshiro *g, int seed)
 static double road_phase(struct road_xoshiro *g)
 {
     double u = (double)(road_xoshiro_next(g) >> 11) * 0x1.0p-53;
-    double phi = u * ROAD_TWO_PI;
-    return phi < ROAD_TWO_PI ? phi : 0.0;
+    double phi = u * (2.0 * M_PI);
+    return phi < 2.0 * M_PI ? phi : 0.0;
 }
 
 /* ---------- ISO 8608 ---------- */
@@ -278,7 +277,7 @@ static int road_iso_build(struct road_model *m, struct ives_err *err)
     double *step_c = buf + 2 * padded;
     double *step_s = buf + 3 * padded;
     for (int k = 0; k < count; k++) {
-        double d = ROAD_TWO_PI * m->harm_n_cpm[k] * dx;
+        double d = 2.0 * M_PI * m->harm_n_cpm[k] * dx;
         step_c[k] = cos(d);
         step_s[k] = sin(d);
     }
@@ -286,7 +285,7 @@ static int road_iso_build(struct road_model *m, struct ives_err *err)
     for (long long j0 = 0; j0 < n_grid; j0 += ROAD_RESEED_SAMPLES) {
         double x0 = (double)(i_lo + j0) * dx;
         for (int k = 0; k < count; k++) {
-            double theta = ROAD_TWO_PI * m->harm_n_cpm[k] * x0 + m->harm_phase_rad[k];
+            double theta = 2.0 * M_PI * m->harm_n_cpm[k] * x0 + m->harm_phase_rad[k];
             rs[k] = m->harm_amp_m[k] * sin(theta);
             rc[k] = m->harm_amp_m[k] * cos(theta);
         }
@@ -559,12 +558,12 @@ static int road_elevation_raw(const struct road_model *m, double x_m, double *z_
         break;
     case ROAD_PROFILE_SINE:
         *z_m = m->p.sine_amplitude_m *
-               sin(ROAD_TWO_PI * m->p.sine_frequency_hz * x_m / m->speed_mps);
+               sin(2.0 * M_PI * m->p.sine_frequency_hz * x_m / m->speed_mps);
         break;
     case ROAD_PROFILE_BUMP: {
         double u = x_m - m->p.bump_start_m;
         if (u >= 0.0 && u <= m->p.bump_length_m)
-            *z_m = m->p.bump_height_m * sin(0.5 * ROAD_TWO_PI * u / m->p.bump_length_m);
+            *z_m = m->p.bump_height_m * sin(M_PI * u / m->p.bump_length_m);
         else
             *z_m = 0.0;
         break;
@@ -595,12 +594,6 @@ int road_elevation(const struct road_model *m, double x_m, double *z_m, struct i
 double road_level_offset(const struct road_model *m)
 {
     return m->level_m;
-}
-
-void road_range(const struct road_model *m, double *x_min_m, double *x_max_m)
-{
-    *x_min_m = m->x_min_m;
-    *x_max_m = m->x_max_m;
 }
 
 int road_iso_harmonic(const struct road_model *m, int k, double *n_cpm,

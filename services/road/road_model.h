@@ -47,9 +47,6 @@ int road_elevation(const struct road_model *m, double x_m, double *z_m, struct i
 /* The constant subtracted by that levelling: the profile's own value at 0, m. */
 double road_level_offset(const struct road_model *m);
 
-/* Range the model was built for. */
-void road_range(const struct road_model *m, double *x_min_m, double *x_max_m);
-
 /* Harmonic k (0 .. harmonics-1) of an iso profile: spatial frequency n_k,
  * amplitude sqrt(2 G_d(n_k) dn) and phase phi_k, so that callers (and tests)
  * can evaluate eq. 11 independently. Fails for other profiles. */

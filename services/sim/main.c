@@ -63,25 +63,15 @@ int main(int argc, char **argv)
     if (o.jobs < 1)
         o.jobs = 1;
     struct ives_args args;
-    struct ives_err err = {{0}};
-    switch (ives_args_parse(&args, argc, argv, true, sim_parse_opt, &o, &err)) {
-    case IVES_ARGS_HELP:
-        usage(stdout);
-        return 0;
-    case IVES_ARGS_BAD:
-        fprintf(stderr, "ives-sim: %s\n", err.msg);
-        usage(stderr);
-        return 2;
-    case IVES_ARGS_OK:
-        break;
-    }
+    int rc = ives_args_main(&args, argc, argv, "ives-sim", true, sim_parse_opt, &o, usage);
+    if (rc >= 0)
+        return rc;
     const char *json = o.json, *outdir = o.outdir;
 
-    int rc = 1;
+    rc = 1;
+    struct ives_err err = {{0}};
     struct ives_scenario s;
-    int loaded = ives_args_load_scenario(&args, &s, &err);
-    ives_args_free(&args);
-    if (loaded < 0) {
+    if (ives_args_load_scenario(&args, &s, &err) < 0) {
         fprintf(stderr, "ives-sim: %s\n", err.msg);
         return 1;
     }

@@ -23,11 +23,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define SRM_PI 3.14159265358979323846
-#define SRM_DEG (SRM_PI / 180.0)
-#define SRM_PITCH_RAD (SRM_PI / 3.0)     /* rotor pole pitch, 60 deg: one electrical period */
-#define SRM_ALIGNED_RAD (SRM_PI / 6.0)   /* 30 deg */
-#define SRM_SHIFT_RAD (SRM_PI / 12.0)    /* 15 deg between consecutive phases */
+#define SRM_DEG (M_PI / 180.0)
+#define SRM_PITCH_RAD (M_PI / 3.0)   /* rotor pole pitch, 60 deg: one electrical period */
+#define SRM_ALIGNED_RAD (M_PI / 6.0) /* 30 deg */
+#define SRM_SHIFT_RAD (M_PI / 12.0)  /* 15 deg between consecutive phases */
 /* The chopper and the dwell test decide once per internal step; beyond this
  * rotation per step the commutation angles are no longer resolved. */
 #define SRM_MAX_ROT_PER_STEP_RAD (0.5 * SRM_DEG)
@@ -688,7 +687,7 @@ int srm_torque_stats(const struct srm_params *p, double omega_radps,
         return ives_err_set(err, "srm_torque_stats: omega = %g rad/s turns the rotor more than "
                             "0.5 deg per internal step srm.dt_us = %g us", omega_radps, q.dt_us);
     double h = q.dt_us * 1e-6;
-    double rev_s = 2.0 * SRM_PI / omega_radps;
+    double rev_s = 2.0 * M_PI / omega_radps;
     long long n_settle = (long long)ceil(rev_s / h);
     long long n_meas = llround(revolutions * rev_s / h);
     if (n_settle + n_meas > SRM_MAX_STATS_STEPS)

@@ -70,22 +70,12 @@ int main(int argc, char **argv)
 {
     int revs = 3;
     struct ives_args args;
+    int rc = ives_args_main(&args, argc, argv, "ives-srm-sweep", false, sweep_parse_opt, &revs, sweep_usage);
+    if (rc >= 0)
+        return rc;
     struct ives_err err = { { 0 } };
-    switch (ives_args_parse(&args, argc, argv, false, sweep_parse_opt, &revs, &err)) {
-    case IVES_ARGS_HELP:
-        sweep_usage(stdout);
-        return 0;
-    case IVES_ARGS_BAD:
-        fprintf(stderr, "ives-srm-sweep: %s\n", err.msg);
-        sweep_usage(stderr);
-        return 2;
-    case IVES_ARGS_OK:
-        break;
-    }
     struct ives_scenario sc;
-    int loaded = ives_args_load_scenario(&args, &sc, &err);
-    ives_args_free(&args);
-    if (loaded < 0) {
+    if (ives_args_load_scenario(&args, &sc, &err) < 0) {
         fprintf(stderr, "ives-srm-sweep: %s\n", err.msg);
         return 1;
     }

@@ -374,70 +374,72 @@ static void lmi_add_outer(const struct lmi_term *t, int br, int bc, int pr, int 
     }
 }
 
-int lmi_term(struct lmi_problem *p, int lmi, int bi, int bj, const double *l, int l_rows,
-             int l_cols, int var, bool transpose, const double *r, int r_rows, int r_cols,
-             double scale, bool symmetrise, struct ives_err *err)
+int lmi_term(struct lmi_problem *p, int lmi, int bi, int bj, const struct lmi_operand *op,
+             struct ives_err *err)
 {
     if (!p)
         return ives_err_set(err, "lmi: term: problem is NULL");
-    if (lmi_check_lmi(p, lmi, "term", err) || lmi_check_var(p, var, "term", err))
+    if (!op)
+        return ives_err_set(err, "lmi: term: operand is NULL");
+    if (lmi_check_lmi(p, lmi, "term", err) || lmi_check_var(p, op->var, "term", err))
         return -1;
     struct lmi_lmi *m = &p->lmis[lmi];
     if (lmi_check_block(m, lmi, bi, bj, "term", err))
         return -1;
-    const struct lmi_var *v = &p->vars[var];
+    const struct lmi_var *v = &p->vars[op->var];
+    const struct lmi_factor *l = &op->l, *r = &op->r;
     int br = m->size[bi], bc = m->size[bj], pr, pc;
-    lmi_op_dims(v, transpose, &pr, &pc);
-    const char *vt = transpose ? "^T" : "";
-    if (!ives_finite(scale))
+    lmi_op_dims(v, op->transpose, &pr, &pc);
+    const char *vt = op->transpose ? "^T" : "";
+    if (!ives_finite(op->scale))
         return ives_err_set(err, "lmi: term on '%s' in LMI %d block (%d,%d): scale is %g",
-                            v->name, lmi, bi, bj, scale);
-    if (l) {
-        if (l_rows != br || l_cols != pr)
+                            v->name, lmi, bi, bj, op->scale);
+    if (l->m) {
+        if (l->rows != br || l->cols != pr)
             return ives_err_set(err,
                                 "lmi: term on '%s%s' in LMI %d block (%d,%d): L is %d x %d, "
                                 "needs %d x %d (block rows x op(V) rows)",
-                                v->name, vt, lmi, bi, bj, l_rows, l_cols, br, pr);
-        long bad = lmi_first_nonfinite(l, (size_t)br * (size_t)pr);
+                                v->name, vt, lmi, bi, bj, l->rows, l->cols, br, pr);
+        long bad = lmi_first_nonfinite(l->m, (size_t)br * (size_t)pr);
         if (bad >= 0)
             return ives_err_set(err, "lmi: term on '%s' in LMI %d block (%d,%d): L[%ld][%ld] is %g",
-                                v->name, lmi, bi, bj, bad / pr, bad % pr, l[bad]);
-    } else if (br != pr || !((l_rows == 0 && l_cols == 0) || (l_rows == br && l_cols == pr))) {
+                                v->name, lmi, bi, bj, bad / pr, bad % pr, l->m[bad]);
+    } else if (br != pr || !((l->rows == 0 && l->cols == 0) || (l->rows == br && l->cols == pr))) {
         return ives_err_set(err,
                             "lmi: term on '%s%s' in LMI %d block (%d,%d): L = identity needs "
                             "block rows %d == op(V) rows %d (L size given %d x %d)",
-                            v->name, vt, lmi, bi, bj, br, pr, l_rows, l_cols);
+                            v->name, vt, lmi, bi, bj, br, pr, l->rows, l->cols);
     }
-    if (r) {
-        if (r_rows != pc || r_cols != bc)
+    if (r->m) {
+        if (r->rows != pc || r->cols != bc)
             return ives_err_set(err,
                                 "lmi: term on '%s%s' in LMI %d block (%d,%d): R is %d x %d, "
                                 "needs %d x %d (op(V) cols x block cols)",
-                                v->name, vt, lmi, bi, bj, r_rows, r_cols, pc, bc);
-        long bad = lmi_first_nonfinite(r, (size_t)pc * (size_t)bc);
+                                v->name, vt, lmi, bi, bj, r->rows, r->cols, pc, bc);
+        long bad = lmi_first_nonfinite(r->m, (size_t)pc * (size_t)bc);
         if (bad >= 0)
             return ives_err_set(err, "lmi: term on '%s' in LMI %d block (%d,%d): R[%ld][%ld] is %g",
-                                v->name, lmi, bi, bj, bad / bc, bad % bc, r[bad]);
-    } else if (pc != bc || !((r_rows == 0 && r_cols == 0) || (r_rows == pc && r_cols == bc))) {
+                                v->name, lmi, bi, bj, bad / bc, bad % bc, r->m[bad]);
+    } else if (pc != bc || !((r->rows == 0 && r->cols == 0) || (r->rows == pc && r->cols == bc))) {
         return ives_err_set(err,
                             "lmi: term on '%s%s' in LMI %d block (%d,%d): R = identity needs "
                             "op(V) cols %d == block cols %d (R size given %d x %d)",
-                            v->name, vt, lmi, bi, bj, pc, bc, r_rows, r_cols);
+                            v->name, vt, lmi, bi, bj, pc, bc, r->rows, r->cols);
     }
 
-    struct lmi_term t = {.bi = bi, .bj = bj, .var = var, .transpose = transpose,
-                         .symmetrise = symmetrise && bi == bj, .scale = scale};
-    if (l) {
+    struct lmi_term t = {.bi = bi, .bj = bj, .var = op->var, .transpose = op->transpose,
+                         .symmetrise = op->symmetrise && bi == bj, .scale = op->scale};
+    if (l->m) {
         t.l = malloc((size_t)br * (size_t)pr * sizeof *t.l);
         if (!t.l)
             return ives_err_set(err, "lmi: term: out of memory");
-        memcpy(t.l, l, (size_t)br * (size_t)pr * sizeof *t.l);
+        memcpy(t.l, l->m, (size_t)br * (size_t)pr * sizeof *t.l);
     }
-    if (r) {
+    if (r->m) {
         t.r = malloc((size_t)pc * (size_t)bc * sizeof *t.r);
         if (!t.r)
             goto out_free_l;
-        memcpy(t.r, r, (size_t)pc * (size_t)bc * sizeof *t.r);
+        memcpy(t.r, r->m, (size_t)pc * (size_t)bc * sizeof *t.r);
     }
 
     /* A diagonal-block term used as is must be symmetric for every value of
@@ -450,7 +452,7 @@ int lmi_term(struct lmi_problem *p, int lmi, int bi, int bj, const double *l, in
             goto out_free_r;
         for (int s = 0; s < v->nscalar; s++) {
             int pairs[2][2];
-            int np = lmi_scalar_pairs(v, s, transpose, pairs);
+            int np = lmi_scalar_pairs(v, s, op->transpose, pairs);
             memset(mm, 0, (size_t)br * (size_t)br * sizeof *mm);
             for (int q = 0; q < np; q++)
                 lmi_add_outer(&t, br, br, pr, pairs[q][0], pairs[q][1], mm);
@@ -503,7 +505,8 @@ int lmi_term_eye(struct lmi_problem *p, int lmi, int bi, int var, double scale,
     /* scale v I = sum_i e_i v e_i^T */
     for (int i = 0; i < n; i++) {
         e[i] = 1.0;
-        if (lmi_term(p, lmi, bi, bi, e, n, 1, var, false, e, 1, n, scale, false, err)) {
+        struct lmi_operand op = {.l = {e, n, 1}, .var = var, .r = {e, 1, n}, .scale = scale};
+        if (lmi_term(p, lmi, bi, bi, &op, err)) {
             free(e);
             return -1;
         }

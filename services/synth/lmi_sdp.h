@@ -43,19 +43,38 @@ int lmi_objective(struct lmi_problem *p, int var, const double *c, double coef, 
 int lmi_new(struct lmi_problem *p, int nblocks, const int *block_sizes, double margin,
             struct ives_err *err);
 
+/* A constant factor of a term: rows x cols, row-major. m == NULL means the
+ * identity; rows/cols may then be 0 (taken from the variable and block) or
+ * must match them, so a caller can still state the size it expects. */
+struct lmi_factor {
+    const double *m;
+    int rows, cols;
+};
+
+/* One term scale * L * op(V) * R, op(V) = V or V^T: a struct rather than
+ * positional arguments so call sites name each part (the two factors and the
+ * flags are otherwise easy to swap unnoticed). */
+struct lmi_operand {
+    struct lmi_factor l; /* block rows x op(V) rows */
+    int var;
+    bool transpose;      /* op(V) = V^T */
+    struct lmi_factor r; /* op(V) cols x block cols */
+    double scale;
+    bool symmetrise;     /* bi == bj only: add the term plus its transpose */
+};
+
 /*
- * Adds scale * L * op(V) * R to block (bi, bj) of LMI `lmi` (and, for bi != bj,
- * its transpose to block (bj, bi); for bi == bj, the term plus its transpose
- * when `symmetrise` is true, e.g. sym(A X) = A X + X A^T). op(V) = V or V^T.
+ * Adds op->scale * L * op(V) * R to block (bi, bj) of LMI `lmi` (and, for
+ * bi != bj, its transpose to block (bj, bi); for bi == bj, the term plus its
+ * transpose when op->symmetrise is true, e.g. sym(A X) = A X + X A^T).
  * L is (block_rows x op(V) rows), R is (op(V) cols x block_cols), row-major;
- * L == NULL or R == NULL means the identity (sizes must then agree; its
- * l_rows/l_cols, r_rows/r_cols may then be 0). `symmetrise` is ignored for
- * bi != bj (the mirror is always added). A bi == bj term without
- * `symmetrise` must be symmetric for every value of V (checked).
+ * l.m == NULL or r.m == NULL means the identity (sizes must then agree; that
+ * factor's rows/cols may then be 0). `symmetrise` is ignored for bi != bj
+ * (the mirror is always added). A bi == bj term without `symmetrise` must be
+ * symmetric for every value of V (checked). The factors are copied.
  */
-int lmi_term(struct lmi_problem *p, int lmi, int bi, int bj, const double *l, int l_rows, int l_cols,
-             int var, bool transpose, const double *r, int r_rows, int r_cols, double scale,
-             bool symmetrise, struct ives_err *err);
+int lmi_term(struct lmi_problem *p, int lmi, int bi, int bj, const struct lmi_operand *op,
+             struct ives_err *err);
 
 /* Adds scale * v * I to the diagonal block bi, v a 1 x 1 variable (e.g.
  * -gamma I with scale -1): one identity-selecting lmi_term per row. */

@@ -38,8 +38,6 @@ static const double loop_cluster_offsets[] = {
  * largest sample are refined (a sharper peak can hide between samples). */
 #define LOOP_PEAK_CANDIDATE_FRACTION 0.5
 
-static const double loop_two_pi = 6.283185307179586476925286766559;
-
 /* ------------------------------------------------------------ validation */
 
 static int loop_check_array(const double *v, int rows, int cols, const char *name,
@@ -308,11 +306,11 @@ static double loop_crossover_delay(const struct loop_system *s, double w)
     double complex l;
     if (loop_gain_eval(s, w, &l) != 0)
         return INFINITY;
-    double phi = fmod(carg(l) + 0.5 * loop_two_pi, loop_two_pi);
+    double phi = fmod(carg(l) + M_PI, 2.0 * M_PI);
     if (phi < 0.0)
-        phi += loop_two_pi;
-    if (phi >= loop_two_pi)
-        phi -= loop_two_pi;
+        phi += 2.0 * M_PI;
+    if (phi >= 2.0 * M_PI)
+        phi -= 2.0 * M_PI;
     return phi / w;
 }
 
@@ -341,7 +339,7 @@ static void loop_delay_margin(const struct loop_system *s, const double *w, int 
             r->n_crossovers++;
             if (tau < r->delay_margin_s) {
                 r->delay_margin_s = tau;
-                r->crossover_hz = wc / loop_two_pi;
+                r->crossover_hz = wc / (2.0 * M_PI);
             }
         }
         f_prev = f_next;
@@ -433,7 +431,7 @@ static int loop_hinf(const struct loop_system *s, const double *acl, const doubl
             loop_refine_peak(s, acl, ccl, a, b, &best_w, &best_g);
     }
     r->hinf_norm = best_g;
-    r->hinf_peak_hz = best_w / loop_two_pi;
+    r->hinf_peak_hz = best_w / (2.0 * M_PI);
     free(g);
     free(w);
     return 0;
@@ -459,7 +457,7 @@ int loop_analyse(const struct loop_system *s, double f_min_hz, double f_max_hz,
                             "with 0 < f_min_hz < f_max_hz",
                             f_min_hz, f_max_hz);
     int n = s->n;
-    double w_lo = loop_two_pi * f_min_hz, w_hi = loop_two_pi * f_max_hz;
+    double w_lo = 2.0 * M_PI * f_min_hz, w_hi = 2.0 * M_PI * f_max_hz;
 
     *r = (struct loop_report){
         .closed_loop_stable = false,
@@ -506,7 +504,7 @@ int loop_analyse(const struct loop_system *s, double f_min_hz, double f_max_hz,
         if (w_bound > w_search)
             w_search = w_bound;
     }
-    r->search_f_max_hz = w_search > w_hi ? w_search / loop_two_pi : f_max_hz;
+    r->search_f_max_hz = w_search > w_hi ? w_search / (2.0 * M_PI) : f_max_hz;
 
     /* grid points around the open-loop poles (resonances of |L|) and the
      * zeros of L (anti-resonances), which the log grid alone can step over */

@@ -409,18 +409,9 @@ int main(int argc, char **argv)
 {
     struct synth_opts o = {0};
     struct ives_args args;
-    struct ives_err err;
-    switch (ives_args_parse(&args, argc, argv, false, synth_parse_opt, &o, &err)) {
-    case IVES_ARGS_HELP:
-        synth_usage(stdout);
-        return 0;
-    case IVES_ARGS_BAD:
-        fprintf(stderr, "ives-synth: %s\n", err.msg);
-        synth_usage(stderr);
-        return 2;
-    case IVES_ARGS_OK:
-        break;
-    }
+    int rc = ives_args_main(&args, argc, argv, "ives-synth", false, synth_parse_opt, &o, synth_usage);
+    if (rc >= 0)
+        return rc;
     const char *bad = !o.check && !args.scenario ? "a synthesis needs SCENARIO.ini"
                     : o.json && !o.check         ? "--json goes with --check"
                     : o.outdir && o.check        ? "--out goes with a synthesis, not with --check"
@@ -431,15 +422,14 @@ int main(int argc, char **argv)
         ives_args_free(&args);
         return 2;
     }
+    struct ives_err err;
     struct ives_scenario s;
-    int loaded = ives_args_load_scenario(&args, &s, &err);
     const char *scenario = args.scenario;
-    ives_args_free(&args);
-    if (loaded < 0) {
+    if (ives_args_load_scenario(&args, &s, &err) < 0) {
         fprintf(stderr, "ives-synth: %s\n", err.msg);
         return 1;
     }
-    int rc = o.check ? synth_check(&s, o.check, o.json) : synth_run(&s, o.outdir, scenario);
+    rc = o.check ? synth_check(&s, o.check, o.json) : synth_run(&s, o.outdir, scenario);
     ives_scenario_free(&s);
     return rc;
 }

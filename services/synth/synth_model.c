@@ -294,14 +294,21 @@ static int synth_mul(const double *a, int ar, int ac, const double *b, int bc, d
     return 0;
 }
 
-/* scale * L X R (+ transpose when symmetrise); L: lr x NC or NULL (identity), R: NC x rc or NULL. */
-static int synth_term_x(struct lmi_problem *p, int l, int bi, int bj, const double *lm, int lr,
-                        const struct synth_vars *v, const double *rm, int rc, double scale, bool symmetrise,
-                        const struct synth_scaled *sc, struct ives_err *err)
+/* op on the full X (NC x NC) in balanced coordinates: scale * L X R (+ its
+ * transpose when symmetrise), L lr x NC, R NC x rc, either may be the
+ * identity. op->var and op->transpose are not read: X is symmetric, and its
+ * variables depend on the step (X, or X11 and x22 for X = blkdiag(X11, x22),
+ * i.e. L E1 X11 E1^T R + L e10 x22 e10^T R). */
+static int synth_term_x(struct lmi_problem *p, int l, int bi, int bj, const struct lmi_operand *op,
+                        const struct synth_vars *v, const struct synth_scaled *sc, struct ives_err *err)
 {
+    struct lmi_operand o = *op;
+    o.var = v->x11;
+    o.transpose = false;
     if (!sc->structured)
-        return lmi_term(p, l, bi, bj, lm, lm ? lr : NC, NC, v->x11, false, rm, NC, rm ? rc : NC, scale,
-                        symmetrise, err);
+        return lmi_term(p, l, bi, bj, &o, err);
+    const double *lm = op->l.m, *rm = op->r.m;
+    int lr = lm ? op->l.rows : NC, rc = rm ? op->r.cols : NC;
     double le1[NC * N], e1tr[N * NC * 2 > N * SYNTH_NZ2 ? N * NC : N * SYNTH_NZ2];
     double le10[NC], e10tr[NC];
     if (lm) {
@@ -311,7 +318,6 @@ static int synth_term_x(struct lmi_problem *p, int l, int bi, int bj, const doub
     } else {
         memcpy(le1, sc->e1, sizeof(double) * NC * N);
         memcpy(le10, sc->e10, sizeof(double) * NC);
-        lr = NC;
     }
     if (rm) {
         synth_mul(sc->e1t, N, NC, rm, rc, e1tr);
@@ -320,46 +326,53 @@ static int synth_term_x(struct lmi_problem *p, int l, int bi, int bj, const doub
     } else {
         memcpy(e1tr, sc->e1t, sizeof(double) * N * NC);
         memcpy(e10tr, sc->e10, sizeof(double) * NC);
-        rc = NC;
     }
-    if (lmi_term(p, l, bi, bj, le1, lr, N, v->x11, false, e1tr, N, rc, scale, symmetrise, err) < 0 ||
-        lmi_term(p, l, bi, bj, le10, lr, 1, v->x22, false, e10tr, 1, rc, scale, symmetrise, err) < 0)
+    o.l = (struct lmi_factor){le1, lr, N};
+    o.r = (struct lmi_factor){e1tr, N, rc};
+    if (lmi_term(p, l, bi, bj, &o, err) < 0)
+        return -1;
+    o.var = v->x22;
+    o.l = (struct lmi_factor){le10, lr, 1};
+    o.r = (struct lmi_factor){e10tr, 1, rc};
+    if (lmi_term(p, l, bi, bj, &o, err) < 0)
         return -1;
     return 0;
 }
 
-/* scale * L W R, W = [W1, 0] (1 x NC); transpose: L W^T R. */
-static int synth_term_w(struct lmi_problem *p, int l, int bi, int bj, const double *lm, int lr, int lc,
-                        const struct synth_vars *v, bool transpose, const double *rm, int rr, int rc,
-                        double scale, bool symmetrise, const struct synth_scaled *sc, struct ives_err *err)
+/* op on the full W = [W1, 0] (1 x NC) in balanced coordinates: scale * L W R,
+ * L lr x 1, R NC x rc or the identity; transpose: scale * L W^T R, L lr x NC
+ * or the identity, R 1 x rc. op->var is not read (W, or W1). */
+static int synth_term_w(struct lmi_problem *p, int l, int bi, int bj, const struct lmi_operand *op,
+                        const struct synth_vars *v, const struct synth_scaled *sc, struct ives_err *err)
 {
-    if (!sc->structured) {
-        (void)rr;
-        return lmi_term(p, l, bi, bj, lm, lm ? lr : (transpose ? NC : lr), transpose ? NC : lc, v->w1, transpose,
-                        rm, transpose ? 1 : NC, rm ? rc : NC, scale, symmetrise, err);
-    }
-    if (!transpose) {
+    struct lmi_operand o = *op;
+    o.var = v->w1;
+    if (!sc->structured)
+        return lmi_term(p, l, bi, bj, &o, err);
+    if (!op->transpose) {
         /* L (lr x 1) W1 (1 x 9) E1^T R */
         double e1tr[N * NC];
-        if (rm)
-            synth_mul(sc->e1t, N, NC, rm, rc, e1tr);
-        else {
+        int rc = NC;
+        if (op->r.m) {
+            rc = op->r.cols;
+            synth_mul(sc->e1t, N, NC, op->r.m, rc, e1tr);
+        } else {
             memcpy(e1tr, sc->e1t, sizeof e1tr);
-            rc = NC;
         }
-        return lmi_term(p, l, bi, bj, lm, lr, lc, v->w1, false, e1tr, N, rc, scale, symmetrise, err);
+        o.r = (struct lmi_factor){e1tr, N, rc};
+        return lmi_term(p, l, bi, bj, &o, err);
     }
     /* L E1 W1^T R, with L lr x NC (or identity) and R 1 x rc */
     double le1[NC * N];
-    if (lm)
-        synth_mul(lm, lr, NC, sc->e1, N, le1);
-    else {
+    int lr = NC;
+    if (op->l.m) {
+        lr = op->l.rows;
+        synth_mul(op->l.m, lr, NC, sc->e1, N, le1);
+    } else {
         memcpy(le1, sc->e1, sizeof le1);
-        lr = NC;
     }
-    (void)lc;
-    (void)rr;
-    return lmi_term(p, l, bi, bj, le1, lr, N, v->w1, true, rm, 1, rc, scale, symmetrise, err);
+    o.l = (struct lmi_factor){le1, lr, N};
+    return lmi_term(p, l, bi, bj, &o, err);
 }
 
 static int synth_make_vars(struct lmi_problem *p, const struct synth_scaled *sc, struct synth_vars *v,
@@ -450,7 +463,8 @@ static int synth_scalar_identity(struct lmi_problem *p, int lmi, int b, int n, i
     for (int i = 0; i < n; i++) {
         double e[SYNTH_NZ2 > SYNTH_NW ? SYNTH_NZ2 : SYNTH_NW] = {0};
         e[i] = 1.0;
-        if (lmi_term(p, lmi, b, b, e, n, 1, var, false, e, 1, n, scale, false, err) < 0)
+        struct lmi_operand op = {.l = {e, n, 1}, .var = var, .r = {e, 1, n}, .scale = scale};
+        if (lmi_term(p, lmi, b, b, &op, err) < 0)
             return -1;
     }
     return 0;
@@ -472,9 +486,12 @@ static int synth_constraint_z2(struct lmi_problem *p, const struct synth_scaled 
     for (int i = 0; i < SYNTH_NZ2; i++)
         for (int j = 0; j < NC; j++)
             c2t[j * SYNTH_NZ2 + i] = sc->c2[i * NC + j];
-    if (synth_term_x(p, l, 0, 0, NULL, NC, v, NULL, NC, -1.0, false, sc, err) < 0 ||
-        synth_term_x(p, l, 0, 1, NULL, NC, v, c2t, SYNTH_NZ2, 1.0, false, sc, err) < 0 ||
-        synth_term_w(p, l, 0, 1, NULL, NC, NC, v, true, sc->d2, 1, SYNTH_NZ2, 1.0, false, sc, err) < 0 ||
+    if (synth_term_x(p, l, 0, 0, &(struct lmi_operand){.scale = -1.0}, v, sc, err) < 0 ||
+        synth_term_x(p, l, 0, 1, &(struct lmi_operand){.r = {c2t, NC, SYNTH_NZ2}, .scale = 1.0},
+                     v, sc, err) < 0 ||
+        synth_term_w(p, l, 0, 1,
+                     &(struct lmi_operand){.transpose = true, .r = {sc->d2, 1, SYNTH_NZ2}, .scale = 1.0},
+                     v, sc, err) < 0 ||
         synth_scalar_identity(p, l, 1, SYNTH_NZ2, var_gamma, -1.0 / rho, err) < 0)
         return -1;
     return 0;
@@ -487,7 +504,7 @@ static int synth_positive_x(struct lmi_problem *p, const struct synth_scaled *sc
     int l = lmi_new(p, 1, sizes, margin, err);
     if (l < 0)
         return -1;
-    return synth_term_x(p, l, 0, 0, NULL, NC, v, NULL, NC, -1.0, false, sc, err);
+    return synth_term_x(p, l, 0, 0, &(struct lmi_operand){.scale = -1.0}, v, sc, err);
 }
 
 static int synth_positive(struct lmi_problem *p, int var, int n, double margin, struct ives_err *err)
@@ -496,7 +513,7 @@ static int synth_positive(struct lmi_problem *p, int var, int n, double margin, 
     int l = lmi_new(p, 1, sizes, margin, err);
     if (l < 0)
         return -1;
-    return lmi_term(p, l, 0, 0, NULL, n, n, var, false, NULL, n, n, -1.0, false, err);
+    return lmi_term(p, l, 0, 0, &(struct lmi_operand){.var = var, .scale = -1.0}, err);
 }
 
 /* Solves, checks the first n_lmi LMIs independently, and returns either the
@@ -545,11 +562,16 @@ static int synth_delay_free_step(const struct synth_design *d, const double *alp
             for (int j = 0; j < NC; j++)
                 c1t[j * SYNTH_NZ1 + i] = sc.c1[i * NC + j];
         if (l < 0 ||
-            synth_term_x(p, l, 0, 0, sc.a, NC, &v, NULL, NC, 1.0, true, &sc, err) < 0 ||
-            synth_term_w(p, l, 0, 0, sc.bu, NC, 1, &v, false, NULL, NC, NC, 1.0, true, &sc, err) < 0 ||
+            synth_term_x(p, l, 0, 0, &(struct lmi_operand){.l = {sc.a, NC, NC}, .scale = 1.0, .symmetrise = true},
+                         &v, &sc, err) < 0 ||
+            synth_term_w(p, l, 0, 0, &(struct lmi_operand){.l = {sc.bu, NC, 1}, .scale = 1.0, .symmetrise = true},
+                         &v, &sc, err) < 0 ||
             lmi_const(p, l, 0, 1, sc.bw, 1.0, err) < 0 ||
-            synth_term_x(p, l, 0, 2, NULL, NC, &v, c1t, SYNTH_NZ1, 1.0, false, &sc, err) < 0 ||
-            synth_term_w(p, l, 0, 2, NULL, NC, NC, &v, true, sc.d1, 1, SYNTH_NZ1, 1.0, false, &sc, err) < 0 ||
+            synth_term_x(p, l, 0, 2, &(struct lmi_operand){.r = {c1t, NC, SYNTH_NZ1}, .scale = 1.0},
+                         &v, &sc, err) < 0 ||
+            synth_term_w(p, l, 0, 2,
+                         &(struct lmi_operand){.transpose = true, .r = {sc.d1, 1, SYNTH_NZ1}, .scale = 1.0},
+                         &v, &sc, err) < 0 ||
             synth_scalar_identity(p, l, 1, SYNTH_NW, vg, -1.0, err) < 0 ||
             synth_scalar_identity(p, l, 2, SYNTH_NZ1, vg, -1.0, err) < 0)
             goto out_free_problem;
@@ -604,27 +626,35 @@ static int synth_delay_dependent_step(const struct synth_design *d, const double
         }
         if (l < 0 ||
             /* (1,1) sym(A X + B_u W) + R~ */
-            synth_term_x(p, l, 0, 0, sc.a, NC, &v, NULL, NC, 1.0, true, &sc, err) < 0 ||
-            synth_term_w(p, l, 0, 0, sc.bu, NC, 1, &v, false, NULL, NC, NC, 1.0, true, &sc, err) < 0 ||
-            lmi_term(p, l, 0, 0, NULL, NC, NC, vr, false, NULL, NC, NC, 1.0, false, err) < 0 ||
+            synth_term_x(p, l, 0, 0, &(struct lmi_operand){.l = {sc.a, NC, NC}, .scale = 1.0, .symmetrise = true},
+                         &v, &sc, err) < 0 ||
+            synth_term_w(p, l, 0, 0, &(struct lmi_operand){.l = {sc.bu, NC, 1}, .scale = 1.0, .symmetrise = true},
+                         &v, &sc, err) < 0 ||
+            lmi_term(p, l, 0, 0, &(struct lmi_operand){.var = vr, .scale = 1.0}, err) < 0 ||
             /* (1,3) B_w; (1,4) sqrt(tau) X A^T; (1,5) X C1^T; (1,6) sqrt(tau) B_u W */
             lmi_const(p, l, 0, 2, sc.bw, 1.0, err) < 0 ||
-            synth_term_x(p, l, 0, 3, NULL, NC, &v, sc.at, NC, st, false, &sc, err) < 0 ||
-            synth_term_x(p, l, 0, 4, NULL, NC, &v, c1t, SYNTH_NZ1, 1.0, false, &sc, err) < 0 ||
-            synth_term_w(p, l, 0, 5, sc.bu, NC, 1, &v, false, NULL, NC, NC, st, false, &sc, err) < 0 ||
+            synth_term_x(p, l, 0, 3, &(struct lmi_operand){.r = {sc.at, NC, NC}, .scale = st},
+                         &v, &sc, err) < 0 ||
+            synth_term_x(p, l, 0, 4, &(struct lmi_operand){.r = {c1t, NC, SYNTH_NZ1}, .scale = 1.0},
+                         &v, &sc, err) < 0 ||
+            synth_term_w(p, l, 0, 5, &(struct lmi_operand){.l = {sc.bu, NC, 1}, .scale = st},
+                         &v, &sc, err) < 0 ||
             /* (2,2) -R~; (2,4) sqrt(tau) W^T B_u^T; (2,5) W^T D1^T */
-            lmi_term(p, l, 1, 1, NULL, NC, NC, vr, false, NULL, NC, NC, -1.0, false, err) < 0 ||
-            synth_term_w(p, l, 1, 3, NULL, NC, NC, &v, true, but, 1, NC, st, false, &sc, err) < 0 ||
-            synth_term_w(p, l, 1, 4, NULL, NC, NC, &v, true, sc.d1, 1, SYNTH_NZ1, 1.0, false, &sc, err) < 0 ||
+            lmi_term(p, l, 1, 1, &(struct lmi_operand){.var = vr, .scale = -1.0}, err) < 0 ||
+            synth_term_w(p, l, 1, 3, &(struct lmi_operand){.transpose = true, .r = {but, 1, NC}, .scale = st},
+                         &v, &sc, err) < 0 ||
+            synth_term_w(p, l, 1, 4,
+                         &(struct lmi_operand){.transpose = true, .r = {sc.d1, 1, SYNTH_NZ1}, .scale = 1.0},
+                         &v, &sc, err) < 0 ||
             /* (3,3) -gamma I; (3,4) sqrt(tau) B_w^T */
             synth_scalar_identity(p, l, 2, SYNTH_NW, vg, -1.0, err) < 0 ||
             lmi_const(p, l, 2, 3, bwt, st, err) < 0 ||
             /* (4,4) -2 eta X + eta^2 Q~ */
-            synth_term_x(p, l, 3, 3, NULL, NC, &v, NULL, NC, -2.0 * eta, false, &sc, err) < 0 ||
-            lmi_term(p, l, 3, 3, NULL, NC, NC, vq, false, NULL, NC, NC, eta * eta, false, err) < 0 ||
+            synth_term_x(p, l, 3, 3, &(struct lmi_operand){.scale = -2.0 * eta}, &v, &sc, err) < 0 ||
+            lmi_term(p, l, 3, 3, &(struct lmi_operand){.var = vq, .scale = eta * eta}, err) < 0 ||
             /* (5,5) -gamma I (the -gamma^2 / -I pair rescaled, see docs/controller.md); (6,6) -Q~ */
             synth_scalar_identity(p, l, 4, SYNTH_NZ1, vg, -1.0, err) < 0 ||
-            lmi_term(p, l, 5, 5, NULL, NC, NC, vq, false, NULL, NC, NC, -1.0, false, err) < 0)
+            lmi_term(p, l, 5, 5, &(struct lmi_operand){.var = vq, .scale = -1.0}, err) < 0)
             goto out_free_problem;
     }
     if (synth_positive_x(p, &sc, &v, SYNTH_MARGIN, err) < 0 || synth_positive(p, vq, NC, SYNTH_MARGIN, err) < 0 ||
@@ -645,7 +675,9 @@ out_free_problem:
  * K = [W1 X11^-1, 0]: a gain on the eq. 22 state alone, with every LMI of the
  * second step satisfied (docs/controller.md).
  */
-int synth_delay_free(const struct synth_design *d, double rho, struct synth_gains *g, struct ives_err *err)
+/* Eqs. 33-34. */
+static int synth_delay_free(const struct synth_design *d, double rho, struct synth_gains *g,
+                            struct ives_err *err)
 {
     double alpha[N];
     struct synth_gains first;
@@ -654,8 +686,9 @@ int synth_delay_free(const struct synth_design *d, double rho, struct synth_gain
     return synth_delay_free_step(d, alpha, rho, g, NULL, err);
 }
 
-int synth_delay_dependent(const struct synth_design *d, double tau_max_s, double eta, double rho,
-                          struct synth_gains *g, struct ives_err *err)
+/* Eqs. 31-32 for a fixed eta, rho and tau_max. */
+static int synth_delay_dependent(const struct synth_design *d, double tau_max_s, double eta,
+                                 double rho, struct synth_gains *g, struct ives_err *err)
 {
     double alpha[N];
     struct synth_gains first;

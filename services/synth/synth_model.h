@@ -106,11 +106,4 @@ int synth_search_delay_dependent(const struct synth_design *d, const struct ives
                                  double tau_max_s, struct synth_gains *best, synth_trial_fn trial,
                                  void *user, struct ives_err *err);
 
-/* Eqs. 33-34. */
-int synth_delay_free(const struct synth_design *d, double rho, struct synth_gains *g, struct ives_err *err);
-
-/* Eqs. 31-32 for a fixed eta, rho and tau_max. */
-int synth_delay_dependent(const struct synth_design *d, double tau_max_s, double eta, double rho,
-                          struct synth_gains *g, struct ives_err *err);
-
 #endif

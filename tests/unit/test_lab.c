@@ -4,11 +4,11 @@
  * which no other service writes; that the recorder reads every topic; that
  * the visible stamp of a topic at a boundary is the latest one on its
  * publisher's grid at or before it (the exchange rule); that the last stamp
- * of each topic in a run matches the boundaries of sim_runner.c; and that an
- * arriving sample with a NaN or Inf anywhere, or too many block samples, is
- * refused with a message naming the field, while a clean one round-trips
- * exactly; and that the scenario hash follows the values and the contents of
- * the files they name. Units: ns (stamps), SI payloads.
+ * of each topic in a run matches the boundaries of services/sim/sim_runner.c;
+ * and that an arriving sample with a NaN or Inf anywhere, or too many block
+ * samples, is refused with a message naming the field, while a clean one
+ * round-trips exactly; and that the scenario hash follows the values and the
+ * contents of the files they name. Units: ns (stamps), SI payloads.
  */
 #include <math.h>
 #include <stdio.h>

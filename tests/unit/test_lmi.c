@@ -1,5 +1,5 @@
 /*
- * test_lmi: the LMI layer over CSDP (services/controller/lmi_sdp.c).
+ * test_lmi: the LMI layer over CSDP (services/synth/lmi_sdp.c).
  * Every solution is checked independently: the eigenvalues of each F from
  * lmi_evaluate (LAPACKE dsyev) must be <= -margin/2, and the optimum is
  * compared with an analytic answer - the diagonal and the general Lyapunov
@@ -134,8 +134,10 @@ static struct lmi_problem *lyapunov_problem(const double *a, int *xid)
     int l0 = lmi_new(p, 1, &n3, 1.0, &err);
     int l1 = lmi_new(p, 1, &n3, 1.0, &err);
     ok = ok && x == 0 && l0 == 0 && l1 == 1;
-    ok = ok && lmi_term(p, l0, 0, 0, at, 3, 3, x, false, NULL, 0, 0, 1.0, true, &err) == 0;
-    ok = ok && lmi_term(p, l1, 0, 0, NULL, 0, 0, x, false, NULL, 0, 0, -1.0, false, &err) == 0;
+    ok = ok && lmi_term(p, l0, 0, 0,
+                        &(struct lmi_operand){.l = {at, 3, 3}, .var = x, .scale = 1.0,
+                                              .symmetrise = true}, &err) == 0;
+    ok = ok && lmi_term(p, l1, 0, 0, &(struct lmi_operand){.var = x, .scale = -1.0}, &err) == 0;
     ok = ok && lmi_objective(p, x, NULL, 1.0, &err) == 0;
     CHECK(ok, "building the Lyapunov problem: %s", err.msg);
     *xid = x;
@@ -242,20 +244,30 @@ static double brl_gamma(int n, const double *a, const double *b, const double *c
     int l1 = lmi_new(p, 1, &n, 1e-7, &err);
     ok = ok && pv >= 0 && g >= 0 && l0 >= 0 && l1 >= 0;
     if (variant == 0) {
-        ok = ok && lmi_term(p, l0, 0, 0, at, n, n, pv, false, NULL, 0, 0, 1.0, true, &err) == 0;
-        ok = ok && lmi_term(p, l0, 0, 1, NULL, 0, 0, pv, false, b, n, 1, 1.0, false, &err) == 0;
+        ok = ok && lmi_term(p, l0, 0, 0,
+                            &(struct lmi_operand){.l = {at, n, n}, .var = pv, .scale = 1.0,
+                                                  .symmetrise = true}, &err) == 0;
+        ok = ok && lmi_term(p, l0, 0, 1,
+                            &(struct lmi_operand){.var = pv, .r = {b, n, 1}, .scale = 1.0},
+                            &err) == 0;
         ok = ok && lmi_const(p, l0, 0, 2, c, 1.0, &err) == 0; /* C^T as a column */
-        ok = ok && lmi_term(p, l0, 1, 1, NULL, 0, 0, g, false, NULL, 0, 0, -1.0, false, &err) == 0;
+        ok = ok && lmi_term(p, l0, 1, 1, &(struct lmi_operand){.var = g, .scale = -1.0}, &err) == 0;
         ok = ok && lmi_term_eye(p, l0, 2, g, -1.0, &err) == 0;
     } else {
         for (int h = 0; h < 2; h++)
-            ok = ok && lmi_term(p, l0, 0, 0, at, n, n, pv, false, NULL, 0, 0, 0.5, true, &err) == 0;
-        ok = ok && lmi_term(p, l0, 1, 0, b, 1, n, pv, false, NULL, 0, 0, 1.0, false, &err) == 0;
+            ok = ok && lmi_term(p, l0, 0, 0,
+                                &(struct lmi_operand){.l = {at, n, n}, .var = pv, .scale = 0.5,
+                                                      .symmetrise = true}, &err) == 0;
+        ok = ok && lmi_term(p, l0, 1, 0,
+                            &(struct lmi_operand){.l = {b, 1, n}, .var = pv, .scale = 1.0},
+                            &err) == 0;
         ok = ok && lmi_const(p, l0, 2, 0, c, 1.0, &err) == 0; /* C as a row */
         ok = ok && lmi_term_eye(p, l0, 1, g, -1.0, &err) == 0;
-        ok = ok && lmi_term(p, l0, 2, 2, NULL, 1, 1, g, true, NULL, 1, 1, -1.0, false, &err) == 0;
+        ok = ok && lmi_term(p, l0, 2, 2,
+                            &(struct lmi_operand){.l = {NULL, 1, 1}, .var = g, .transpose = true,
+                                                  .r = {NULL, 1, 1}, .scale = -1.0}, &err) == 0;
     }
-    ok = ok && lmi_term(p, l1, 0, 0, NULL, 0, 0, pv, false, NULL, 0, 0, -1.0, false, &err) == 0;
+    ok = ok && lmi_term(p, l1, 0, 0, &(struct lmi_operand){.var = pv, .scale = -1.0}, &err) == 0;
     ok = ok && lmi_objective(p, g, NULL, 1.0, &err) == 0;
     CHECK(ok, "building the BRL problem: %s", err.msg);
     struct lmi_result res;
@@ -314,15 +326,22 @@ static void test_state_feedback_hinf(void)
     int l1 = lmi_new(p, 1, &two, 1e-7, &err);
     ok = ok && x >= 0 && w >= 0 && g >= 0 && l0 >= 0 && l1 >= 0;
     /* sym(A X + B_u W) */
-    ok = ok && lmi_term(p, l0, 0, 0, a, 2, 2, x, false, NULL, 0, 0, 1.0, true, &err) == 0;
-    ok = ok && lmi_term(p, l0, 0, 0, bu, 2, 1, w, false, NULL, 0, 0, 1.0, true, &err) == 0;
+    ok = ok && lmi_term(p, l0, 0, 0,
+                        &(struct lmi_operand){.l = {a, 2, 2}, .var = x, .scale = 1.0,
+                                              .symmetrise = true}, &err) == 0;
+    ok = ok && lmi_term(p, l0, 0, 0,
+                        &(struct lmi_operand){.l = {bu, 2, 1}, .var = w, .scale = 1.0,
+                                              .symmetrise = true}, &err) == 0;
     ok = ok && lmi_const(p, l0, 0, 1, bw, 1.0, &err) == 0;
     /* (C X + D W)^T = X C^T + W^T D^T */
-    ok = ok && lmi_term(p, l0, 0, 2, NULL, 0, 0, x, false, czt, 2, 2, 1.0, false, &err) == 0;
-    ok = ok && lmi_term(p, l0, 0, 2, NULL, 0, 0, w, true, dzt, 1, 2, 1.0, false, &err) == 0;
+    ok = ok && lmi_term(p, l0, 0, 2,
+                        &(struct lmi_operand){.var = x, .r = {czt, 2, 2}, .scale = 1.0}, &err) == 0;
+    ok = ok && lmi_term(p, l0, 0, 2,
+                        &(struct lmi_operand){.var = w, .transpose = true, .r = {dzt, 1, 2},
+                                              .scale = 1.0}, &err) == 0;
     ok = ok && lmi_term_eye(p, l0, 1, g, -1.0, &err) == 0;
     ok = ok && lmi_term_eye(p, l0, 2, g, -1.0, &err) == 0;
-    ok = ok && lmi_term(p, l1, 0, 0, NULL, 0, 0, x, false, NULL, 0, 0, -1.0, false, &err) == 0;
+    ok = ok && lmi_term(p, l1, 0, 0, &(struct lmi_operand){.var = x, .scale = -1.0}, &err) == 0;
     /* Without a bound the optimum of this plant is a high-gain limit (X
      * tends to singular, K = W X^-1 to infinity, as is common in
      * state-feedback H-infinity); [-X, W^T; W, -kappa] <= 0, i.e.
@@ -331,8 +350,10 @@ static void test_state_feedback_hinf(void)
     int kb_sizes[2] = {2, 1};
     int l2 = lmi_new(p, 2, kb_sizes, 1e-6, &err);
     ok = ok && l2 >= 0;
-    ok = ok && lmi_term(p, l2, 0, 0, NULL, 0, 0, x, false, NULL, 0, 0, -1.0, false, &err) == 0;
-    ok = ok && lmi_term(p, l2, 0, 1, NULL, 0, 0, w, true, NULL, 0, 0, 1.0, false, &err) == 0;
+    ok = ok && lmi_term(p, l2, 0, 0, &(struct lmi_operand){.var = x, .scale = -1.0}, &err) == 0;
+    ok = ok && lmi_term(p, l2, 0, 1,
+                        &(struct lmi_operand){.var = w, .transpose = true, .scale = 1.0},
+                        &err) == 0;
     ok = ok && lmi_const(p, l2, 1, 1, &kappa, -1.0, &err) == 0;
     ok = ok && lmi_objective(p, g, NULL, 1.0, &err) == 0;
     CHECK(ok, "building the state-feedback problem: %s", err.msg);
@@ -382,9 +403,9 @@ static void test_infeasible_and_unbounded(void)
     int x = lmi_var_sym(p, 2, "X", &err);
     int l0 = lmi_new(p, 1, &two, 1.0, &err);
     int l1 = lmi_new(p, 1, &two, 1.0, &err);
-    CHECK(lmi_term(p, l0, 0, 0, NULL, 0, 0, x, false, NULL, 0, 0, -1.0, false, &err) == 0, "%s",
+    CHECK(lmi_term(p, l0, 0, 0, &(struct lmi_operand){.var = x, .scale = -1.0}, &err) == 0, "%s",
           err.msg);
-    CHECK(lmi_term(p, l1, 0, 0, NULL, 0, 0, x, false, NULL, 0, 0, 1.0, false, &err) == 0, "%s",
+    CHECK(lmi_term(p, l1, 0, 0, &(struct lmi_operand){.var = x, .scale = 1.0}, &err) == 0, "%s",
           err.msg);
     CHECK(lmi_objective(p, x, NULL, 1.0, &err) == 0, "%s", err.msg);
     CHECK(lmi_solve(p, &res, &err) == 0, "infeasible problem is not a usage error: %s", err.msg);
@@ -398,7 +419,7 @@ static void test_infeasible_and_unbounded(void)
     lmi_problem_create(&p, &err);
     x = lmi_var_sym(p, 2, "X", &err);
     l0 = lmi_new(p, 1, &two, 0.0, &err);
-    CHECK(lmi_term(p, l0, 0, 0, NULL, 0, 0, x, false, NULL, 0, 0, -1.0, false, &err) == 0, "%s",
+    CHECK(lmi_term(p, l0, 0, 0, &(struct lmi_operand){.var = x, .scale = -1.0}, &err) == 0, "%s",
           err.msg);
     CHECK(lmi_objective(p, x, NULL, -1.0, &err) == 0, "%s", err.msg);
     CHECK(lmi_solve(p, &res, &err) == 0, "unbounded problem is not a usage error: %s", err.msg);
@@ -412,7 +433,7 @@ static void test_infeasible_and_unbounded(void)
     x = lmi_var_sym(p, 1, "x", &err);
     int u = lmi_var_full(p, 1, 1, "unused", &err);
     l0 = lmi_new(p, 1, &one, 0.0, &err);
-    lmi_term(p, l0, 0, 0, NULL, 0, 0, x, false, NULL, 0, 0, -1.0, false, &err);
+    lmi_term(p, l0, 0, 0, &(struct lmi_operand){.var = x, .scale = -1.0}, &err);
     lmi_objective(p, x, NULL, 1.0, &err);
     lmi_objective(p, u, NULL, 1.0, &err);
     CHECK(lmi_solve(p, &res, &err) == 0, "%s", err.msg);
@@ -426,7 +447,7 @@ static void test_infeasible_and_unbounded(void)
     u = lmi_var_full(p, 1, 1, "unused", &err);
     l0 = lmi_new(p, 1, &one, 0.0, &err);
     double minus1 = -1.0;
-    lmi_term(p, l0, 0, 0, NULL, 0, 0, x, false, NULL, 0, 0, -1.0, false, &err);
+    lmi_term(p, l0, 0, 0, &(struct lmi_operand){.var = x, .scale = -1.0}, &err);
     lmi_const(p, l0, 0, 0, &minus1, -1.0, &err); /* 1 - x <= 0 */
     lmi_objective(p, x, NULL, 1.0, &err);
     CHECK(lmi_solve(p, &res, &err) == 0, "%s", err.msg);
@@ -460,26 +481,39 @@ static void test_api_errors(void)
     EXPECT_ERR(lmi_var_sym(p, 0, "Z", &err), "size");
     EXPECT_ERR(lmi_new(p, 0, sizes, 0.0, &err), "block");
     EXPECT_ERR(lmi_new(p, 1, sizes, NAN, &err), "margin");
-    EXPECT_ERR(lmi_term(p, l0, 0, 0, NULL, 0, 0, 7, false, NULL, 0, 0, 1.0, true, &err),
+    EXPECT_ERR(lmi_term(p, l0, 0, 0,
+                        &(struct lmi_operand){.var = 7, .scale = 1.0, .symmetrise = true}, &err),
                "variable id 7");
-    EXPECT_ERR(lmi_term(p, 3, 0, 0, NULL, 0, 0, x, false, NULL, 0, 0, 1.0, true, &err),
+    EXPECT_ERR(lmi_term(p, l0, 0, 0, NULL, &err), "operand is NULL");
+    EXPECT_ERR(lmi_term(p, 3, 0, 0,
+                        &(struct lmi_operand){.var = x, .scale = 1.0, .symmetrise = true}, &err),
                "LMI id 3");
-    EXPECT_ERR(lmi_term(p, l0, 0, 2, NULL, 0, 0, x, false, NULL, 0, 0, 1.0, true, &err),
+    EXPECT_ERR(lmi_term(p, l0, 0, 2,
+                        &(struct lmi_operand){.var = x, .scale = 1.0, .symmetrise = true}, &err),
                "block (0, 2)");
     /* X is 2x2 but block 1 is 1x1 */
-    EXPECT_ERR(lmi_term(p, l0, 1, 1, NULL, 0, 0, x, false, NULL, 0, 0, 1.0, false, &err),
+    EXPECT_ERR(lmi_term(p, l0, 1, 1, &(struct lmi_operand){.var = x, .scale = 1.0}, &err),
                "identity");
     /* L must be 2 x 2 for X in block 0 */
-    EXPECT_ERR(lmi_term(p, l0, 0, 0, col, 2, 1, x, false, NULL, 0, 0, 1.0, true, &err),
+    EXPECT_ERR(lmi_term(p, l0, 0, 0,
+                        &(struct lmi_operand){.l = {col, 2, 1}, .var = x, .scale = 1.0,
+                                              .symmetrise = true}, &err),
                "L is 2 x 1");
     /* W^T is 2x1: R must be 1 x 1 for block (0, 1) */
-    EXPECT_ERR(lmi_term(p, l0, 0, 1, NULL, 0, 0, w, true, col, 2, 1, 1.0, false, &err),
+    EXPECT_ERR(lmi_term(p, l0, 0, 1,
+                        &(struct lmi_operand){.var = w, .transpose = true, .r = {col, 2, 1},
+                                              .scale = 1.0}, &err),
                "R is 2 x 1");
-    EXPECT_ERR(lmi_term(p, l0, 0, 0, nanm, 2, 2, x, false, NULL, 0, 0, 1.0, true, &err),
+    EXPECT_ERR(lmi_term(p, l0, 0, 0,
+                        &(struct lmi_operand){.l = {nanm, 2, 2}, .var = x, .scale = 1.0,
+                                              .symmetrise = true}, &err),
                "L[0][1] is nan");
-    EXPECT_ERR(lmi_term(p, l0, 0, 0, m22, 2, 2, x, false, NULL, 0, 0, NAN, true, &err), "scale");
+    EXPECT_ERR(lmi_term(p, l0, 0, 0,
+                        &(struct lmi_operand){.l = {m22, 2, 2}, .var = x, .scale = NAN,
+                                              .symmetrise = true}, &err), "scale");
     /* A X alone on a diagonal block is not symmetric */
-    EXPECT_ERR(lmi_term(p, l0, 0, 0, m22, 2, 2, x, false, NULL, 0, 0, 1.0, false, &err),
+    EXPECT_ERR(lmi_term(p, l0, 0, 0,
+                        &(struct lmi_operand){.l = {m22, 2, 2}, .var = x, .scale = 1.0}, &err),
                "not symmetric");
     EXPECT_ERR(lmi_const(p, l0, 0, 0, nanm, 1.0, &err), "C[0][1] is nan");
     EXPECT_ERR(lmi_const(p, l0, 0, 0, m22, 1.0, &err), "not symmetric");
@@ -500,9 +534,12 @@ static void test_api_errors(void)
     double xv[4] = {1.0, 0.5, 0.5, 2.0}, wv[2] = {3.0, -1.0};
     CHECK(lmi_set_value(p, x, xv, &err) == 0, "%s", err.msg);
     CHECK(lmi_set_value(p, w, wv, &err) == 0, "%s", err.msg);
-    CHECK(lmi_term(p, l0, 0, 0, m22, 2, 2, x, false, NULL, 0, 0, 1.0, true, &err) == 0, "%s",
+    CHECK(lmi_term(p, l0, 0, 0,
+                   &(struct lmi_operand){.l = {m22, 2, 2}, .var = x, .scale = 1.0,
+                                         .symmetrise = true}, &err) == 0, "%s",
           err.msg);
-    CHECK(lmi_term(p, l0, 0, 1, NULL, 0, 0, w, true, NULL, 0, 0, 2.0, false, &err) == 0, "%s",
+    CHECK(lmi_term(p, l0, 0, 1, &(struct lmi_operand){.var = w, .transpose = true, .scale = 2.0},
+                   &err) == 0, "%s",
           err.msg);
     double f[9];
     int n = 0;
@@ -566,14 +603,18 @@ static void test_timing_150_vars(void)
         eye[k * N + k] = 1.0;
     ok = ok && lmi_const(p, big, 0, 0, eye, -cshift, &err) == 0;
     for (int i = 0; i < 3; i++) {
-        ok = ok && lmi_term(p, big, 0, 0, l[i], N, NX, xs[i], false, r[i], NX, N, 1.0, true,
-                            &err) == 0;
+        ok = ok && lmi_term(p, big, 0, 0,
+                            &(struct lmi_operand){.l = {l[i], N, NX}, .var = xs[i],
+                                                  .r = {r[i], NX, N}, .scale = 1.0,
+                                                  .symmetrise = true}, &err) == 0;
         int pos = lmi_new(p, 1, &n9, 1.0, &err);
-        ok = ok && lmi_term(p, pos, 0, 0, NULL, 0, 0, xs[i], false, NULL, 0, 0, -1.0, false,
+        ok = ok && lmi_term(p, pos, 0, 0, &(struct lmi_operand){.var = xs[i], .scale = -1.0},
                             &err) == 0;
         ok = ok && lmi_objective(p, xs[i], NULL, 1.0, &err) == 0;
     }
-    ok = ok && lmi_term(p, big, 0, 0, lw, N, 1, w, false, rw, NW, N, 1.0, true, &err) == 0;
+    ok = ok && lmi_term(p, big, 0, 0,
+                        &(struct lmi_operand){.l = {lw, N, 1}, .var = w, .r = {rw, NW, N},
+                                              .scale = 1.0, .symmetrise = true}, &err) == 0;
     CHECK(ok, "building the timing problem: %s", err.msg);
     struct timespec t0, t1;
     struct lmi_result res;

@@ -24,8 +24,6 @@
 #include "ives_test.h"
 #include "loop_analysis.h"
 
-static const double pi = 3.14159265358979323846;
-
 /* ------------------------------------------------------------- helpers */
 
 static struct loop_system first_order(double a, double k)
@@ -68,10 +66,10 @@ static double msd_margin_closed_form(double m, double k, double c, double g, dou
     double best = INFINITY;
     for (int i = 0; i < 2; i++) {
         double w = wcs[i];
-        double arg_l = pi / 2.0 - atan2(c * w, k - m * w * w);
-        double phi = fmod(arg_l + pi, 2.0 * pi);
+        double arg_l = M_PI / 2.0 - atan2(c * w, k - m * w * w);
+        double phi = fmod(arg_l + M_PI, 2.0 * M_PI);
         if (phi < 0.0)
-            phi += 2.0 * pi;
+            phi += 2.0 * M_PI;
         double tau = phi / w;
         if (tau < best) {
             best = tau;
@@ -187,15 +185,15 @@ static void test_first_order_margin(void)
         struct ives_err err = {{0}};
         CHECK(loop_analyse(&s, 1e-3, 1e3, &r, &err) == 0, "analyse a=%g k=%g: %s", a, k, err.msg);
         double wc = sqrt(k * k - a * a);
-        double tau = (pi - atan(wc / a)) / wc;
+        double tau = (M_PI - atan(wc / a)) / wc;
         CHECK(r.closed_loop_stable, "a=%g k=%g: closed loop -a-k is stable", a, k);
         CHECK_NEAR(r.max_real_eig, -(a + k), 1e-12 * (a + k), "first-order closed-loop pole");
         CHECK(r.n_crossovers == 1, "a=%g k=%g: %d crossovers, want 1", a, k, r.n_crossovers);
-        CHECK(rel_err(r.crossover_hz, wc / (2.0 * pi)) < 1e-6, "a=%g k=%g: crossover %.12g Hz vs %.12g",
-              a, k, r.crossover_hz, wc / (2.0 * pi));
+        CHECK(rel_err(r.crossover_hz, wc / (2.0 * M_PI)) < 1e-6, "a=%g k=%g: crossover %.12g Hz vs %.12g",
+              a, k, r.crossover_hz, wc / (2.0 * M_PI));
         CHECK(rel_err(r.delay_margin_s, tau) < 1e-6, "a=%g k=%g: delay margin %.12g s vs %.12g", a,
               k, r.delay_margin_s, tau);
-        CHECK_NEAR(r.gain_at_f_min, k / hypot(a, 2.0 * pi * 1e-3), 1e-9 * k / a, "|L(f_min)|");
+        CHECK_NEAR(r.gain_at_f_min, k / hypot(a, 2.0 * M_PI * 1e-3), 1e-9 * k / a, "|L(f_min)|");
     }
 
     /* crossover at 16 kHz, band to 1 kHz: |L(f_max)| > 1 extends the search */
@@ -206,8 +204,8 @@ static void test_first_order_margin(void)
         struct ives_err err = {{0}};
         CHECK(loop_analyse(&s, 1e-2, 1e3, &r, &err) == 0, "analyse: %s", err.msg);
         double wc = sqrt(k * k - a * a);
-        double tau = (pi - atan(wc / a)) / wc;
-        CHECK(r.search_f_max_hz > wc / (2.0 * pi), "search stopped at %g Hz below the crossover",
+        double tau = (M_PI - atan(wc / a)) / wc;
+        CHECK(r.search_f_max_hz > wc / (2.0 * M_PI), "search stopped at %g Hz below the crossover",
               r.search_f_max_hz);
         CHECK(r.n_crossovers == 1, "%d crossovers above the band, want 1", r.n_crossovers);
         CHECK(rel_err(r.delay_margin_s, tau) < 1e-6, "margin above band %.12g vs %.12g",
@@ -275,14 +273,14 @@ static void test_first_order_time_domain(void)
 
 static bool msd_unstable_at(const struct loop_system *s, double tau, double wn)
 {
-    double period = 2.0 * pi / wn;
+    double period = 2.0 * M_PI / wn;
     const double x0[2] = {1.0, 0.0}, scale[2] = {1.0, wn};
     return dde_growth(s, tau, period / 400.0, 60.0 * period, 2.0 * period, x0, scale) > 1.0;
 }
 
 static void test_msd_delay_margin(void)
 {
-    double m = 1.0, wn = 2.0 * pi, k = wn * wn, c = 0.4, g = 3.0;
+    double m = 1.0, wn = 2.0 * M_PI, k = wn * wn, c = 0.4, g = 3.0;
     struct loop_system s = msd_velocity_feedback(m, k, c, g);
     struct loop_report r;
     struct ives_err err = {{0}};
@@ -292,11 +290,11 @@ static void test_msd_delay_margin(void)
     CHECK(r.n_crossovers == 2, "velocity feedback g > c: %d crossovers, want 2", r.n_crossovers);
     CHECK(rel_err(r.delay_margin_s, tau_cf) < 1e-6, "MSD margin %.12g vs closed form %.12g",
           r.delay_margin_s, tau_cf);
-    CHECK(rel_err(r.crossover_hz, wc_cf / (2.0 * pi)) < 1e-6, "MSD crossover %.12g vs %.12g Hz",
-          r.crossover_hz, wc_cf / (2.0 * pi));
+    CHECK(rel_err(r.crossover_hz, wc_cf / (2.0 * M_PI)) < 1e-6, "MSD crossover %.12g vs %.12g Hz",
+          r.crossover_hz, wc_cf / (2.0 * M_PI));
 
     /* time domain: first unstable tau on a grid of period/50, then bisection */
-    double step = (2.0 * pi / wn) / 50.0, lo = 0.0, hi = NAN;
+    double step = (2.0 * M_PI / wn) / 50.0, lo = 0.0, hi = NAN;
     for (int i = 1; i <= 200; i++) {
         if (msd_unstable_at(&s, i * step, wn)) {
             hi = i * step;
@@ -325,7 +323,7 @@ static void test_msd_delay_margin(void)
  * far narrower than the 1.2 % log-grid spacing. */
 static void test_narrow_resonance(void)
 {
-    double m = 1.0, wn = 2.0 * pi * 50.0, k = wn * wn, c = 2.0 * 1e-4 * wn, g = 2.0 * c;
+    double m = 1.0, wn = 2.0 * M_PI * 50.0, k = wn * wn, c = 2.0 * 1e-4 * wn, g = 2.0 * c;
     struct loop_system s = msd_velocity_feedback(m, k, c, g);
     struct loop_report r;
     struct ives_err err = {{0}};
@@ -423,7 +421,7 @@ static void test_companion_eigs(void)
 /* Double integrator closed by K = [-w0^2, -2 zeta w0]; C + D K = [1 0]. */
 static void test_hinf_second_order(void)
 {
-    double w0 = 2.0 * pi * 3.0;
+    double w0 = 2.0 * M_PI * 3.0;
     const double zetas[] = {0.3, 0.05, 0.002, 0.9};
     for (size_t i = 0; i < sizeof zetas / sizeof zetas[0]; i++) {
         double zeta = zetas[i];
@@ -448,9 +446,9 @@ static void test_hinf_second_order(void)
             double w_peak = w0 * sqrt(1.0 - 2.0 * zeta * zeta);
             CHECK(rel_err(r.hinf_norm, peak) < 1e-4, "zeta=%g: H-inf %.12g vs %.12g", zeta,
                   r.hinf_norm, peak);
-            CHECK(rel_err(r.hinf_peak_hz, w_peak / (2.0 * pi)) < 1e-4,
+            CHECK(rel_err(r.hinf_peak_hz, w_peak / (2.0 * M_PI)) < 1e-4,
                   "zeta=%g: peak at %.12g Hz vs %.12g", zeta, r.hinf_peak_hz,
-                  w_peak / (2.0 * pi));
+                  w_peak / (2.0 * M_PI));
         } else {
             CHECK(rel_err(r.hinf_norm, 1.0 / (w0 * w0)) < 1e-9, "zeta=%g: H-inf %.12g vs DC %.12g",
                   zeta, r.hinf_norm, 1.0 / (w0 * w0));
@@ -547,7 +545,7 @@ static void test_hinf_mimo(void)
     CHECK(r.closed_loop_stable, "two-mass loop should be stable");
     double best = brute_sigma_max(&s, 0.0), best_w = 0.0;
     const int n_dense = 400000;
-    double w_lo = 2.0 * pi * f_min, w_hi = 2.0 * pi * f_max;
+    double w_lo = 2.0 * M_PI * f_min, w_hi = 2.0 * M_PI * f_max;
     for (int i = 0; i <= n_dense; i++) {
         double w = w_lo * pow(w_hi / w_lo, (double)i / n_dense);
         double g = brute_sigma_max(&s, w);
@@ -557,12 +555,12 @@ static void test_hinf_mimo(void)
         }
     }
     printf("2x2 MIMO: H-inf %.10g at %.6f Hz (loop_analyse), %.10g at %.6f Hz (dense sweep)\n",
-           r.hinf_norm, r.hinf_peak_hz, best, best_w / (2.0 * pi));
+           r.hinf_norm, r.hinf_peak_hz, best, best_w / (2.0 * M_PI));
     CHECK(rel_err(r.hinf_norm, best) < 1e-4, "MIMO H-inf %.10g vs dense %.10g", r.hinf_norm, best);
     CHECK(r.hinf_norm >= best * (1.0 - 1e-12), "refined peak %.12g below a dense sample %.12g",
           r.hinf_norm, best);
-    CHECK(rel_err(r.hinf_peak_hz, best_w / (2.0 * pi)) < 1e-3, "MIMO peak %.8g vs %.8g Hz",
-          r.hinf_peak_hz, best_w / (2.0 * pi));
+    CHECK(rel_err(r.hinf_peak_hz, best_w / (2.0 * M_PI)) < 1e-3, "MIMO peak %.8g vs %.8g Hz",
+          r.hinf_peak_hz, best_w / (2.0 * M_PI));
 }
 
 /* --------------------------------------- 6. unstable loop, validation */

@@ -18,7 +18,6 @@
 #include "ives_test.h"
 #include "road_model.h"
 
-#define TWO_PI 6.283185307179586476925286766559
 
 static double now_s(void)
 {
@@ -36,7 +35,7 @@ static void derivative_bounds(const struct road_model *m, int harmonics,
         double n, a, phi;
         if (road_iso_harmonic(m, k, &n, &a, &phi, NULL) < 0)
             return;
-        double w = TWO_PI * n;
+        double w = 2.0 * M_PI * n;
         *d2 += a * w * w;
         *d3 += a * w * w * w;
         *d4 += a * w * w * w * w;
@@ -78,7 +77,7 @@ static double eq11_direct_sum(const struct road_model *m, int harmonics, double 
         double n, a, phi;
         if (road_iso_harmonic(m, k, &n, &a, &phi, NULL) < 0)
             return NAN;
-        z += a * sin(TWO_PI * n * x + phi);
+        z += a * sin(2.0 * M_PI * n * x + phi);
     }
     return z;
 }
@@ -119,7 +118,7 @@ static void test_iso_psd(void)
     for (int j = 0; j < n; j++) {
         x[j] -= mean;
         var += x[j] * x[j];
-        double w = 0.5 - 0.5 * cos(TWO_PI * j / n);  /* periodic Hann */
+        double w = 0.5 - 0.5 * cos(2.0 * M_PI * j / n);  /* periodic Hann */
         wvar += w * w * x[j] * x[j];
         sum_w2 += w * w;
         x[j] *= w;
@@ -214,14 +213,14 @@ static void test_iso_direct_sum(void)
         CHECK(road_iso_harmonic(m, k, &n, &a, &phi, &err) == 0, "harmonic %d: %s", k, err.msg);
         CHECK_NEAR(n, p.n_min_cpm + (k + 0.5) * dn, 1e-12, "n_k");
         CHECK_NEAR(a, sqrt(2.0 * road_iso_psd(p.iso_class, n) * dn), 1e-15, "a_k");
-        CHECK(phi >= 0.0 && phi < TWO_PI, "phase %d = %g outside [0, 2 pi)", k, phi);
+        CHECK(phi >= 0.0 && phi < 2.0 * M_PI, "phase %d = %g outside [0, 2 pi)", k, phi);
         sum_a2 += 0.5 * a * a;
         mean_phi += phi / p.harmonics;
     }
     /* Midpoint rule of the 1/n^2 integral: a little below it, within 1%. */
     double sigma2 = road_iso_band_variance(p.iso_class, p.n_min_cpm, p.n_max_cpm);
     CHECK_NEAR(sum_a2 / sigma2, 1.0, 0.01, "sum a_k^2/2 / analytic band variance");
-    CHECK_NEAR(mean_phi, 0.5 * TWO_PI, 0.3, "mean phase (uniform on [0, 2 pi))");
+    CHECK_NEAR(mean_phi, M_PI, 0.3, "mean phase (uniform on [0, 2 pi))");
 
     double d2, d3, d4;
     derivative_bounds(m, p.harmonics, &d2, &d3, &d4);

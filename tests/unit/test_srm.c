@@ -15,8 +15,7 @@
 #include "ives_test.h"
 #include "srm_model.h"
 
-#define TEST_PI 3.14159265358979323846
-#define DEG (TEST_PI / 180.0)
+#define DEG (M_PI / 180.0)
 
 static struct ives_srm_block blk_a, blk_b;
 
@@ -223,7 +222,7 @@ static void test_phase_angles(void)
         CHECK_NEAR(srm_beta(k), k * 45.0 * DEG, 1e-15, "beta_k");
         for (double th = -7.0; th < 7.0; th += 0.37) {
             double a = srm_phase_angle(th, k);
-            CHECK(a >= 0.0 && a < TEST_PI / 3.0, "phase angle in [0, 60 deg): %g", a);
+            CHECK(a >= 0.0 && a < M_PI / 3.0, "phase angle in [0, 60 deg): %g", a);
         }
     }
     CHECK(isnan(srm_phase_angle(0.0, 4)), "bad phase index");
@@ -420,7 +419,7 @@ static void test_torque_stats(const struct srm_params *p)
      * convert at most 24 (W'_a - W'_u)(i_pk). */
     double ipk = p->i_max_a + p->i_band_a;
     double wmax = poly_int2(p->la_coef, ipk) - 0.5 * p->lu_h * ipk * ipk;
-    double bound = 24.0 * wmax / (2.0 * TEST_PI);
+    double bound = 24.0 * wmax / (2.0 * M_PI);
     CHECK(mean < bound, "T_mean %g below the co-energy bound %g N*m", mean, bound);
     printf("T_mean(4, 28) = %.3f N*m, T_std = %.3f N*m at %.2f rad/s (bound %.1f)\n",
            mean, sd, omega, bound);

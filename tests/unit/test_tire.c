@@ -13,7 +13,6 @@
 #include "ives_test.h"
 #include "tire_model.h"
 
-#define TEST_PI 3.14159265358979323846
 #define K_T 1.8e6
 #define R_T 0.316
 #define STATIC_LOAD (395.15 * 9.81)
@@ -32,7 +31,7 @@ static struct ives_road_window *window_new(double x0, double dx, int count)
 static void window_sine(struct ives_road_window *w, double amp, double wavelength)
 {
     for (int i = 0; i < w->count; i++)
-        w->z_m[i] = amp * sin(2.0 * TEST_PI * (w->x0_m + i * w->dx_m) / wavelength);
+        w->z_m[i] = amp * sin(2.0 * M_PI * (w->x0_m + i * w->dx_m) / wavelength);
 }
 
 static struct tire_model *make_model(int kind, double omega0)
@@ -209,7 +208,7 @@ static void test_continuity_and_liftoff(void)
     }
     const double amp = 0.004, lambda = 0.5;
     window_sine(sine, amp, lambda);
-    double slope_max = amp * 2.0 * TEST_PI / lambda;
+    double slope_max = amp * 2.0 * M_PI / lambda;
     sweep_continuity(m, flat, 0.0, 0.0, 15.0, 50.0, 0.0, "flat zdot 0");
     sweep_continuity(m, flat, 0.0, 0.3, 15.0, 50.0, 0.0, "flat zdot +0.3");
     sweep_continuity(m, flat, 0.0, -0.3, 15.0, 50.0, 0.0, "flat zdot -0.3");
@@ -360,7 +359,7 @@ static void test_frm_symmetric(void)
         /* Reaches the outermost elements (d = +-sigma_c), where the printed
          * eq. 16 angles lose their symmetry. */
         double u = (x - 0.05) / 0.02;
-        ahead->z_m[i] = fabs(u) < 1.0 ? 0.0025 * (1.0 + cos(TEST_PI * u)) : 0.0;
+        ahead->z_m[i] = fabs(u) < 1.0 ? 0.0025 * (1.0 + cos(M_PI * u)) : 0.0;
     }
     for (int i = 0; i < n; i++)
         behind->z_m[i] = ahead->z_m[n - 1 - i];
@@ -545,7 +544,7 @@ static void test_magic_formula(void)
         CHECK(fabs(an - fd) <= 1e-6 * (1.0 + fabs(an)), "dmu/dk at %g: %g vs %g", k, an, fd);
     }
     /* Peak D where C atan(phi) = pi/2: solve phi(u) = tan(pi/(2C)), u = B k. */
-    double target = tan(TEST_PI / (2.0 * p.mf_c)), lo = 0.0, hi = 100.0;
+    double target = tan(M_PI / (2.0 * p.mf_c)), lo = 0.0, hi = 100.0;
     for (int it = 0; it < 200; it++) {
         double u = 0.5 * (lo + hi);
         double phi = u - p.mf_e * (u - atan(u));
@@ -604,14 +603,14 @@ static void test_block(void)
     CHECK(tire_compute_block(m, &ref, road, t_start, dt, count, blk, &err) == 0, "%s", err.msg);
     CHECK(blk->t_ns == t_start && blk->dt_s == dt && blk->count == count, "block header");
     double zr_min = INFINITY, zr_max = -INFINITY;
-    double interp_err = amp * pow(2.0 * TEST_PI / lambda, 2) * 0.01 * 0.01 / 8.0;
+    double interp_err = amp * pow(2.0 * M_PI / lambda, 2) * 0.01 * 0.01 / 8.0;
     for (int j = 0; j < count; j++) {
         double tau = 1e-3 + j * dt;
         double x = ref.x_m + ref.v_mps * tau;
         double z = ref.z_t_m + ref.zdot_t_mps * tau;
-        CHECK(fabs(blk->zr_m[j] - amp * sin(2.0 * TEST_PI * x / lambda)) <= interp_err * 1.01 + 1e-15,
+        CHECK(fabs(blk->zr_m[j] - amp * sin(2.0 * M_PI * x / lambda)) <= interp_err * 1.01 + 1e-15,
               "sample %d: zr %g vs road %g at x %g", j, blk->zr_m[j],
-              amp * sin(2.0 * TEST_PI * x / lambda), x);
+              amp * sin(2.0 * M_PI * x / lambda), x);
         zr_min = fmin(zr_min, blk->zr_m[j]);
         zr_max = fmax(zr_max, blk->zr_m[j]);
         CHECK_NEAR(blk->z_ref_m[j], z, 1e-15, "predicted z_t");
