@@ -75,7 +75,7 @@ int main(int argc, char **argv)
             for (int i = 0; i < n; i++)
                 ives_run_result_free(&res[i]);
             double t0 = ives_clock_s();
-            if (sim_run_all(&s, road, specs, gains, res, stats, n, threads, &err) < 0) {
+            if (sim_run_all(&s, road, specs, gains, NULL, res, stats, n, threads, &err) < 0) {
                 fprintf(stderr, "ives-bench: %s\n", err.msg);
                 goto out_free_results;
             }

@@ -29,12 +29,6 @@ static int join_path(char *buf, size_t len, const char *dir, const char *stem, c
     return 0;
 }
 
-static void report_run_stem(const struct ives_run_result *r, char *buf, size_t len)
-{
-    snprintf(buf, len, "case%d_tau%gms_uemf%s", r->spec.case_no, r->spec.tau_ms,
-             r->spec.uemf ? "on" : "off");
-}
-
 static const struct ives_run_result *find_run(const struct ives_run_result *runs, int n,
                                              int case_no, double tau_ms, int uemf)
 {
@@ -197,106 +191,6 @@ out_free_json:
     return rc;
 }
 
-static int report_amplitude_spectrum(const double *y, int n, double *amp, struct ives_err *err)
-{
-    if (n < 2)
-        return ives_err_set(err, "spectrum: needs at least 2 samples");
-    double *in = fftw_malloc(sizeof(double) * (size_t)n);
-    fftw_complex *outc = fftw_malloc(sizeof(fftw_complex) * (size_t)(n / 2 + 1));
-    if (!in || !outc) {
-        fftw_free(in);
-        fftw_free(outc);
-        return ives_err_set(err, "spectrum: out of memory");
-    }
-    double mean = 0.0;
-    for (int i = 0; i < n; i++)
-        mean += y[i];
-    mean /= n;
-    for (int i = 0; i < n; i++)
-        in[i] = y[i] - mean;
-    fftw_plan plan = fftw_plan_dft_r2c_1d(n, in, outc, FFTW_ESTIMATE);
-    if (!plan) {
-        fftw_free(in);
-        fftw_free(outc);
-        return ives_err_set(err, "spectrum: FFTW could not plan a transform of %d samples", n);
-    }
-    fftw_execute(plan);
-    /* single-sided amplitude: a sine of amplitude A shows as A at its bin */
-    for (int k = 0; k <= n / 2; k++) {
-        double mag = hypot(outc[k][0], outc[k][1]) / n;
-        amp[k] = (k == 0 || (n % 2 == 0 && k == n / 2)) ? mag : 2.0 * mag;
-    }
-    fftw_destroy_plan(plan);
-    fftw_free(in);
-    fftw_free(outc);
-    return n / 2 + 1;
-}
-
-static int write_run_csv(const char *dir, const struct ives_run_result *r, struct ives_err *err)
-{
-    char stem[128], path[CFG_PATH_MAX + 160];
-    report_run_stem(r, stem, sizeof stem);
-    if (join_path(path, sizeof path, dir, stem, ".csv", err) < 0)
-        return -1;
-    FILE *fp = fopen(path, "w");
-    if (!fp)
-        return ives_err_set(err, "%s: cannot write: %s", path, strerror(errno));
-    fprintf(fp, "t_s,sma_mps2,rs_m,td_m,ecc_m,u_n,ftz_n,fu_n,fx_n,torque_nm,omega_radps,v_mps,zr_m\n");
-    for (size_t i = 0; i < r->n_rec; i++) {
-        const struct ives_plant_record *p = &r->rec[i];
-        fprintf(fp, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", p->t_s, p->sma,
-                p->rs, p->td, p->ecc, p->u_n, p->ftz_n, p->fu_n, p->fx_n, p->torque_nm, p->omega_radps,
-                p->v_mps, p->zr_m);
-    }
-    if (fclose(fp) != 0)
-        return ives_err_set(err, "%s: write failed", path);
-    return 0;
-}
-
-static int write_run_spectrum(const char *dir, const struct ives_scenario *s,
-                              const struct ives_run_result *r, struct ives_err *err)
-{
-    size_t i0, i1;
-    ives_run_result_rms_window(s, r, &i0, &i1);
-    int n = (int)(i1 - i0);
-    if (n < 2)
-        return ives_err_set(err, "spectrum: the RMS window holds fewer than 2 samples");
-    int rc = -1;
-    double *buf = malloc(sizeof(double) * (size_t)n * 3);
-    if (!buf)
-        return ives_err_set(err, "spectrum: out of memory");
-    double *sma = buf, *ecc = buf + n, *amp_ecc = buf + 2 * n;
-    for (int i = 0; i < n; i++) {
-        sma[i] = r->rec[i0 + (size_t)i].sma;
-        ecc[i] = r->rec[i0 + (size_t)i].ecc;
-    }
-    double dt = s->run.substep_us * 1e-6;
-    char stem[128], path[CFG_PATH_MAX + 160];
-    report_run_stem(r, stem, sizeof stem);
-    if (join_path(path, sizeof path, dir, stem, "_spectrum.csv", err) < 0)
-        goto out_free_buf;
-    if (report_amplitude_spectrum(ecc, n, amp_ecc, err) < 0 ||
-        report_amplitude_spectrum(sma, n, ecc, err) < 0)  /* ecc[] now holds the SMA amplitude */
-        goto out_free_buf;
-    FILE *fp = fopen(path, "w");
-    if (!fp) {
-        ives_err_set(err, "%s: cannot write: %s", path, strerror(errno));
-        goto out_free_buf;
-    }
-    fprintf(fp, "f_hz,sma_amp_mps2,ecc_amp_m\n");
-    for (int k = 0; k <= n / 2; k++)
-        fprintf(fp, "%.6f,%.9g,%.9g\n", k / (n * dt), ecc[k], amp_ecc[k]);
-    if (fclose(fp) != 0) {
-        ives_err_set(err, "%s: write failed", path);
-        goto out_free_buf;
-    }
-    rc = 0;
-
-out_free_buf:
-    free(buf);
-    return rc;
-}
-
 /* A 2x2 figure of SMA and ECC in time and frequency for the listed runs. */
 static void gnuplot_figure(FILE *gp, const char *png, const char *title,
                            const struct ives_run_result *const *list, const char *const *labels, int n,
@@ -323,7 +217,7 @@ static void gnuplot_figure(FILE *gp, const char *png, const char *title,
         fprintf(gp, "plot ");
         for (int i = 0; i < n; i++) {
             char stem[128];
-            report_run_stem(list[i], stem, sizeof stem);
+            ives_run_result_stem(list[i], stem, sizeof stem);
             fprintf(gp, "%s'%s%s.csv' every ::1 using 1:%s with lines title '%s'", i ? ", " : "",
                     stem, spec ? "_spectrum" : "", panels[p][3], labels[i]);
         }
@@ -464,30 +358,48 @@ static void remove_tree_files(const char *dir)
     rmdir(dir);
 }
 
-int ives_report_outdir(const char *dir, const struct ives_scenario *s,
-                       const struct ives_run_result *runs, int n_runs, struct ives_err *err)
+int ives_report_out_begin(struct ives_report_out *o, const char *dir, struct ives_err *err)
 {
+    memset(o, 0, sizeof *o);
+    if (!dir)
+        return 0;
+    if (strlen(dir) >= sizeof o->dir)
+        return ives_err_set(err, "%s: path is too long", dir);
     if (ives_report_make_dir(dir, err) < 0)
         return -1;
-    /* Everything goes to a private folder first, so a failure leaves no
-     * partial set of files behind. */
-    char tmp[CFG_PATH_MAX + 32], stem[32];
+    memcpy(o->dir, dir, strlen(dir) + 1);
+    char stem[32];
     snprintf(stem, sizeof stem, ".partial%ld", (long)getpid());
-    if (join_path(tmp, sizeof tmp, dir, stem, "", err) < 0)
+    if (join_path(o->staging, sizeof o->staging, dir, stem, "", err) < 0)
         return -1;
-    if (mkdir(tmp, 0777) != 0)
-        return ives_err_set(err, "%s: cannot create: %s", tmp, strerror(errno));
-    for (int i = 0; i < n_runs; i++) {
-        if (write_run_csv(tmp, &runs[i], err) < 0 || write_run_spectrum(tmp, s, &runs[i], err) < 0)
-            goto out_remove_tmp;
-    }
-    if (write_plots(tmp, s, runs, n_runs, err) < 0)
-        goto out_remove_tmp;
-    return move_files(tmp, dir, err);
+    if (mkdir(o->staging, 0777) != 0)
+        return ives_err_set(err, "%s: cannot create: %s", o->staging, strerror(errno));
+    return 0;
+}
 
-out_remove_tmp:
-    remove_tree_files(tmp);
-    return -1;
+const char *ives_report_out_staging(const struct ives_report_out *o)
+{
+    return o->staging[0] ? o->staging : NULL;
+}
+
+int ives_report_out_finish(struct ives_report_out *o, const struct ives_scenario *s,
+                           const struct ives_run_result *runs, int n_runs, struct ives_err *err)
+{
+    if (!o->staging[0])
+        return 0;
+    if (write_plots(o->staging, s, runs, n_runs, err) < 0 || move_files(o->staging, o->dir, err) < 0) {
+        ives_report_out_abort(o);
+        return -1;
+    }
+    o->staging[0] = '\0';
+    return 0;
+}
+
+void ives_report_out_abort(struct ives_report_out *o)
+{
+    if (o->staging[0])
+        remove_tree_files(o->staging);
+    o->staging[0] = '\0';
 }
 
 /* The folder a path lives in ("." for a bare name), into buf. */

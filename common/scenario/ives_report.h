@@ -2,7 +2,8 @@
  * ives_report: what ives-sim and the lab's recorder write, from the same
  * run results: the Table 2, Table 3 and Fig. 9 text tables, the results
  * JSON, per-run CSV time series, FFTW amplitude spectra and gnuplot PNG
- * figures. Units in files are SI.
+ * figures. The runs' own files (time series, spectra) are written by
+ * ives_run_result as the runs go. Units in files are SI.
  */
 #ifndef IVES_REPORT_H
 #define IVES_REPORT_H
@@ -24,9 +25,26 @@ int ives_report_json(const char *path, const struct ives_scenario *s,
 /* Checks, before any run, that --json and --out can be written. */
 int ives_report_check_paths(const char *json, const char *outdir, struct ives_err *err);
 
-/* Writes CSV time series, spectra and PNG plots into dir (created if needed). */
-int ives_report_outdir(const char *dir, const struct ives_scenario *s,
-                       const struct ives_run_result *runs, int n_runs, struct ives_err *err);
+/*
+ * An --out folder being written. Every file goes to a staging folder inside
+ * it first (DIR/.partial<pid>): the runs write their time series and spectra
+ * there as they go (ives_run_result_begin's dir), finish adds the figures and
+ * moves everything into DIR, and abort removes it all, so that a failure
+ * leaves no partial set of files behind.
+ */
+struct ives_report_out {
+    char dir[CFG_PATH_MAX];
+    char staging[CFG_PATH_MAX + 32];   /* "" once finished, or when there is no --out */
+};
+
+/* Creates dir (and its missing parents) and the staging folder; dir NULL:
+ * nothing is written, and the staging folder is NULL. */
+int ives_report_out_begin(struct ives_report_out *o, const char *dir, struct ives_err *err);
+const char *ives_report_out_staging(const struct ives_report_out *o);
+/* The gnuplot figures of the runs, then every file into place. */
+int ives_report_out_finish(struct ives_report_out *o, const struct ives_scenario *s,
+                           const struct ives_run_result *runs, int n_runs, struct ives_err *err);
+void ives_report_out_abort(struct ives_report_out *o);
 
 /* Creates dir and its missing parents. */
 int ives_report_make_dir(const char *dir, struct ives_err *err);

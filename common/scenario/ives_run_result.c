@@ -1,83 +1,224 @@
 /*
- * ives_run_result: the records and RMS values of one run (ives_run_result.h).
+ * ives_run_result: one run's records, streamed (ives_run_result.h): the CSV
+ * time series, the RMS values over the window, and the window's FFTW
+ * amplitude spectrum. Units: SI.
  */
 #include "ives_run_result.h"
 
+#include <errno.h>
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include <fftw3.h>
+
 #include "ives_array.h"
 
-void ives_run_result_init(struct ives_run_result *res, const struct ives_run_spec *spec,
-                          const char *controller)
+void ives_run_result_stem(const struct ives_run_result *r, char *buf, size_t len)
+{
+    snprintf(buf, len, "case%d_tau%gms_uemf%s", r->spec.case_no, r->spec.tau_ms,
+             r->spec.uemf ? "on" : "off");
+}
+
+/* dir/<stem><suffix> into buf; fails when it does not fit. */
+static int result_path(const struct ives_run_result *r, const char *suffix, char *buf, size_t len,
+                       struct ives_err *err)
+{
+    char stem[128];
+    ives_run_result_stem(r, stem, sizeof stem);
+    int n = snprintf(buf, len, "%s/%s%s", r->dir, stem, suffix);
+    if (n < 0 || (size_t)n >= len)
+        return ives_err_set(err, "%s/%s%s: path is too long", r->dir, stem, suffix);
+    return 0;
+}
+
+int ives_run_result_begin(struct ives_run_result *res, const struct ives_scenario *s,
+                          const struct ives_run_spec *spec, const char *controller, const char *dir,
+                          struct ives_err *err)
 {
     memset(res, 0, sizeof *res);
     res->spec = *spec;
     snprintf(res->controller, sizeof res->controller, "%s", controller ? controller : "none");
+    res->substep_s = s->run.substep_us * 1e-6;
+    /* half a sample of slack so both window ends are included exactly */
+    double slack = 0.5 * res->substep_s;
+    res->window_lo_s = s->run.rms_start_s - slack;
+    res->window_hi_s = s->run.rms_end_s + slack;
+    res->t_last_s = -INFINITY;
+    if (!dir)
+        return 0;
+    if (strlen(dir) >= sizeof res->dir)
+        return ives_err_set(err, "%s: path is too long", dir);
+    memcpy(res->dir, dir, strlen(dir) + 1);
+    char path[CFG_PATH_MAX + 160];
+    if (result_path(res, ".csv", path, sizeof path, err) < 0)
+        return -1;
+    res->csv = fopen(path, "w");
+    if (!res->csv)
+        return ives_err_set(err, "%s: cannot write: %s", path, strerror(errno));
+    fprintf(res->csv, "t_s,sma_mps2,rs_m,td_m,ecc_m,u_n,ftz_n,fu_n,fx_n,torque_nm,omega_radps,v_mps,zr_m\n");
+    return 0;
 }
 
-int ives_run_result_append(struct ives_run_result *res, const struct ives_plant_record *rec, size_t n)
+/* One record into the window: its squares, and its SMA and ECC kept. */
+static int result_window_take(struct ives_run_result *res, const struct ives_plant_record *r)
 {
-    if (n == 0)
-        return 0;
-    struct ives_plant_record *p =
-        ives_array_reserve(res->rec, &res->cap_rec, res->n_rec + n, sizeof *p, 4096);
-    if (!p)
-        return -1;
-    res->rec = p;
-    memcpy(res->rec + res->n_rec, rec, n * sizeof *rec);
-    res->n_rec += n;
+    if (res->dir[0]) {
+        size_t cap = res->win_cap;
+        double *a = ives_array_reserve(res->win_sma, &cap, res->n_window + 1, sizeof *a, 4096);
+        if (!a)
+            return -1;
+        res->win_sma = a;
+        cap = res->win_cap;
+        double *b = ives_array_reserve(res->win_ecc, &cap, res->n_window + 1, sizeof *b, 4096);
+        if (!b)
+            return -1;
+        res->win_ecc = b;
+        res->win_cap = cap;
+        res->win_sma[res->n_window] = r->sma;
+        res->win_ecc[res->n_window] = r->ecc;
+    }
+    res->sum_sq[0] += r->sma * r->sma;
+    res->sum_sq[1] += r->ecc * r->ecc;
+    res->sum_sq[2] += r->rs * r->rs;
+    res->sum_sq[3] += r->td * r->td;
+    res->u_max_abs = fmax(res->u_max_abs, fabs(r->u_n));
+    res->n_window++;
     return 0;
+}
+
+int ives_run_result_append(struct ives_run_result *res, const struct ives_plant_record *rec, size_t n,
+                           struct ives_err *err)
+{
+    for (size_t i = 0; i < n; i++) {
+        const struct ives_plant_record *p = &rec[i];
+        if (!(p->t_s > res->t_last_s))
+            return ives_err_set(err, "run of case %d: record at t = %.6f s after one at %.6f s: records "
+                                "must come in time order", res->spec.case_no, p->t_s, res->t_last_s);
+        res->t_last_s = p->t_s;
+        if (res->csv)
+            fprintf(res->csv, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", p->t_s,
+                    p->sma, p->rs, p->td, p->ecc, p->u_n, p->ftz_n, p->fu_n, p->fx_n, p->torque_nm,
+                    p->omega_radps, p->v_mps, p->zr_m);
+        if (p->t_s >= res->window_lo_s && p->t_s <= res->window_hi_s &&
+            result_window_take(res, p) < 0)
+            return ives_err_set(err, "out of memory");
+        res->peak.rs = fmax(res->peak.rs, fabs(p->rs));
+        res->peak.td = fmax(res->peak.td, fabs(p->td));
+        res->peak.u = fmax(res->peak.u, fabs(p->u_n));
+        res->n_rec++;
+    }
+    return 0;
+}
+
+/* One-sided amplitude spectrum of y (n samples) with FFTW into amp[0..n/2],
+ * after removing the mean: a sine of amplitude A shows as A at its bin. */
+static int result_amplitude_spectrum(const double *y, int n, double *amp, struct ives_err *err)
+{
+    double *in = fftw_malloc(sizeof(double) * (size_t)n);
+    fftw_complex *outc = fftw_malloc(sizeof(fftw_complex) * (size_t)(n / 2 + 1));
+    if (!in || !outc) {
+        fftw_free(in);
+        fftw_free(outc);
+        return ives_err_set(err, "spectrum: out of memory");
+    }
+    double mean = 0.0;
+    for (int i = 0; i < n; i++)
+        mean += y[i];
+    mean /= n;
+    for (int i = 0; i < n; i++)
+        in[i] = y[i] - mean;
+    fftw_plan plan = fftw_plan_dft_r2c_1d(n, in, outc, FFTW_ESTIMATE);
+    if (!plan) {
+        fftw_free(in);
+        fftw_free(outc);
+        return ives_err_set(err, "spectrum: FFTW could not plan a transform of %d samples", n);
+    }
+    fftw_execute(plan);
+    for (int k = 0; k <= n / 2; k++) {
+        double mag = hypot(outc[k][0], outc[k][1]) / n;
+        amp[k] = (k == 0 || (n % 2 == 0 && k == n / 2)) ? mag : 2.0 * mag;
+    }
+    fftw_destroy_plan(plan);
+    fftw_free(in);
+    fftw_free(outc);
+    return 0;
+}
+
+static int result_write_spectrum(const struct ives_run_result *res, struct ives_err *err)
+{
+    int n = (int)res->n_window;
+    if (n < 2)
+        return ives_err_set(err, "spectrum: the RMS window holds fewer than 2 samples");
+    char path[CFG_PATH_MAX + 160];
+    if (result_path(res, "_spectrum.csv", path, sizeof path, err) < 0)
+        return -1;
+    int rc = -1;
+    double *amp = malloc(sizeof(double) * (size_t)(n / 2 + 1) * 2);
+    if (!amp)
+        return ives_err_set(err, "spectrum: out of memory");
+    double *amp_sma = amp, *amp_ecc = amp + n / 2 + 1;
+    if (result_amplitude_spectrum(res->win_ecc, n, amp_ecc, err) < 0 ||
+        result_amplitude_spectrum(res->win_sma, n, amp_sma, err) < 0)
+        goto out_free_amp;
+    FILE *fp = fopen(path, "w");
+    if (!fp) {
+        ives_err_set(err, "%s: cannot write: %s", path, strerror(errno));
+        goto out_free_amp;
+    }
+    fprintf(fp, "f_hz,sma_amp_mps2,ecc_amp_m\n");
+    for (int k = 0; k <= n / 2; k++)
+        fprintf(fp, "%.6f,%.9g,%.9g\n", k / (n * res->substep_s), amp_sma[k], amp_ecc[k]);
+    if (fclose(fp) != 0) {
+        ives_err_set(err, "%s: write failed", path);
+        goto out_free_amp;
+    }
+    rc = 0;
+
+out_free_amp:
+    free(amp);
+    return rc;
+}
+
+int ives_run_result_end(struct ives_run_result *res, struct ives_err *err)
+{
+    int rc = -1;
+    if (res->n_window == 0) {
+        ives_err_set(err, "no sample in the RMS window [%g, %g] s", res->window_lo_s + 0.5 * res->substep_s,
+                     res->window_hi_s - 0.5 * res->substep_s);
+        goto out_free;
+    }
+    double dn = (double)res->n_window;
+    res->rms.sma = sqrt(res->sum_sq[0] / dn);
+    res->rms.ecc = sqrt(res->sum_sq[1] / dn);
+    res->rms.rs = sqrt(res->sum_sq[2] / dn);
+    res->rms.td = sqrt(res->sum_sq[3] / dn);
+    if (res->dir[0] && result_write_spectrum(res, err) < 0)
+        goto out_free;
+    if (res->csv) {
+        FILE *fp = res->csv;
+        res->csv = NULL;
+        if (ferror(fp) | (fclose(fp) != 0)) {
+            char path[CFG_PATH_MAX + 160];
+            result_path(res, ".csv", path, sizeof path, NULL);
+            ives_err_set(err, "%s: write failed", path);
+            goto out_free;
+        }
+    }
+    rc = 0;
+
+out_free:
+    ives_run_result_free(res);
+    return rc;
 }
 
 void ives_run_result_free(struct ives_run_result *res)
 {
-    free(res->rec);
-    res->rec = NULL;
-    res->n_rec = 0;
-    res->cap_rec = 0;
-}
-
-void ives_run_result_rms_window(const struct ives_scenario *s, const struct ives_run_result *res,
-                                size_t *i0, size_t *i1)
-{
-    /* half a sample of slack so both window ends are included exactly */
-    double slack = 0.5 * s->run.substep_us * 1e-6;
-    size_t a = 0;
-    while (a < res->n_rec && res->rec[a].t_s < s->run.rms_start_s - slack)
-        a++;
-    size_t b = a;
-    while (b < res->n_rec && res->rec[b].t_s <= s->run.rms_end_s + slack)
-        b++;
-    *i0 = a;
-    *i1 = b;
-}
-
-int ives_run_result_rms(const struct ives_scenario *s, struct ives_run_result *res,
-                        struct ives_err *err)
-{
-    double sum[4] = {0, 0, 0, 0}, umax = 0.0;
-    size_t i0, i1;
-    ives_run_result_rms_window(s, res, &i0, &i1);
-    size_t n = i1 - i0;
-    for (size_t i = i0; i < i1; i++) {
-        const struct ives_plant_record *r = &res->rec[i];
-        sum[0] += r->sma * r->sma;
-        sum[1] += r->ecc * r->ecc;
-        sum[2] += r->rs * r->rs;
-        sum[3] += r->td * r->td;
-        umax = fmax(umax, fabs(r->u_n));
-    }
-    if (n == 0)
-        return ives_err_set(err, "no sample in the RMS window [%g, %g] s", s->run.rms_start_s,
-                            s->run.rms_end_s);
-    double dn = (double)n;
-    res->rms.sma = sqrt(sum[0] / dn);
-    res->rms.ecc = sqrt(sum[1] / dn);
-    res->rms.rs = sqrt(sum[2] / dn);
-    res->rms.td = sqrt(sum[3] / dn);
-    res->u_max_abs = umax;
-    return 0;
+    if (res->csv)
+        fclose(res->csv);
+    res->csv = NULL;
+    free(res->win_sma);
+    free(res->win_ecc);
+    res->win_sma = res->win_ecc = NULL;
+    res->win_cap = 0;
 }

@@ -28,6 +28,7 @@ struct recorder {
     bool csv_open;
     struct controller_gains gains[IVES_NCASES];
     struct ives_run_result *results;
+    struct ives_report_out out;        /* the --out files of ives-sim, staged */
 };
 
 static struct recorder recorder;
@@ -59,6 +60,8 @@ static int recorder_prepare(struct ives_service_ctx *c, struct ives_err *err)
         return ives_err_set(err, "out of memory");
     if (!r->outdir)
         return 0;
+    if (ives_report_out_begin(&r->out, r->outdir, err) < 0)
+        return -1;
     /* The topic CSVs are written as the run goes, into topics.incomplete/;
      * they become topics/ only when the run completes. */
     snprintf(r->topics_dir, sizeof r->topics_dir, "%s/topics", r->outdir);
@@ -76,8 +79,10 @@ static int recorder_take_run(struct ives_service_ctx *c, uint32_t run, struct iv
     struct recorder *r = c->user;
     struct ives_run_result *res = &r->results[run];
     const struct ives_run_spec *spec = &c->specs[run];
-    ives_run_result_init(res, spec,
-                         spec->structure == PLANT_ASS_DVAS ? r->gains[spec->case_no - 1].name : NULL);
+    if (ives_run_result_begin(res, &c->s, spec,
+                              spec->structure == PLANT_ASS_DVAS ? r->gains[spec->case_no - 1].name : NULL,
+                              ives_report_out_staging(&r->out), err) < 0)
+        return -1;
     /* each topic's grid in this run: period and last stamp (-1: not in it) */
     int64_t period[IVES_NTOPICS], last[IVES_NTOPICS], t_end = 0;
     for (int t = 0; t < IVES_NTOPICS; t++) {
@@ -99,14 +104,14 @@ static int recorder_take_run(struct ives_service_ctx *c, uint32_t run, struct iv
                 return rc;
             if (topic == IVES_T_PLANT_STATE) {
                 const struct ives_plant_msg *m = sample;
-                if (ives_run_result_append(res, m->rec, (size_t)m->n_rec) < 0)
-                    return ives_err_set(err, "out of memory");
+                if (ives_run_result_append(res, m->rec, (size_t)m->n_rec, err) < 0)
+                    return -1;
             }
             if (r->csv_open && recorder_csv_write(&r->csv, topic, run, sample, err) < 0)
                 return -1;
         }
     }
-    return ives_run_result_rms(&c->s, res, err);
+    return ives_run_result_end(res, err);
 }
 
 static void recorder_print_counts(const struct ives_service_ctx *c, FILE *out)
@@ -157,11 +162,9 @@ static int recorder_run(struct ives_service_ctx *c, struct ives_err *err)
     fprintf(stderr, "ives-recorder: %g s simulated in %.3f s after the start handshake: %.2f x real "
             "time, %.1f us per exchange step (%lld steps)\n", sim_s, wall, sim_s / wall,
             wall / (double)(c->n_runs * c->x.n_steps) * 1e6, (long long)(c->n_runs * c->x.n_steps));
-    if (recorder_finish_topics(r, err) < 0)
-        return -1;
-    if (r->json && ives_report_json(r->json, &c->s, r->results, c->n_runs, err) < 0)
-        return -1;
-    if (r->outdir && ives_report_outdir(r->outdir, &c->s, r->results, c->n_runs, err) < 0)
+    if (recorder_finish_topics(r, err) < 0 ||
+        ives_report_out_finish(&r->out, &c->s, r->results, c->n_runs, err) < 0 ||
+        (r->json && ives_report_json(r->json, &c->s, r->results, c->n_runs, err) < 0))
         return -1;
     ives_report_tables(stdout, &c->s, r->results, c->n_runs);
     recorder_print_counts(c, stdout);
@@ -179,6 +182,7 @@ static void recorder_cleanup(struct ives_service_ctx *c)
         for (int i = 0; i < c->n_runs; i++)
             ives_run_result_free(&r->results[i]);
     free(r->results);
+    ives_report_out_abort(&r->out);
 }
 
 int main(int argc, char **argv)

@@ -107,16 +107,17 @@ int main(int argc, char **argv)
         fprintf(stderr, "ives-sim: out of memory\n");
         goto out_free_road;
     }
-    if (sim_run_all(&s, road, specs, gains, results, NULL, n_runs, o.jobs, &err) < 0) {
+    struct ives_report_out out;
+    if (ives_report_out_begin(&out, outdir, &err) < 0) {
         fprintf(stderr, "ives-sim: %s\n", err.msg);
         goto out_free_results;
     }
-    if (json && ives_report_json(json, &s, results, n_runs, &err) < 0) {
+    if (sim_run_all(&s, road, specs, gains, ives_report_out_staging(&out), results, NULL, n_runs, o.jobs,
+                    &err) < 0 ||
+        ives_report_out_finish(&out, &s, results, n_runs, &err) < 0 ||
+        (json && ives_report_json(json, &s, results, n_runs, &err) < 0)) {
         fprintf(stderr, "ives-sim: %s\n", err.msg);
-        goto out_free_results;
-    }
-    if (outdir && ives_report_outdir(outdir, &s, results, n_runs, &err) < 0) {
-        fprintf(stderr, "ives-sim: %s\n", err.msg);
+        ives_report_out_abort(&out);
         goto out_free_results;
     }
     ives_report_tables(stdout, &s, results, n_runs);

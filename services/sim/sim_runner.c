@@ -40,6 +40,7 @@ struct sim_context {
     struct sim_slot_tire *tire_slot;
     struct sim_slot_ctrl ctrl_slot;
     struct ives_run_result *res;
+    struct ives_err record_err;   /* why taking a record failed */
     struct sim_run_stats *stats;
 };
 
@@ -51,7 +52,8 @@ const char *sim_model_name(enum sim_model_id id)
 
 static int record_sample(void *user, const struct ives_plant_record *rec)
 {
-    return ives_run_result_append(user, rec, 1);
+    struct sim_context *c = user;
+    return ives_run_result_append(c->res, rec, 1, &c->record_err);
 }
 
 /* The boundary work of every model but the plant, at step k (time t_k). */
@@ -115,7 +117,7 @@ static void sim_promote(struct sim_context *c, int64_t t_k)
 }
 
 int sim_run(const struct ives_scenario *s, const struct road_model *road,
-            const struct ives_run_spec *spec, const struct controller_gains *gains,
+            const struct ives_run_spec *spec, const struct controller_gains *gains, const char *dir,
             struct ives_run_result *res, struct sim_run_stats *stats, struct ives_err *err)
 {
     int rc = -1;
@@ -124,7 +126,13 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
     if (!stats)
         stats = &own_stats;
     memset(stats, 0, sizeof *stats);
-    ives_run_result_init(res, spec, NULL);
+    if (spec->structure == PLANT_ASS_DVAS && !gains)
+        return ives_err_set(err, "sim: case %d is ass_dvas but has no gains", spec->case_no);
+    if (ives_run_result_begin(res, s, spec, spec->structure == PLANT_ASS_DVAS ? gains->name : NULL, dir,
+                              err) < 0) {
+        ives_run_result_free(res);
+        return -1;
+    }
 
     struct sim_context c = {.s = s, .road = road, .res = res, .stats = stats};
     ives_exchange_init(&c.x, s);
@@ -148,15 +156,10 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
     if (srm_model_create(&c.srm, &s->srm, v0, 0, err) < 0)
         goto out_free_tire;
     if (spec->structure == PLANT_ASS_DVAS) {
-        if (!gains) {
-            ives_err_set(err, "sim: case %d is ass_dvas but has no gains", spec->case_no);
-            goto out_free_srm;
-        }
         double period_s = s->controller.period_steps * h * 1e-9;
         if (controller_model_create(&c.ctrl, gains, spec->tau_ms * 1e-3, period_s,
                                     s->controller.u_max_n, err) < 0)
             goto out_free_srm;
-        snprintf(res->controller, sizeof res->controller, "%s", gains->name);
     }
 
     /* Initial samples, stamped 0: road and tyre from the initial plant state,
@@ -189,13 +192,16 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
             goto out_free_ctrl;
         double t0 = ives_clock_s();
         if (plant_step(c.plant, &c.srm_slot->cur, &c.tire_slot->cur, c.ctrl ? &c.ctrl_slot.cur : NULL,
-                       t_k + h, c.x.substep_s, record_sample, res, err) < 0)
+                       t_k + h, c.x.substep_s, record_sample, &c, err) < 0) {
+            if (c.record_err.msg[0])
+                *err = c.record_err;
             goto out_free_ctrl;
+        }
         stats->model_wall_s[SIM_PLANT] += ives_clock_s() - t0;
     }
     long rhs, jac;
     plant_stats(c.plant, &stats->cvode_steps, &rhs, &jac);
-    if (ives_run_result_rms(s, res, err) < 0)
+    if (ives_run_result_end(res, err) < 0)
         goto out_free_ctrl;
     rc = 0;
 
@@ -229,6 +235,7 @@ struct sim_pool {
     const struct road_model *road;
     const struct ives_run_spec *specs;
     const struct controller_gains *gains;
+    const char *dir;
     struct ives_run_result *results;
     struct sim_run_stats *stats;
     int n_runs;
@@ -251,7 +258,8 @@ static void *sim_pool_worker(void *arg)
         const struct controller_gains *g =
             spec->structure == PLANT_ASS_DVAS ? &p->gains[spec->case_no - 1] : NULL;
         struct ives_err err;
-        if (sim_run(p->s, p->road, spec, g, &p->results[i], p->stats ? &p->stats[i] : NULL, &err) < 0) {
+        if (sim_run(p->s, p->road, spec, g, p->dir, &p->results[i], p->stats ? &p->stats[i] : NULL,
+                    &err) < 0) {
             pthread_mutex_lock(&p->lock);
             if (p->failed_run < 0) {
                 p->failed_run = i;
@@ -264,11 +272,11 @@ static void *sim_pool_worker(void *arg)
 }
 
 int sim_run_all(const struct ives_scenario *s, const struct road_model *road,
-                const struct ives_run_spec *specs, const struct controller_gains *gains,
+                const struct ives_run_spec *specs, const struct controller_gains *gains, const char *dir,
                 struct ives_run_result *results, struct sim_run_stats *stats, int n_runs, int jobs,
                 struct ives_err *err)
 {
-    struct sim_pool p = {.s = s, .road = road, .specs = specs, .gains = gains, .results = results,
+    struct sim_pool p = {.s = s, .road = road, .specs = specs, .gains = gains, .dir = dir, .results = results,
                          .stats = stats, .n_runs = n_runs, .next = 0, .failed_run = -1};
     if (pthread_mutex_init(&p.lock, NULL) != 0)
         return ives_err_set(err, "sim: pthread_mutex_init failed");

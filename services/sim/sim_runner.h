@@ -30,9 +30,10 @@ const char *sim_model_name(enum sim_model_id id);
 #define SIM_MAX_JOBS 64
 
 /* Runs one run. The road model is shared between runs (read only); gains are
- * those of the run's case (NULL unless ass_dvas). stats may be NULL. */
+ * those of the run's case (NULL unless ass_dvas). The run's time series and
+ * spectrum go into dir (NULL: none). stats may be NULL. */
 int sim_run(const struct ives_scenario *s, const struct road_model *road,
-            const struct ives_run_spec *spec, const struct controller_gains *gains,
+            const struct ives_run_spec *spec, const struct controller_gains *gains, const char *dir,
             struct ives_run_result *res, struct sim_run_stats *stats, struct ives_err *err);
 
 /* Runs every spec on `jobs` threads. gains[c - 1] holds the gains of case c
@@ -40,7 +41,7 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
  * entries. The results do not depend on jobs. On failure every result is
  * freed and err names the failed run. */
 int sim_run_all(const struct ives_scenario *s, const struct road_model *road,
-                const struct ives_run_spec *specs, const struct controller_gains *gains,
+                const struct ives_run_spec *specs, const struct controller_gains *gains, const char *dir,
                 struct ives_run_result *results, struct sim_run_stats *stats, int n_runs, int jobs,
                 struct ives_err *err);
 

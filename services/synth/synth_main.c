@@ -308,16 +308,13 @@ static int synth_z2_along(const struct ives_scenario *s, const struct controller
     spec.tau_ms = 0.0;
     spec.uemf = s->run.uemf;
     struct ives_run_result res;
-    int rc = sim_run(s, road, &spec, g, &res, NULL, err);
+    int rc = sim_run(s, road, &spec, g, NULL, &res, NULL, err);
     road_model_free(road);
     if (rc < 0)
         return -1;
-    z2max[0] = z2max[1] = z2max[2] = 0.0;
-    for (size_t i = 0; i < res.n_rec; i++) {
-        z2max[0] = fmax(z2max[0], fabs(res.rec[i].rs) / s->controller.z1_max_m);
-        z2max[1] = fmax(z2max[1], fabs(res.rec[i].td) / s->controller.z2_max_m);
-        z2max[2] = fmax(z2max[2], fabs(res.rec[i].u_n) / s->controller.u_max_n);
-    }
+    z2max[0] = res.peak.rs / s->controller.z1_max_m;
+    z2max[1] = res.peak.td / s->controller.z2_max_m;
+    z2max[2] = res.peak.u / s->controller.u_max_n;
     ives_run_result_free(&res);
     return 0;
 }
