@@ -24,26 +24,15 @@
 #include "ives.h"
 #include "ives_array.h"
 #include "ives_clock.h"
+#include "ives_lab_node.h"
 #include "ives_lab_topics.h"
 #include "ives_scenario.h"
 
-/* Liveliness lease of every writer. A writer that is not alive for
- * LAB_DEAD_NS in a row is taken for dead: a process that was killed is then
- * noticed within about LAB_DEAD_NS + LAB_LEASE_NS, while a pause of a few
- * seconds (a loaded machine, a debugger) is survived. A writer that is gone
- * (deleted, or its participant's lease expired) fails at once. */
-#define LAB_LEASE_NS DDS_SECS(1)
-#define LAB_DEAD_NS DDS_SECS(5)
-/* Longest time a write may block on a full writer history. */
-#define LAB_MAX_BLOCKING_NS DDS_SECS(10)
-/* Poll period of the waits: liveliness, peers' status, timeouts. */
-#define LAB_TICK_NS DDS_MSECS(50)
-
-/* How a service that stops because of a peer begins its message. */
-#define LAB_STOPPING "stopping: "
-
-#define BIT(t) (1u << (t))
-#define ALL_TOPICS (BIT(IVES_NTOPICS) - 1u)
+_Static_assert((int)IVES_NTOPICS == (int)IVES_NLINKS && (int)IVES_T_PLANT_STATE == (int)IVES_LINK_PLANT_STATE &&
+                   (int)IVES_T_ROAD_WINDOW == (int)IVES_LINK_ROAD_WINDOW &&
+                   (int)IVES_T_SRM_BLOCK == (int)IVES_LINK_SRM_BLOCK &&
+                   (int)IVES_T_TIRE_BLOCK == (int)IVES_LINK_TIRE_BLOCK && (int)IVES_T_CONTROL == (int)IVES_LINK_CONTROL,
+               "the scenario's latency links are the lab's topics, in its order");
 
 /* Who reads and writes what, and at which rate: the one place
  * (docs/topics.md, docs/architecture.md). */
@@ -90,9 +79,19 @@ const char *ives_topic_name(enum ives_topic t)
     return t < IVES_NTOPICS ? ives_topic_table[t].name : "?";
 }
 
+size_t ives_topic_mem_size(enum ives_topic t)
+{
+    return t < IVES_NTOPICS ? ives_topic_table[t].mem_size : 0;
+}
+
 const char *ives_service_name(enum ives_service s)
 {
     return s < IVES_NSERVICES ? lab_services[s].name : "?";
+}
+
+const char *lab_service_name(enum ives_service s)
+{
+    return ives_service_name(s);
 }
 
 enum ives_service ives_topic_publisher(enum ives_topic t)
@@ -110,7 +109,7 @@ bool ives_service_writes(enum ives_service s, enum ives_topic t)
     return (lab_services[s].writes & BIT(t)) != 0;
 }
 
-static int lab_readers_of(enum ives_topic t)
+int lab_readers_of(enum ives_topic t)
 {
     int n = 0;
     for (int s = 0; s < IVES_NSERVICES; s++)
@@ -207,15 +206,14 @@ int ives_lab_signals_init(struct ives_err *err)
     return 0;
 }
 
-/* True once SIGINT or SIGTERM arrived. */
-static bool lab_signalled(void)
+bool lab_signalled(void)
 {
     return atomic_load(&lab_signal_received) != 0;
 }
 
 /* Whether a peer's STOPPED is this process's own Ctrl-C, seen first through
  * the peer: the signal to the whole process group may arrive a moment later. */
-static bool lab_signal_follows(void)
+bool lab_signal_follows(void)
 {
     for (int i = 0; i < 4 && !lab_signalled(); i++) {
         struct timespec ts = {0, 25000000};
@@ -224,58 +222,10 @@ static bool lab_signal_follows(void)
     return lab_signalled();
 }
 
-/* The node ---------------------------------------------------------------- */
-
-struct lab_item {
-    uint32_t run_index;
-    int64_t t_ns;
-    void *mem;
-};
-
-struct lab_input {
-    dds_entity_t reader, readcond, waitset;
-    struct lab_item *q;    /* samples not yet asked for, in arrival order */
-    size_t q_len, q_cap;
-    void **pool;           /* free in-memory samples */
-    size_t pool_len, pool_cap;
-    bool seq_seen;
-    uint64_t last_seq;
-    struct ives_lab_counts counts;
-};
-
-struct lab_output {
-    dds_entity_t writer;
-    uint64_t seq;
-    void *idl;             /* the sample being written */
-    void *scratch;         /* its sequence buffers */
-};
-
-struct ives_lab {
-    enum ives_service self;
-    struct ives_lab_opts o;
-    uint64_t hash;
-    dds_entity_t participant, publisher, subscriber, guard;
-    dds_entity_t status_topic, status_writer, status_reader, status_readcond, status_waitset;
-    uint64_t status_seq;
-    int peer_state[IVES_NSERVICES];        /* ives_ServiceState, -1 unknown */
-    char peer_message[IVES_NSERVICES][256];
-    int peer_pid[IVES_NSERVICES];
-    struct lab_input in[IVES_NTOPICS];
-    struct lab_output out[IVES_NTOPICS];
-    uint32_t run_index;                    /* progress, reported in the status */
-    int64_t t_ns;
-};
-
-#define DDS_CHECK(call, what)                                                                   \
-    do {                                                                                        \
-        dds_return_t rc_ = (call);                                                              \
-        if (rc_ < 0)                                                                            \
-            return ives_err_set(err, "%s: %s", what, dds_strretcode(rc_));                     \
-    } while (0)
-
 /* Every lab writer and reader is reliable and automatic-liveliness; the data
- * topics keep all (volatile), the status keeps its last (transient-local). */
-static dds_qos_t *lab_qos(dds_history_kind_t history, int32_t depth, dds_durability_kind_t durability)
+ * topics keep all in lockstep and a bounded last N in real time (volatile),
+ * the status keeps its last (transient-local). */
+dds_qos_t *lab_qos(dds_history_kind_t history, int32_t depth, dds_durability_kind_t durability)
 {
     dds_qos_t *q = dds_create_qos();
     dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, LAB_MAX_BLOCKING_NS);
@@ -285,8 +235,8 @@ static dds_qos_t *lab_qos(dds_history_kind_t history, int32_t depth, dds_durabil
     return q;
 }
 
-static int lab_status_put(struct ives_lab *l, ives_ServiceState state, const char *message,
-                          struct ives_err *err)
+int lab_status_put(struct ives_lab *l, ives_ServiceState state, int64_t start_ns, const char *message,
+                   struct ives_err *err)
 {
     ives_Status st;
     memset(&st, 0, sizeof st);
@@ -298,6 +248,7 @@ static int lab_status_put(struct ives_lab *l, ives_ServiceState state, const cha
     st.scenario_hash = l->hash;
     st.state = state;
     st.pid = (int32_t)getpid();
+    st.start_ns = start_ns;
     snprintf(st.message, sizeof st.message, "%s", message ? message : "");
     DDS_CHECK(dds_write(l->status_writer, &st), "writing the status");
     return 0;
@@ -333,7 +284,31 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
     DDS_CHECK(dds_waitset_attach(l->status_waitset, l->status_readcond, 0), "dds_waitset_attach");
     DDS_CHECK(dds_waitset_attach(l->status_waitset, l->guard, 0), "dds_waitset_attach");
 
-    dds_qos_t *dq = lab_qos(DDS_HISTORY_KEEP_ALL, 0, DDS_DURABILITY_VOLATILE);
+    /* Lockstep keeps every sample (a reader that falls behind slows its
+     * writer). Real time never blocks a writer: a reader keeps the newest
+     * RT_DEPTH samples, and one that falls behind loses the oldest, which
+     * its sequence numbers then count as lost. The recorder, which must see
+     * every sample, has the deeper cache. */
+    dds_qos_t *dq = l->realtime ? lab_qos(DDS_HISTORY_KEEP_LAST,
+                                          l->self == IVES_S_RECORDER ? LAB_RT_RECORDER_DEPTH : LAB_RT_DEPTH,
+                                          DDS_DURABILITY_VOLATILE)
+                                : lab_qos(DDS_HISTORY_KEEP_ALL, 0, DDS_DURABILITY_VOLATILE);
+    if (l->realtime) {
+        /* every service's account of each run, for the recorder */
+        dds_qos_t *kq = lab_qos(DDS_HISTORY_KEEP_ALL, 0, DDS_DURABILITY_VOLATILE);
+        l->stats_topic = dds_create_topic(l->participant, &ives_RunStats_desc, "ives_run_stats", kq, NULL);
+        if (l->stats_topic >= 0 && l->self != IVES_S_RECORDER)
+            l->stats_writer = dds_create_writer(l->publisher, l->stats_topic, kq, NULL);
+        if (l->stats_topic >= 0 && l->self == IVES_S_RECORDER)
+            l->stats_reader = dds_create_reader(l->subscriber, l->stats_topic, kq, NULL);
+        dds_delete_qos(kq);
+        if (l->stats_topic < 0 || l->stats_writer < 0 || l->stats_reader < 0) {
+            dds_delete_qos(dq);
+            return ives_err_set(err, "the ives_run_stats topic: %s",
+                                dds_strretcode(l->stats_topic < 0 ? l->stats_topic
+                                               : l->stats_writer < 0 ? l->stats_writer : l->stats_reader));
+        }
+    }
     for (int t = 0; t < IVES_NTOPICS; t++) {
         const struct ives_topic_info *ti = &ives_topic_table[t];
         bool r = ives_service_reads(l->self, (enum ives_topic)t);
@@ -389,6 +364,7 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
 
 static void lab_free_memory(struct ives_lab *l)
 {
+    lab_rt_free(l);
     for (int t = 0; t < IVES_NTOPICS; t++) {
         struct lab_input *in = &l->in[t];
         for (size_t i = 0; i < in->q_len; i++)
@@ -404,13 +380,14 @@ static void lab_free_memory(struct ives_lab *l)
 }
 
 int ives_lab_open(struct ives_lab **out, enum ives_service self, const struct ives_lab_opts *o,
-                  uint64_t scenario_hash, struct ives_err *err)
+                  uint64_t scenario_hash, bool realtime, struct ives_err *err)
 {
     *out = NULL;
     struct ives_lab *l = calloc(1, sizeof *l);
     if (!l)
         return ives_err_set(err, "out of memory");
     l->self = self;
+    l->realtime = realtime;
     l->o = *o;
     l->hash = scenario_hash;
     for (int s = 0; s < IVES_NSERVICES; s++)
@@ -459,8 +436,7 @@ void ives_lab_log_start(const struct ives_lab *l, FILE *out, const char *rate)
     fflush(out);
 }
 
-/* Takes every status sample that arrived; fails when a peer failed or stopped. */
-static int lab_poll_status(struct ives_lab *l, struct ives_err *err)
+int lab_poll_status(struct ives_lab *l, struct ives_err *err)
 {
     for (;;) {
         void *ptrs[8] = {NULL};
@@ -479,6 +455,8 @@ static int lab_poll_status(struct ives_lab *l, struct ives_err *err)
                     continue;
                 l->peer_state[s] = (int)st->state;
                 l->peer_pid[s] = st->pid;
+                l->peer_run[s] = st->run_index;
+                l->peer_start_ns[s] = st->start_ns;
                 snprintf(l->peer_message[s], sizeof l->peer_message[s], "%s", st->message);
                 if (st->scenario_hash != l->hash) {
                     /* the message first: the loan is gone once returned */
@@ -527,6 +505,20 @@ int ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
         if ((int)spm.current_count < IVES_NSERVICES)
             len += (size_t)snprintf(missing, sizeof missing, "ives_status readers %d of %d",
                                     (int)spm.current_count, IVES_NSERVICES);
+        if (l->stats_reader > 0) {
+            dds_subscription_matched_status_t km;
+            DDS_CHECK(dds_get_subscription_matched_status(l->stats_reader, &km), "matched status");
+            if ((int)km.current_count < IVES_NSERVICES - 1)
+                len += (size_t)snprintf(missing + len, sizeof missing - len, "%sives_run_stats writers %d of %d",
+                                        len ? ", " : "", (int)km.current_count, IVES_NSERVICES - 1);
+        }
+        if (l->stats_writer > 0) {
+            dds_publication_matched_status_t km;
+            DDS_CHECK(dds_get_publication_matched_status(l->stats_writer, &km), "matched status");
+            if (km.current_count < 1)
+                len += (size_t)snprintf(missing + len, sizeof missing - len, "%sives_run_stats reader (the recorder)",
+                                        len ? ", " : "");
+        }
         for (int t = 0; t < IVES_NTOPICS; t++) {
             const char *name = ives_topic_table[t].name;
             if (l->out[t].writer > 0) {
@@ -549,14 +541,15 @@ int ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
                 len = sizeof missing - 1;
         }
         if (!missing[0] && !announced) {
-            if (lab_status_put(l, ives_SERVICE_READY, NULL, err) < 0)
+            if (lab_status_put(l, ives_SERVICE_READY, 0, NULL, err) < 0)
                 return -1;
             announced = true;
         }
         bool all_ready = announced;
         for (int s = 0; s < IVES_NSERVICES; s++) {
             if (s == (int)l->self || l->peer_state[s] == ives_SERVICE_READY ||
-                l->peer_state[s] == ives_SERVICE_DONE)
+                l->peer_state[s] == ives_SERVICE_DONE || l->peer_state[s] == ives_SERVICE_ARMED ||
+                l->peer_state[s] == ives_SERVICE_START)
                 continue;
             all_ready = false;
             if (announced)
@@ -621,10 +614,9 @@ static int lab_take_one(struct ives_lab *l, enum ives_topic t, struct ives_err *
     uint32_t run_index;
     int64_t t_ns;
     uint64_t seq, hash;
-    memcpy(&run_index, idl + ti->off_run_index, sizeof run_index);
-    memcpy(&t_ns, idl + ti->off_t_ns, sizeof t_ns);
-    memcpy(&seq, idl + ti->off_seq, sizeof seq);
-    memcpy(&hash, idl + ti->off_hash, sizeof hash);
+    struct ives_lab_meta meta;
+    lab_read_header(t, idl, &run_index, &t_ns, &seq, &hash, &meta);
+    meta.arrival_ns = meta.release_ns = ives_mono_ns();
     if (strncmp(idl + ti->off_run_id, l->o.run_id, IVES_RUN_ID_MAX) != 0)
         goto out_return_loan; /* another run sharing the partition name: not ours */
     if (hash != l->hash) {
@@ -667,16 +659,15 @@ static int lab_take_one(struct ives_lab *l, enum ives_topic t, struct ives_err *
         goto out_return_loan;
     }
     in->q = q;
-    in->q[in->q_len++] = (struct lab_item){.run_index = run_index, .t_ns = t_ns, .mem = mem};
+    in->q[in->q_len++] = (struct lab_item){.run_index = run_index, .t_ns = t_ns, .meta = meta, .mem = mem};
 
 out_return_loan:
     dds_return_loan(in->reader, ptrs, n);
     return rc;
 }
 
-/* Whether the topic's writer is still matched, and whether it is alive. */
-static int lab_writer_state(struct ives_lab *l, enum ives_topic t, bool *matched, bool *alive,
-                            struct ives_err *err)
+int lab_writer_state(struct ives_lab *l, enum ives_topic t, bool *matched, bool *alive,
+                     struct ives_err *err)
 {
     dds_liveliness_changed_status_t ls;
     dds_subscription_matched_status_t sm;
@@ -688,7 +679,7 @@ static int lab_writer_state(struct ives_lab *l, enum ives_topic t, bool *matched
 }
 
 int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int64_t t_ns,
-                 bool allow_missing, const void **sample, struct ives_err *err)
+                 bool allow_missing, const void **sample, struct ives_lab_meta *meta, struct ives_err *err)
 {
     const struct ives_topic_info *ti = &ives_topic_table[t];
     struct lab_input *in = &l->in[t];
@@ -714,6 +705,8 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
             const struct lab_item *f = &in->q[0];
             if (f->run_index == run_index && f->t_ns == t_ns) {
                 *sample = f->mem;
+                if (meta)
+                    *meta = f->meta;
                 return 0;
             }
             if (allow_missing)
@@ -769,8 +762,28 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
     }
 }
 
+void lab_read_header(enum ives_topic t, const void *idl_in, uint32_t *run_index, int64_t *t_ns, uint64_t *seq,
+                     uint64_t *hash, struct ives_lab_meta *meta)
+{
+    const struct ives_topic_info *ti = &ives_topic_table[t];
+    const char *idl = idl_in;
+    memcpy(run_index, idl + ti->off_run_index, sizeof *run_index);
+    memcpy(t_ns, idl + ti->off_t_ns, sizeof *t_ns);
+    memcpy(seq, idl + ti->off_seq, sizeof *seq);
+    memcpy(hash, idl + ti->off_hash, sizeof *hash);
+    memset(meta, 0, sizeof *meta);
+    memcpy(&meta->wall_ns, idl + ti->off_wall_ns, sizeof meta->wall_ns);
+    meta->ref_wall_ns = meta->ref_t_ns = meta->tau_real_ns = -1;
+    if (ti->off_ref_wall_ns != SIZE_MAX) {
+        memcpy(&meta->ref_wall_ns, idl + ti->off_ref_wall_ns, sizeof meta->ref_wall_ns);
+        memcpy(&meta->ref_t_ns, idl + ti->off_ref_t_ns, sizeof meta->ref_t_ns);
+    }
+    if (ti->off_tau_real_ns != SIZE_MAX)
+        memcpy(&meta->tau_real_ns, idl + ti->off_tau_real_ns, sizeof meta->tau_real_ns);
+}
+
 int ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, const void *sample,
-                 struct ives_err *err)
+                 const struct ives_lab_meta *meta, struct ives_err *err)
 {
     const struct ives_topic_info *ti = &ives_topic_table[t];
     struct lab_output *o = &l->out[t];
@@ -785,6 +798,17 @@ int ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, cons
     memcpy(idl + ti->off_t_ns, &t_ns, sizeof t_ns);
     memcpy(idl + ti->off_seq, &seq, sizeof seq);
     memcpy(idl + ti->off_hash, &l->hash, sizeof l->hash);
+    int64_t wall = meta && meta->wall_ns > 0 ? meta->wall_ns : ives_mono_ns();
+    memcpy(idl + ti->off_wall_ns, &wall, sizeof wall);
+    if (ti->off_ref_wall_ns != SIZE_MAX) {
+        int64_t rw = meta ? meta->ref_wall_ns : -1, rt = meta ? meta->ref_t_ns : -1;
+        memcpy(idl + ti->off_ref_wall_ns, &rw, sizeof rw);
+        memcpy(idl + ti->off_ref_t_ns, &rt, sizeof rt);
+    }
+    if (ti->off_tau_real_ns != SIZE_MAX) {
+        int64_t tau = meta ? meta->tau_real_ns : -1;
+        memcpy(idl + ti->off_tau_real_ns, &tau, sizeof tau);
+    }
     dds_return_t rc = dds_write(o->writer, idl);
     if (rc < 0)
         return ives_err_set(err, "writing %s of run %u at t = %.6f s: %s", ti->name, (unsigned)run_index,
@@ -807,7 +831,7 @@ void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const char *messa
         [IVES_LAB_END_STOPPED] = ives_SERVICE_STOPPED,
     };
     struct ives_err err;
-    (void)lab_status_put(l, states[end], message, &err);
+    (void)lab_status_put(l, states[end], 0, message, &err);
     /* Deleting a writer drops what its readers have not acknowledged (after
      * Cyclone's 1 s linger): wait for the acknowledgements first, as long as
      * a process may be late (--timeout) after a complete run; after a failure
@@ -817,12 +841,15 @@ void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const char *messa
         for (int t = 0; t < IVES_NTOPICS; t++)
             if (l->out[t].writer > 0)
                 (void)dds_wait_for_acks(l->out[t].writer, wait);
+        if (l->stats_writer > 0)
+            (void)dds_wait_for_acks(l->stats_writer, wait);
         (void)dds_wait_for_acks(l->status_writer, wait);
     } else {
         /* the data no longer matter, only the reason */
         (void)dds_wait_for_acks(l->status_writer, DDS_SECS(1));
     }
     atomic_store(&lab_guard, 0);
+    lab_rt_stop(l);
     /* One delete frees the whole entity tree. */
     dds_delete(l->participant);
     lab_free_memory(l);

@@ -20,6 +20,7 @@
 #define IVES_LAB_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 
@@ -71,6 +72,8 @@ void ives_lab_opts_default(struct ives_lab_opts *o);
 extern const char ives_lab_opts_usage[];
 
 const char *ives_topic_name(enum ives_topic t);
+/* The size of topic t's in-memory struct (common/ives_signals.h), bytes. */
+size_t ives_topic_mem_size(enum ives_topic t);
 const char *ives_service_name(enum ives_service s);
 /* The service that publishes topic t. */
 enum ives_service ives_topic_publisher(enum ives_topic t);
@@ -90,9 +93,10 @@ struct ives_lab;
  * other thread exists) and starts the thread that waits for them. */
 int ives_lab_signals_init(struct ives_err *err);
 
-/* Creates the participant, topics, readers and writers of service self. */
+/* Creates the participant, topics, readers and writers of service self.
+ * realtime: run.mode = realtime (bounded reader histories, run statistics). */
 int ives_lab_open(struct ives_lab **out, enum ives_service self, const struct ives_lab_opts *o,
-                  uint64_t scenario_hash, struct ives_err *err);
+                  uint64_t scenario_hash, bool realtime, struct ives_err *err);
 
 /* Writes the one start line: service, run, domain, rate, inputs, outputs. */
 void ives_lab_log_start(const struct ives_lab *l, FILE *out, const char *rate);
@@ -104,9 +108,22 @@ void ives_lab_log_start(const struct ives_lab *l, FILE *out, const char *rate);
  */
 int ives_lab_handshake(struct ives_lab *l, struct ives_err *err);
 
-/* Return codes of ives_lab_get besides 0 and -1. */
+/* Return codes of ives_lab_get and ives_lab_rt_latest besides 0 and -1. */
 #define IVES_LAB_STOPPED 1   /* a signal arrived: stop cleanly */
 #define IVES_LAB_MISSING 2   /* (allow_missing) the sample was lost: a later one came */
+#define IVES_LAB_NONE 3      /* (real time) no sample of this run has reached this process yet */
+
+/* What the lab carries beside a sample's payload. Wall stamps are
+ * CLOCK_MONOTONIC ns (docs/architecture.md, "Real time"). */
+struct ives_lab_meta {
+    int64_t wall_ns;       /* when the sample was produced; put: 0 = now */
+    int64_t ref_wall_ns;   /* control: wall_ns of the plant state it was computed from; else -1 */
+    int64_t ref_t_ns;      /* control: t_ns of that state; else -1 */
+    int64_t tau_real_ns;   /* plant_state: the loop delay of the command applied over the step
+                              that ended at its stamp; -1: none */
+    int64_t arrival_ns;    /* get: when it reached this process */
+    int64_t release_ns;    /* get: when it was handed over (after any injected delay) */
+};
 
 /*
  * The sample of topic t for run run_index stamped exactly t_ns, in its
@@ -117,12 +134,87 @@ int ives_lab_handshake(struct ives_lab *l, struct ives_err *err);
  * stamps (a lost sample) returns IVES_LAB_MISSING instead of failing.
  */
 int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int64_t t_ns,
-                 bool allow_missing, const void **sample, struct ives_err *err);
+                 bool allow_missing, const void **sample, struct ives_lab_meta *meta, struct ives_err *err);
 
 /* Publishes sample (in-memory struct of topic t) for run_index, stamped by
- * the struct's own t_ns; fills in run id, sequence number and scenario hash. */
+ * the struct's own t_ns; fills in run id, sequence number, scenario hash and
+ * the wall stamps of meta (NULL: produced now, no reference). */
 int ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, const void *sample,
-                 struct ives_err *err);
+                 const struct ives_lab_meta *meta, struct ives_err *err);
+
+/* ------------------------------------------------------------------------
+ * Real time (run.mode = realtime; docs/architecture.md, "Real time").
+ * After the handshake a receive thread takes every sample as it arrives,
+ * stamps its arrival, holds it for the latency the scenario injects on its
+ * link (ives_latency.h), and then hands it over as the topic's newest
+ * sample. A service reads the newest sample when its period comes; it never
+ * waits for one. Counts and histograms go into the run's statistics.
+ */
+struct ives_scenario;
+struct ives_hist;
+struct ives_pace;
+
+/* Starts real-time reception and asks for the scheduling of [realtime]. */
+int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, struct ives_err *err);
+/* The scheduling this process obtained, in words ("SCHED_OTHER", ...). */
+const char *ives_lab_rt_sched(const struct ives_lab *l);
+/* A new run: the run's counters start from zero, injection is seeded for
+ * it, and the control link's delay gains extra_control_ms (the run's tau). */
+int ives_lab_rt_run_begin(struct ives_lab *l, uint32_t run, double extra_control_ms, struct ives_err *err);
+/* The sample of topic t stamped 0 in run, waiting for it (the start of a
+ * run is exchanged as in lockstep, without injection). */
+int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const void **sample,
+                      struct ives_lab_meta *meta, struct ives_err *err);
+/* The newest sample of topic t in run handed over so far (valid until the
+ * next call for t), or IVES_LAB_NONE. *stale (may be NULL) tells whether it
+ * is older, at simulation time t_now_ns, than the staleness bound of its
+ * link; a stale use is counted, and logged once per episode. */
+int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
+                       const void **sample, struct ives_lab_meta *meta, bool *stale, struct ives_err *err);
+/* The start barrier of a run: announces SERVICE_ARMED and waits for the
+ * plant's SERVICE_START; the plant waits for every other service's ARMED,
+ * then chooses the common start (now + realtime.start_lead_ms) and
+ * announces it. *t0_ns: the start, CLOCK_MONOTONIC. */
+int ives_lab_rt_arm(struct ives_lab *l, uint32_t run, int64_t *t0_ns, struct ives_err *err);
+/* Peers' status, the receive thread's errors and signals, without waiting:
+ * 0, -1 (err) or IVES_LAB_STOPPED. */
+int ives_lab_rt_check(struct ives_lab *l, struct ives_err *err);
+/* Sends the run's statistics (pacing from pace, the plant's tau, may be NULL). */
+int ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace *pace,
+                        const struct ives_hist *tau, struct ives_err *err);
+
+/* One service's statistics of a run, as the recorder receives them. */
+struct ives_lab_input_stats {
+    bool present;
+    uint64_t received, lost, injected_lost, stale, reordered;
+    struct ives_hist *arrival, *release;
+};
+struct ives_lab_run_stats {
+    enum ives_service service;
+    uint32_t run_index;
+    uint64_t slots, misses, skipped, published;
+    int64_t overrun_max_ns, overrun_total_ns;
+    struct ives_hist *wake, *tau;
+    char sched[96];
+    struct ives_lab_input_stats in[IVES_NTOPICS];
+};
+
+/* What the recorder's pump returns. */
+enum ives_lab_event_kind { IVES_LAB_EV_NONE, IVES_LAB_EV_SAMPLE, IVES_LAB_EV_STATS };
+struct ives_lab_event {
+    enum ives_lab_event_kind kind;
+    enum ives_topic topic;        /* SAMPLE */
+    uint32_t run_index;
+    int64_t t_ns;
+    uint64_t seq;
+    const void *sample;           /* SAMPLE: its in-memory struct, valid until the next call */
+    struct ives_lab_meta meta;    /* SAMPLE */
+    struct ives_lab_run_stats *stats; /* STATS: valid until the next call */
+};
+/* The recorder in real time: the next sample or statistics to arrive, in
+ * arrival order, waiting until until_ns at most (IVES_LAB_EV_NONE then).
+ * Returns 0, -1 (err) or IVES_LAB_STOPPED. */
+int ives_lab_rt_next(struct ives_lab *l, int64_t until_ns, struct ives_lab_event *ev, struct ives_err *err);
 
 /* Per-topic reception counts of this process, from the sequence numbers:
  * lost = numbers skipped, late = numbers at or below one already seen. */

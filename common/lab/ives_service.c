@@ -9,6 +9,8 @@
 #include <sys/resource.h>
 
 #include "ives_args.h"
+#include "ives_clock.h"
+#include "ives_pace.h"
 
 int64_t ives_topic_period_ns(const struct ives_scenario *s, enum ives_topic t)
 {
@@ -47,18 +49,108 @@ static void service_usage(FILE *out, const struct ives_service_ops *ops, const c
 
 static void service_rate_line(const struct ives_service_ctx *c, char *buf, size_t len)
 {
+    const char *mode = c->realtime ? "realtime" : "lockstep";
     int steps = ives_service_period_steps(&c->s, c->self);
     if (steps == 0)
-        snprintf(buf, len, "event-driven (records what arrives), %d runs of %g s, mode lockstep",
-                 c->n_runs, c->s.run.duration_s);
+        snprintf(buf, len, "event-driven (records what arrives), %d runs of %g s, mode %s",
+                 c->n_runs, c->s.run.duration_s, mode);
     else if (c->self == IVES_S_PLANT)
-        snprintf(buf, len, "every %g ms of simulation (the base step, run.exchange_us = %d us), "
-                 "%d runs of %g s, mode lockstep", c->x.h_ns * 1e-6, c->s.run.exchange_us, c->n_runs,
-                 c->s.run.duration_s);
+        snprintf(buf, len, "every %g ms (the base step, run.exchange_us = %d us), %d runs of %g s, mode %s",
+                 c->x.h_ns * 1e-6, c->s.run.exchange_us, c->n_runs, c->s.run.duration_s, mode);
     else
-        snprintf(buf, len, "every %g ms of simulation (%s = %d base steps of %g ms), %d runs of %g s, "
-                 "mode lockstep", steps * c->x.h_ns * 1e-6, ives_service_period_key(c->self), steps,
-                 c->x.h_ns * 1e-6, c->n_runs, c->s.run.duration_s);
+        snprintf(buf, len, "every %g ms (%s = %d base steps of %g ms), %d runs of %g s, mode %s",
+                 steps * c->x.h_ns * 1e-6, ives_service_period_key(c->self), steps, c->x.h_ns * 1e-6,
+                 c->n_runs, c->s.run.duration_s, mode);
+    if (c->realtime && steps > 0) {
+        size_t n = strlen(buf);
+        snprintf(buf + n, len - n, " (wall clock, %g ms into each period)",
+                 c->self == IVES_S_PLANT ? 0.0 : c->s.realtime.phase_us * 1e-3);
+    }
+}
+
+int ives_service_input(struct ives_service_ctx *c, enum ives_topic t, uint32_t run, int64_t t_ns,
+                       const void **sample, struct ives_lab_meta *meta, struct ives_err *err)
+{
+    if (!c->realtime)
+        return ives_lab_get(c->lab, t, run, ives_topic_visible_stamp(&c->s, t, t_ns), false, sample, meta, err);
+    if (c->in_prologue)
+        return ives_lab_rt_first(c->lab, t, run, sample, meta, err);
+    return ives_lab_rt_latest(c->lab, t, run, t_ns, sample, meta, NULL, err);
+}
+
+/* One run in lockstep: every boundary of the service's grid in simulation time. */
+static int service_run_lockstep(struct ives_service_ctx *c, const struct ives_service_ops *ops, uint32_t run,
+                                struct ives_err *err)
+{
+    const int64_t end = c->x.n_steps * c->x.h_ns;
+    int rc = 0;
+    for (int64_t t = 0; rc == 0 && t < end; t += c->period_ns) {
+        c->in_prologue = false;
+        rc = ops->boundary(c, run, t, err);
+    }
+    return rc;
+}
+
+/* One run in real time: the start barrier, then one boundary per wall-clock
+ * period, from the common start. */
+static int service_run_realtime(struct ives_service_ctx *c, const struct ives_service_ops *ops, uint32_t run,
+                                struct ives_pace *pace, struct ives_err *err)
+{
+    int rc = ives_lab_rt_arm(c->lab, run, &c->t0_ns, err);
+    if (rc != 0)
+        return rc;
+    c->in_prologue = false;
+    const int64_t end = c->x.n_steps * c->x.h_ns;
+    const int64_t phase = c->self == IVES_S_PLANT ? 0 : (int64_t)c->s.realtime.phase_us * 1000;
+    ives_pace_init(pace, c->t0_ns, c->period_ns, phase, (end + c->period_ns - 1) / c->period_ns);
+    for (int64_t k; (k = ives_pace_next(pace)) >= 0;) {
+        rc = ives_lab_rt_check(c->lab, err);
+        if (rc == 0)
+            rc = ops->boundary(c, run, k * c->period_ns, err);
+        ives_pace_done(pace, ives_mono_ns());
+        if (rc != 0)
+            return rc;
+    }
+    /* the run ends for everybody at the same instant */
+    ives_sleep_until_ns(c->t0_ns + end);
+    return 0;
+}
+
+/* Every run of a periodic service. */
+static int service_runs(struct ives_service_ctx *c, const struct ives_service_ops *ops, struct ives_err *err)
+{
+    c->period_ns = ives_service_period_steps(&c->s, c->self) * c->x.h_ns;
+    for (uint32_t run = 0; run < (uint32_t)c->n_runs; run++) {
+        struct ives_pace pace;
+        ives_pace_init(&pace, 0, c->period_ns, 0, 0);
+        ives_hist_reset(&c->tau);
+        int rc = 0;
+        if (c->realtime) {
+            const struct ives_run_spec *spec = &c->specs[run];
+            /* in real time the run's tau is latency on the control link */
+            rc = ives_lab_rt_run_begin(c->lab, run, spec->structure == PLANT_ASS_DVAS ? spec->tau_ms : 0.0, err);
+        }
+        c->in_prologue = true;
+        if (rc == 0)
+            rc = ops->run_begin ? ops->run_begin(c, run, err) : 0;
+        if (rc == 0)
+            rc = ops->prologue(c, run, err);
+        if (rc == 0)
+            rc = c->realtime ? service_run_realtime(c, ops, run, &pace, err) : service_run_lockstep(c, ops, run, err);
+        if (rc == 0 && ops->epilogue)
+            rc = ops->epilogue(c, run, err);
+        if (rc == 0 && c->realtime)
+            rc = ives_lab_rt_run_end(c->lab, run, &pace, c->self == IVES_S_PLANT ? &c->tau : NULL, err);
+        if (c->realtime && pace.misses)
+            fprintf(stderr, "%s: run %u: %llu deadline misses (overrun %.3f ms at most, %.3f ms in all), "
+                    "%llu periods skipped\n", c->prog, (unsigned)run, (unsigned long long)pace.misses,
+                    pace.overrun_max_ns * 1e-6, pace.overrun_total_ns * 1e-6, (unsigned long long)pace.skipped);
+        if (ops->run_end)
+            ops->run_end(c, run);
+        if (rc != 0)
+            return rc;
+    }
+    return 0;
 }
 
 /* The lab's options, then the service's own. */
@@ -118,11 +210,12 @@ int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
         goto out_free_scenario;
     }
     ives_exchange_init(&c->x, &c->s);
+    c->realtime = c->s.run.mode == IVES_MODE_REALTIME;
     if (ops->prepare && ops->prepare(c, &err) < 0) {
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         goto out_cleanup;
     }
-    if (ives_lab_open(&c->lab, ops->self, &c->opts, hash, &err) < 0) {
+    if (ives_lab_open(&c->lab, ops->self, &c->opts, hash, c->realtime, &err) < 0) {
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         goto out_cleanup;
     }
@@ -131,9 +224,14 @@ int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
     ives_lab_log_start(c->lab, stderr, rate);
 
     int got = ives_lab_handshake(c->lab, &err);
+    if (got == 0 && c->realtime) {
+        got = ives_lab_rt_start(c->lab, &c->s, &err);
+        if (got == 0)
+            fprintf(stderr, "%s: real time: %s\n", prog, ives_lab_rt_sched(c->lab));
+    }
     if (got == 0) {
         fprintf(stderr, "%s: all %d processes ready; running\n", prog, IVES_NSERVICES);
-        got = ops->run(c, &err);
+        got = ops->run ? ops->run(c, &err) : service_runs(c, ops, &err);
     }
     if (got == IVES_LAB_STOPPED) {
         fprintf(stderr, "%s: stopped by a signal\n", prog);

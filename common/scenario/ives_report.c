@@ -57,29 +57,32 @@ void ives_report_tables(FILE *out, const struct ives_scenario *s,
             r->name, r->speed_mps, r->duration_s, r->rms_start_s, r->rms_end_s, r->exchange_us);
 
     /* Table 2 */
-    const struct ives_run_result *ref = find_run(runs, n_runs, 1, 0.0, r->uemf);
-    fprintf(out, "Table 2. RMS values and decrement against case 1\n");
-    fprintf(out, "%-5s %-9s %-10s %6s | %-18s | %-18s | %-18s | %-18s | %8s\n", "case", "structure",
-            "controller", "tau_ms", "SMA (m/s^2)", "ECC (1e-5 m)", "RS (1e-3 m)", "TD (1e-4 m)", "max|u| N");
-    for (int c = 1; c <= IVES_NCASES; c++) {
-        double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
-        const struct ives_run_result *x = find_run(runs, n_runs, c, tau, r->uemf);
-        if (!x)
-            continue;
-        char d[4][24];
-        fmt_change(d[0], sizeof d[0], x->rms.sma, ref ? ref->rms.sma : 0, "v", "^");
-        fmt_change(d[1], sizeof d[1], x->rms.ecc, ref ? ref->rms.ecc : 0, "v", "^");
-        fmt_change(d[2], sizeof d[2], x->rms.rs, ref ? ref->rms.rs : 0, "v", "^");
-        fmt_change(d[3], sizeof d[3], x->rms.td, ref ? ref->rms.td : 0, "v", "^");
-        if (c == 1)
-            for (int k = 0; k < 4; k++)
-                snprintf(d[k], sizeof d[k], "-");
-        fprintf(out, "%-5d %-9s %-10s %6g | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.1f\n",
-                c, ives_structure_name(x->spec.structure), x->controller, x->spec.tau_ms,
-                x->rms.sma, d[0], x->rms.ecc * 1e5, d[1], x->rms.rs * 1e3, d[2], x->rms.td * 1e4, d[3],
-                x->u_max_abs);
+    if (s->tables.table2_cases.count > 0) {
+        const struct ives_run_result *ref = find_run(runs, n_runs, 1, 0.0, r->uemf);
+        fprintf(out, "Table 2. RMS values and decrement against case 1\n");
+        fprintf(out, "%-5s %-9s %-10s %6s | %-18s | %-18s | %-18s | %-18s | %8s\n", "case", "structure",
+                "controller", "tau_ms", "SMA (m/s^2)", "ECC (1e-5 m)", "RS (1e-3 m)", "TD (1e-4 m)", "max|u| N");
+        for (int i = 0; i < s->tables.table2_cases.count; i++) {
+            int c = s->tables.table2_cases.v[i];
+            double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
+            const struct ives_run_result *x = find_run(runs, n_runs, c, tau, r->uemf);
+            if (!x)
+                continue;
+            char d[4][24];
+            fmt_change(d[0], sizeof d[0], x->rms.sma, ref ? ref->rms.sma : 0, "v", "^");
+            fmt_change(d[1], sizeof d[1], x->rms.ecc, ref ? ref->rms.ecc : 0, "v", "^");
+            fmt_change(d[2], sizeof d[2], x->rms.rs, ref ? ref->rms.rs : 0, "v", "^");
+            fmt_change(d[3], sizeof d[3], x->rms.td, ref ? ref->rms.td : 0, "v", "^");
+            if (c == 1)
+                for (int k = 0; k < 4; k++)
+                    snprintf(d[k], sizeof d[k], "-");
+            fprintf(out, "%-5d %-9s %-10s %6g | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.1f\n",
+                    c, ives_structure_name(x->spec.structure), x->controller, x->spec.tau_ms,
+                    x->rms.sma, d[0], x->rms.ecc * 1e5, d[1], x->rms.rs * 1e3, d[2], x->rms.td * 1e4, d[3],
+                    x->u_max_abs);
+        }
+        fprintf(out, "(v = decrement, ^ = increment against case 1)\n\n");
     }
-    fprintf(out, "(v = decrement, ^ = increment against case 1)\n\n");
 
     /* Table 3 */
     if (s->tables.table3_cases.count > 0 && s->tables.table3_tau_ms.count > 0) {
@@ -129,6 +132,129 @@ void ives_report_tables(FILE *out, const struct ives_scenario *s,
     }
 }
 
+static void report_json_ms(cJSON *parent, const char *key, const struct ives_hist *h, bool min, bool p90)
+{
+    cJSON *o = cJSON_AddObjectToObject(parent, key);
+    if (!o)
+        return;
+    if (min)
+        cJSON_AddNumberToObject(o, "min", h->min_ns * 1e-6);
+    cJSON_AddNumberToObject(o, "p50", ives_hist_quantile(h, 0.5) * 1e-6);
+    if (p90)
+        cJSON_AddNumberToObject(o, "p90", ives_hist_quantile(h, 0.9) * 1e-6);
+    cJSON_AddNumberToObject(o, "p99", ives_hist_quantile(h, 0.99) * 1e-6);
+    cJSON_AddNumberToObject(o, "max", h->max_ns * 1e-6);
+    cJSON_AddNumberToObject(o, "count", (double)h->count);
+}
+
+/* The "realtime" object of a run: tau_ms, and per topic and service. */
+static void report_json_realtime(cJSON *run, const struct ives_rt_result *rt)
+{
+    cJSON *o = cJSON_AddObjectToObject(run, "realtime");
+    if (!o)
+        return;
+    cJSON_AddNumberToObject(o, "duration_s", rt->duration_s);
+    cJSON_AddNumberToObject(o, "injected_control_ms", rt->injected_control_ms);
+    report_json_ms(o, "tau_ms", &rt->tau, true, false);
+    cJSON *topics = cJSON_AddObjectToObject(o, "topics");
+    for (int k = 0; k < IVES_NLINKS && topics; k++) {
+        const struct ives_rt_link *l = &rt->link[k];
+        cJSON *t = cJSON_AddObjectToObject(topics, l->name);
+        if (!t)
+            continue;
+        report_json_ms(t, "latency_ms", &l->release, false, true);
+        report_json_ms(t, "dds_latency_ms", &l->arrival, false, false);
+        cJSON_AddNumberToObject(t, "lost", (double)l->lost);
+        cJSON_AddNumberToObject(t, "injected_lost", (double)l->injected_lost);
+        cJSON_AddNumberToObject(t, "stale", (double)l->stale);
+        cJSON_AddNumberToObject(t, "reordered", (double)l->reordered);
+        cJSON_AddNumberToObject(t, "deadline_misses", (double)l->deadline_misses);
+        cJSON_AddNumberToObject(t, "rate_hz", rt->duration_s > 0 ? l->published / rt->duration_s : 0.0);
+        cJSON_AddNumberToObject(t, "published", (double)l->published);
+        cJSON_AddNumberToObject(t, "consumers", l->consumers);
+        cJSON_AddNumberToObject(t, "recorder_lost", (double)l->recorder_lost);
+    }
+    cJSON *svc = cJSON_AddObjectToObject(o, "services");
+    for (int i = 0; i < rt->n_services && svc; i++) {
+        const struct ives_rt_service *v = &rt->service[i];
+        cJSON *x = cJSON_AddObjectToObject(svc, v->name);
+        if (!x)
+            continue;
+        cJSON_AddNumberToObject(x, "periods", (double)v->slots);
+        cJSON_AddNumberToObject(x, "deadline_misses", (double)v->misses);
+        cJSON_AddNumberToObject(x, "skipped", (double)v->skipped);
+        cJSON_AddNumberToObject(x, "overrun_max_ms", v->overrun_max_ns * 1e-6);
+        report_json_ms(x, "wake_ms", &v->wake, false, false);
+        cJSON_AddStringToObject(x, "scheduling", v->sched);
+    }
+}
+
+/* The deadline misses of a run, and who missed them, in words. */
+static uint64_t report_rt_misses(const struct ives_rt_result *rt, char *who, size_t len)
+{
+    uint64_t n = 0;
+    size_t used = 0;
+    who[0] = '\0';
+    for (int i = 0; i < rt->n_services; i++) {
+        if (!rt->service[i].misses)
+            continue;
+        n += rt->service[i].misses;
+        int w = snprintf(who + used, len - used, "%s%s %llu", used ? ", " : "", rt->service[i].name,
+                         (unsigned long long)rt->service[i].misses);
+        if (w > 0 && (size_t)w < len - used)
+            used += (size_t)w;
+    }
+    return n;
+}
+
+void ives_report_realtime(FILE *out, const struct ives_run_result *runs, int n_runs)
+{
+    for (int i = 0; i < n_runs; i++) {
+        const struct ives_run_result *r = &runs[i];
+        const struct ives_rt_result *rt = r->rt;
+        if (!rt)
+            continue;
+        char who[256];
+        uint64_t misses = report_rt_misses(rt, who, sizeof who);
+        fprintf(out, "Real time, run %d: case %d, %s, tau %g ms (%g ms injected on the control link), %.2f s: ",
+                i + 1, r->spec.case_no, r->controller, r->spec.tau_ms, rt->injected_control_ms, rt->duration_s);
+        if (misses)
+            fprintf(out, "%llu DEADLINE MISSES (%s)\n", (unsigned long long)misses, who);
+        else
+            fprintf(out, "no deadline miss\n");
+        fprintf(out, "%-18s | %8s | %-35s | %7s | %6s | %8s | %6s | %6s\n", "topic", "rate Hz",
+                "latency ms:   p50    p90    p99     max", "DDS p50", "lost", "inj lost", "stale", "misses");
+        for (int k = 0; k < IVES_NLINKS; k++) {
+            const struct ives_rt_link *l = &rt->link[k];
+            if (!l->published && !l->consumers)
+                continue;
+            fprintf(out, "%-18s | %8.1f | %13.3f %6.3f %6.3f %7.3f | %7.3f | %6llu | %8llu | %6llu | %6llu\n",
+                    l->name, rt->duration_s > 0 ? l->published / rt->duration_s : 0.0,
+                    ives_hist_quantile(&l->release, 0.5) * 1e-6, ives_hist_quantile(&l->release, 0.9) * 1e-6,
+                    ives_hist_quantile(&l->release, 0.99) * 1e-6, l->release.max_ns * 1e-6,
+                    ives_hist_quantile(&l->arrival, 0.5) * 1e-6, (unsigned long long)l->lost,
+                    (unsigned long long)l->injected_lost, (unsigned long long)l->stale,
+                    (unsigned long long)l->deadline_misses);
+        }
+        fprintf(out, "%-18s | %8s | %7s | %-29s | %s\n", "service", "misses", "skipped",
+                "wake-up ms:  p50    p99     max", "scheduling");
+        for (int k = 0; k < rt->n_services; k++) {
+            const struct ives_rt_service *v = &rt->service[k];
+            fprintf(out, "%-18s | %8llu | %7llu | %13.3f %6.3f %7.3f | %s\n", v->name,
+                    (unsigned long long)v->misses, (unsigned long long)v->skipped,
+                    ives_hist_quantile(&v->wake, 0.5) * 1e-6, ives_hist_quantile(&v->wake, 0.99) * 1e-6,
+                    v->wake.max_ns * 1e-6, v->sched);
+        }
+        if (rt->tau.count)
+            fprintf(out, "tau_real, sensing to actuation (%llu steps), ms: min %.3f, p50 %.3f, p99 %.3f, max %.3f\n\n",
+                    (unsigned long long)rt->tau.count, rt->tau.min_ns * 1e-6,
+                    ives_hist_quantile(&rt->tau, 0.5) * 1e-6, ives_hist_quantile(&rt->tau, 0.99) * 1e-6,
+                    rt->tau.max_ns * 1e-6);
+        else
+            fprintf(out, "tau_real: no command (no active suspension)\n\n");
+    }
+}
+
 int ives_report_json(const char *path, const struct ives_scenario *s,
                      const struct ives_run_result *runs, int n_runs, struct ives_err *err)
 {
@@ -158,6 +284,8 @@ int ives_report_json(const char *path, const struct ives_scenario *s,
             cJSON_AddNumberToObject(rms, "td", r->rms.td);
         }
         cJSON_AddNumberToObject(o, "u_max_abs", r->u_max_abs);
+        if (r->rt)
+            report_json_realtime(o, r->rt);
     }
     text = cJSON_Print(root);
     if (!text) {
@@ -247,6 +375,31 @@ static int run_gnuplot(const char *dir, const char *script, struct ives_err *err
     return 0;
 }
 
+/* A run's tau_real histogram as CSV (ms, count), for its figure. */
+static int write_tau_csv(const char *dir, const struct ives_run_result *r, struct ives_err *err)
+{
+    char stem[128], path[CFG_PATH_MAX + 160];
+    ives_run_result_stem(r, stem, sizeof stem);
+    if (join_path(path, sizeof path, dir, stem, "_tau.csv", err) < 0)
+        return -1;
+    FILE *fp = fopen(path, "w");
+    if (!fp)
+        return ives_err_set(err, "%s: cannot write: %s", path, strerror(errno));
+    fprintf(fp, "tau_lo_ms,tau_hi_ms,count\n");
+    for (int b = 0; b < IVES_HIST_BINS; b++) {
+        if (!r->rt->tau.bin[b])
+            continue;
+        int64_t lo, hi;
+        ives_hist_bin_bounds(b, &lo, &hi);
+        if (b == IVES_HIST_BINS - 1)
+            hi = lo;
+        fprintf(fp, "%.6f,%.6f,%u\n", lo * 1e-6, hi * 1e-6, r->rt->tau.bin[b]);
+    }
+    if (fclose(fp) != 0)
+        return ives_err_set(err, "%s: write failed", path);
+    return 0;
+}
+
 static int write_plots(const char *dir, const struct ives_scenario *s,
                        const struct ives_run_result *runs, int n_runs, struct ives_err *err)
 {
@@ -273,7 +426,8 @@ static int write_plots(const char *dir, const struct ives_scenario *s,
         char labels_buf[IVES_NCASES][32];
         const char *labels[IVES_NCASES];
         int n = 0;
-        for (int c = 1; c <= IVES_NCASES; c++) {
+        for (int i = 0; i < s->tables.table2_cases.count; i++) {
+            int c = s->tables.table2_cases.v[i];
             double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
             const struct ives_run_result *x = find_run(runs, n_runs, c, tau, s->run.uemf);
             if (!x)
@@ -287,11 +441,32 @@ static int write_plots(const char *dir, const struct ives_scenario *s,
             figures++;
         }
     }
+    /* the tau_real histogram of every real-time run */
+    for (int i = 0; i < n_runs; i++) {
+        const struct ives_run_result *r = &runs[i];
+        if (!r->rt || !r->rt->tau.count)
+            continue;
+        char stem[128];
+        ives_run_result_stem(r, stem, sizeof stem);
+        if (write_tau_csv(dir, r, err) < 0) {
+            fclose(gp);
+            return -1;
+        }
+        fprintf(gp, "reset\nset terminal pngcairo size 900,500 font 'Sans,10'\nset output '%s_tau.png'\n", stem);
+        fprintf(gp, "set termoption noenhanced\nset datafile separator ','\nset grid\nset style fill solid 0.6\n");
+        fprintf(gp, "set title 'tau_real, sensing to actuation: case %d, %s, tau %g ms, %llu steps'\n",
+                r->spec.case_no, r->controller, r->spec.tau_ms, (unsigned long long)r->rt->tau.count);
+        fprintf(gp, "set xlabel 'tau_real (ms)'\nset ylabel 'steps'\nset logscale y\nset yrange [0.8:*]\n");
+        fprintf(gp, "plot '%s_tau.csv' every ::1 using (($1+$2)/2):3:($2-$1) with boxes notitle\n"
+                    "unset output\n", stem);
+        figures++;
+    }
     if (fclose(gp) != 0)
         return ives_err_set(err, "%s: write failed", path);
     if (figures == 0)
         return 0;
     return run_gnuplot(dir, "figures.gp", err);
+
 }
 
 int ives_report_make_dir(const char *dir, struct ives_err *err)

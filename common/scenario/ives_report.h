@@ -18,6 +18,11 @@
 void ives_report_tables(FILE *out, const struct ives_scenario *s,
                         const struct ives_run_result *runs, int n_runs);
 
+/* Prints, for every real-time run, its account: per topic the rate, the
+ * latency from the wall stamps, the counts; per service its pacing; and the
+ * distribution of tau_real. Nothing for lockstep runs. */
+void ives_report_realtime(FILE *out, const struct ives_run_result *runs, int n_runs);
+
 /* Writes the results JSON (atomically: a temporary file renamed into place). */
 int ives_report_json(const char *path, const struct ives_scenario *s,
                      const struct ives_run_result *runs, int n_runs, struct ives_err *err);

@@ -180,6 +180,18 @@ out_free_amp:
     return rc;
 }
 
+/* What only the running needs: the open time series and the window. */
+static void result_free_run(struct ives_run_result *res)
+{
+    if (res->csv)
+        fclose(res->csv);
+    res->csv = NULL;
+    free(res->win_sma);
+    free(res->win_ecc);
+    res->win_sma = res->win_ecc = NULL;
+    res->win_cap = 0;
+}
+
 int ives_run_result_end(struct ives_run_result *res, struct ives_err *err)
 {
     int rc = -1;
@@ -208,17 +220,20 @@ int ives_run_result_end(struct ives_run_result *res, struct ives_err *err)
     rc = 0;
 
 out_free:
-    ives_run_result_free(res);
+    result_free_run(res);
     return rc;
+}
+
+int ives_run_result_rt(struct ives_run_result *res)
+{
+    if (!res->rt)
+        res->rt = calloc(1, sizeof *res->rt);
+    return res->rt ? 0 : -1;
 }
 
 void ives_run_result_free(struct ives_run_result *res)
 {
-    if (res->csv)
-        fclose(res->csv);
-    res->csv = NULL;
-    free(res->win_sma);
-    free(res->win_ecc);
-    res->win_sma = res->win_ecc = NULL;
-    res->win_cap = 0;
+    result_free_run(res);
+    free(res->rt);
+    res->rt = NULL;
 }

@@ -16,6 +16,7 @@
 #include <stdio.h>
 
 #include "ives_err.h"
+#include "ives_hist.h"
 #include "ives_params.h"
 #include "ives_scenario.h"
 #include "ives_signals.h"
@@ -32,6 +33,45 @@ struct ives_peaks {
     double rs;    /* max |z_s - z_ax|, m */
     double td;    /* max |z_ax - z_t|, m */
     double u;     /* max |u|, N */
+};
+
+/*
+ * A real-time run's account (run.mode = realtime), gathered by the recorder
+ * from every service's statistics: per link, what its consumers saw (counts,
+ * and the latency from the sample's wall stamp to its hand-over: the DDS path
+ * plus what is injected); per service, its pacing; and the loop delays the
+ * plant measured. Latencies in ns.
+ */
+#define IVES_RT_MAX_SERVICES 8
+
+struct ives_rt_link {
+    char name[32];                 /* the topic */
+    char publisher[16];
+    int consumers;                 /* services that reported it as an input */
+    uint64_t published;            /* samples its publisher wrote in the run */
+    uint64_t received, lost, injected_lost, stale, reordered; /* summed over its consumers */
+    uint64_t deadline_misses;      /* of its publisher */
+    uint64_t recorder_received, recorder_lost;
+    struct ives_hist release;      /* at the consumers: hand-over minus the wall stamp */
+    struct ives_hist arrival;      /* at the consumers: arrival minus the wall stamp (the DDS part) */
+    struct ives_hist recorder;     /* at the recorder: arrival minus the wall stamp */
+};
+
+struct ives_rt_service {
+    char name[16];
+    uint64_t slots, misses, skipped;
+    int64_t overrun_max_ns, overrun_total_ns;
+    struct ives_hist wake;         /* wake-up time minus the period's start */
+    char sched[96];
+};
+
+struct ives_rt_result {
+    double duration_s;
+    double injected_control_ms;    /* the fixed delay injected on the control link, tau included */
+    struct ives_hist tau;          /* the plant's tau_real, every step */
+    struct ives_rt_link link[IVES_NLINKS];
+    int n_services;
+    struct ives_rt_service service[IVES_RT_MAX_SERVICES];
 };
 
 struct ives_run_result {
@@ -51,6 +91,7 @@ struct ives_run_result {
     double t_last_s;
     FILE *csv;                           /* the run's time series, NULL when none is written */
     char dir[CFG_PATH_MAX];              /* where its files go ("" for none) */
+    struct ives_rt_result *rt;           /* real time: the run's account (NULL in lockstep) */
 };
 
 /* The file-name stem of a run, e.g. "case4_tau15ms_uemfon". */
@@ -69,11 +110,15 @@ int ives_run_result_append(struct ives_run_result *res, const struct ives_plant_
 
 /* Ends the run: the RMS values and u_max_abs over the window (an empty
  * window is an error), the spectrum file dir/<stem>_spectrum.csv, and the
- * time series closed. Frees what the run held; rms, peaks and counts stay. */
+ * time series closed. Frees what the run held; rms, peaks, counts and the
+ * real-time account stay. */
 int ives_run_result_end(struct ives_run_result *res, struct ives_err *err);
 
-/* Frees what a run holds, ended or not (an unfinished time series is closed
- * as it stands). */
+/* A real-time account for the run, empty (res->rt; fails only when out of memory). */
+int ives_run_result_rt(struct ives_run_result *res);
+
+/* Frees everything a run holds, ended or not (an unfinished time series is
+ * closed as it stands). */
 void ives_run_result_free(struct ives_run_result *res);
 
 #endif

@@ -5,6 +5,8 @@
  */
 #include "ives_scenario.h"
 
+#include "ives_latency.h"
+
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -29,11 +31,16 @@ static const char *const iso_classes[] = {"A", "B", "C", "D", "E", "F", "G", "H"
 static const char *const tire_models[] = {"spring", "rrm", "fct", NULL};
 static const char *const structures[] = {"passive", "dvas", "ass_dvas", NULL};
 /* How the distributed services keep time (docs/architecture.md). */
-static const char *const run_modes[] = {"lockstep", NULL};
+static const char *const run_modes[] = {"lockstep", "realtime", NULL};
 
 #define CASE_KEYS(n, sec, st, g) \
     KE(sec, "structure", cases[n].structure, st, structures, "quarter-car structure (eq. 19, 20 or 21)"), \
     KP(sec, "gains", cases[n].gains, g, "gains JSON of the ASS controller (ass_dvas only)")
+
+#define LATENCY_KEYS(k, topic) \
+    KD("latency", topic "_delay_ms", latency.delay_ms[k], 0.0, 0.0, 10000.0, "ms", "fixed delay added to " topic), \
+    KS("latency", topic "_jitter", latency.jitter[k], "none", "none, uniform:W, normal:SD or exp:MEAN (ms) on " topic), \
+    KD("latency", topic "_loss_pct", latency.loss_pct[k], 0.0, 0.0, 100.0, "%", "samples of " topic " dropped")
 
 static const struct cfg_key scenario_keys[] = {
     /* run */
@@ -45,7 +52,8 @@ static const struct cfg_key scenario_keys[] = {
     KI("run", "exchange_us", run.exchange_us, 1000, 10, 100000, "us", "base exchange step = plant period"),
     KI("run", "substep_us", run.substep_us, 100, 10, 10000, "us", "block sample spacing and record interval"),
     KB("run", "uemf", run.uemf, 1, "UEMF coupling in the Table 2 and 3 runs"),
-    KE("run", "mode", run.mode, "lockstep", run_modes, "lab services: lockstep = virtual time, advance when inputs arrive"),
+    KE("run", "mode", run.mode, "lockstep", run_modes,
+       "lab services: lockstep = simulation time, advance when inputs arrive; realtime = wall-clock periods"),
 
     /* road */
     KE("road", "profile", road.profile, "iso", road_profiles, "road profile"),
@@ -153,7 +161,25 @@ static const struct cfg_key scenario_keys[] = {
     CASE_KEYS(2, "case3", "ass_dvas", ""),
     CASE_KEYS(3, "case4", "ass_dvas", ""),
 
+    /* real-time pacing (run.mode = realtime) */
+    KI("realtime", "phase_us", realtime.phase_us, 400, 0, 100000, "us",
+       "wake-up of the plant state's readers after the plant's slot starts"),
+    KD("realtime", "start_lead_ms", realtime.start_lead_ms, 200.0, 10.0, 10000.0, "ms",
+       "from the plant's start announcement to the common start"),
+    KD("realtime", "stale_periods", realtime.stale_periods, 2.0, 0.5, 1000.0, "periods",
+       "an input older than this many producer periods, beyond its injected delay, is stale"),
+    KI("realtime", "sched_fifo", realtime.sched_fifo, 0, 0, 99, "", "SCHED_FIFO priority to ask for (0: none)"),
+    KB("realtime", "lock_memory", realtime.lock_memory, 0, "lock the process's memory (mlockall)"),
+
+    /* latency injected on the receiving side (run.mode = realtime) */
+    LATENCY_KEYS(IVES_LINK_PLANT_STATE, "plant_state"),
+    LATENCY_KEYS(IVES_LINK_CONTROL, "control"),
+    LATENCY_KEYS(IVES_LINK_ROAD_WINDOW, "road_window"),
+    LATENCY_KEYS(IVES_LINK_SRM_BLOCK, "srm_block"),
+    LATENCY_KEYS(IVES_LINK_TIRE_BLOCK, "tire_block"),
+
     /* which runs */
+    KLI("tables", "table2_cases", tables.table2_cases, "1, 2, 3, 4", 1, IVES_NCASES, "", "cases of Table 2"),
     KLI("tables", "table3_cases", tables.table3_cases, "3, 4", 1, IVES_NCASES, "", "cases of Table 3"),
     KLD("tables", "table3_tau_ms", tables.table3_tau_ms, "0, 15, 30", 0.0, 1000.0, "ms", "delays of Table 3"),
     KI("tables", "fig9_case", tables.fig9_case, 1, 0, IVES_NCASES, "", "case run with UEMF on and off (0: none)"),
@@ -166,6 +192,16 @@ static const struct cfg_table scenario_table = {
 const struct cfg_table *ives_scenario_table(void)
 {
     return &scenario_table;
+}
+
+const char *ives_link_name(enum ives_link k)
+{
+    static const char *const names[IVES_NLINKS] = {
+        [IVES_LINK_PLANT_STATE] = "plant_state", [IVES_LINK_ROAD_WINDOW] = "road_window",
+        [IVES_LINK_SRM_BLOCK] = "srm_block", [IVES_LINK_TIRE_BLOCK] = "tire_block",
+        [IVES_LINK_CONTROL] = "control",
+    };
+    return k < IVES_NLINKS ? names[k] : "?";
 }
 
 const char *ives_structure_name(int structure)
@@ -247,14 +283,38 @@ static int scenario_cross_check(struct ives_scenario *s, struct ives_err *err)
         return ives_err_set(err, "%s: a csv file is only read with road.profile = csv",
                             WHERE("road", "csv_path"));
 
-    /* delays must be whole controller periods */
+    /* injected latency: parsed here, so that a bad jitter names its key */
+    bool injects = false;
+    for (int k = 0; k < IVES_NLINKS; k++) {
+        char key[64];
+        struct ives_link_latency *l = &s->latency.link[k];
+        snprintf(key, sizeof key, "%s_jitter", ives_link_name((enum ives_link)k));
+        if (ives_latency_parse_jitter(s->latency.jitter[k], &l->jitter, &l->jitter_ms, err) < 0)
+            return ives_err_prefix(err, "%s: ", WHERE("latency", key));
+        l->delay_ms = s->latency.delay_ms[k];
+        l->loss_pct = s->latency.loss_pct[k];
+        if (ives_latency_active(l, 0.0) && !injects && r->mode != IVES_MODE_REALTIME) {
+            snprintf(key, sizeof key, "%s_%s", ives_link_name((enum ives_link)k),
+                     l->delay_ms > 0.0 ? "delay_ms" : l->loss_pct > 0.0 ? "loss_pct" : "jitter");
+            return ives_err_set(err, "%s: injected latency needs run.mode = realtime (lockstep advances in "
+                                "simulation time, where a delay is a count of controller periods: "
+                                "controller.tau_ms)", WHERE("latency", key));
+        }
+        injects |= ives_latency_active(l, 0.0) != 0;
+    }
+    if (r->mode == IVES_MODE_REALTIME && s->realtime.phase_us >= r->exchange_us)
+        return ives_err_set(err, "%s: %d us is not within the base step run.exchange_us = %d us",
+                            WHERE("realtime", "phase_us"), s->realtime.phase_us, r->exchange_us);
+
+    /* delays must be whole controller periods in lockstep, where they are
+     * counted in periods; in real time they are injected on the control link */
     double period_ms = (double)s->controller.period_steps * r->exchange_us * 1e-3;
     double taus[1 + CFG_LIST_MAX];
     int nt = 0;
     taus[nt++] = s->controller.tau_ms;
     for (int i = 0; i < s->tables.table3_tau_ms.count; i++)
         taus[nt++] = s->tables.table3_tau_ms.v[i];
-    for (int i = 0; i < nt; i++) {
+    for (int i = 0; i < nt && r->mode == IVES_MODE_LOCKSTEP; i++) {
         double q = taus[i] / period_ms;
         if (fabs(q - round(q)) > 1e-9 * fmax(1.0, q))
             return ives_err_set(err, "%s: %g ms is not a whole multiple of the controller period %g ms",
@@ -344,7 +404,8 @@ int ives_scenario_runs(const struct ives_scenario *s, struct ives_run_spec *runs
         if (s->cases[c].structure == PLANT_ASS_DVAS && s->cases[c].gains[0] == '\0')
             return ives_err_set(err, "%s: an ass_dvas case needs a gains file", WHERE(sec, "gains"));
     }
-    for (int c = 1; c <= IVES_NCASES; c++) {
+    for (int i = 0; i < s->tables.table2_cases.count; i++) {
+        int c = s->tables.table2_cases.v[i];
         double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
         if (add_run(runs, &n, max_runs, s, c, tau, s->run.uemf, err) < 0)
             return -1;

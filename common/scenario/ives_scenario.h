@@ -31,7 +31,49 @@ struct ives_run_params {
 };
 
 /* run.mode: how the lab services advance (docs/architecture.md). */
-enum ives_run_mode { IVES_MODE_LOCKSTEP };
+enum ives_run_mode { IVES_MODE_LOCKSTEP, IVES_MODE_REALTIME };
+
+/* The lab's data links, one per topic, in the lab's topic order
+ * (common/lab/ives_lab.h checks it): what latency injection is keyed by. */
+enum ives_link {
+    IVES_LINK_PLANT_STATE,
+    IVES_LINK_ROAD_WINDOW,
+    IVES_LINK_SRM_BLOCK,
+    IVES_LINK_TIRE_BLOCK,
+    IVES_LINK_CONTROL,
+    IVES_NLINKS
+};
+
+/* "plant_state", "road_window", "srm_block", "tire_block", "control". */
+const char *ives_link_name(enum ives_link k);
+
+/* [realtime]: how the lab paces itself in run.mode = realtime. */
+struct ives_realtime_params {
+    int phase_us;             /* wake-up offset of the plant state's readers after the plant's slot, us */
+    double start_lead_ms;     /* from the plant's start announcement to the common start, ms */
+    double stale_periods;     /* an input older than this many producer periods (beyond its
+                                 injected delay) is stale */
+    int sched_fifo;           /* SCHED_FIFO priority asked for, 0: the normal scheduler */
+    bool lock_memory;         /* mlockall(MCL_CURRENT | MCL_FUTURE) */
+};
+
+enum ives_jitter_kind { IVES_JITTER_NONE, IVES_JITTER_UNIFORM, IVES_JITTER_NORMAL, IVES_JITTER_EXP };
+
+/* Injected latency on one link, on the receiving side (ives_latency.c). */
+struct ives_link_latency {
+    double delay_ms;          /* fixed delay, ms */
+    int jitter;               /* enum ives_jitter_kind */
+    double jitter_ms;         /* uniform: width W; normal: SD; exp: mean; ms */
+    double loss_pct;          /* samples dropped, % */
+};
+
+/* [latency]: the keys as written, and what they mean once checked. */
+struct ives_latency_params {
+    double delay_ms[IVES_NLINKS];
+    char jitter[IVES_NLINKS][CFG_PATH_MAX];   /* none | uniform:W | normal:SD | exp:MEAN */
+    double loss_pct[IVES_NLINKS];
+    struct ives_link_latency link[IVES_NLINKS]; /* parsed by the cross-checks */
+};
 
 struct ives_controller_params {
     double tau_ms;            /* extra pure delay of the Table 2 runs, ms */
@@ -57,6 +99,7 @@ struct ives_case_params {
 };
 
 struct ives_table_params {
+    struct cfg_int_list table2_cases;     /* cases of Table 2 */
     struct cfg_int_list table3_cases;     /* cases of Table 3 */
     struct cfg_double_list table3_tau_ms; /* delays of Table 3, ms */
     int fig9_case;                        /* case compared with UEMF on/off (0: none) */
@@ -77,6 +120,8 @@ struct ives_scenario {
     struct ives_synth_params synth;
     struct ives_case_params cases[IVES_NCASES];
     struct ives_table_params tables;
+    struct ives_realtime_params realtime;
+    struct ives_latency_params latency;
     struct cfg_origin *origins;   /* one per key of ives_scenario_table() */
 };
 

@@ -173,17 +173,50 @@ int controller_model_delay_steps(const struct controller_model *c)
     return c->delay_steps;
 }
 
-int controller_step(struct controller_model *c, const struct ives_plant_state *in,
-                    int64_t t_out_ns, struct ives_control *out, struct ives_err *err)
+/* u = sat(K x) of x, into out; fails on a non-finite state or product. */
+static int controller_law(const struct controller_model *c, const double x[IVES_NSTATE22], int64_t x_ns,
+                          int64_t t_out_ns, struct ives_control *out, struct ives_err *err)
 {
-    if (!c || !in || !out)
-        return ives_err_set(err, "controller_step: NULL argument");
+    double u_raw = 0.0;
+    for (int i = 0; i < IVES_NSTATE22; i++)
+        u_raw += c->k[i] * x[i];
+    if (!ives_finite(u_raw))
+        return ives_err_set(err, "controller: K x overflowed (%g) for the state of %lld ns", u_raw,
+                            (long long)x_ns);
+    out->t_ns = t_out_ns;
+    out->u_raw_n = u_raw;
+    out->u_n = controller_saturate(u_raw, c->u_max_n);
+    return 0;
+}
+
+static int controller_check_state(const struct ives_plant_state *in, struct ives_err *err)
+{
     for (int i = 0; i < IVES_NSTATE22; i++) {
         if (!ives_finite(in->x22[i]))
             return ives_err_set(err, "controller: plant state x22[%d] (%s) stamped %lld ns "
                                 "is not finite (%g)", i, ives_state22_name(i),
                                 (long long)in->t_ns, in->x22[i]);
     }
+    return 0;
+}
+
+int controller_feedback(const struct controller_model *c, const struct ives_plant_state *in,
+                        int64_t t_out_ns, struct ives_control *out, struct ives_err *err)
+{
+    if (!c || !in || !out)
+        return ives_err_set(err, "controller_feedback: NULL argument");
+    if (controller_check_state(in, err) < 0)
+        return -1;
+    return controller_law(c, in->x22, in->t_ns, t_out_ns, out, err);
+}
+
+int controller_step(struct controller_model *c, const struct ives_plant_state *in,
+                    int64_t t_out_ns, struct ives_control *out, struct ives_err *err)
+{
+    if (!c || !in || !out)
+        return ives_err_set(err, "controller_step: NULL argument");
+    if (controller_check_state(in, err) < 0)
+        return -1;
     if (t_out_ns <= in->t_ns)
         return ives_err_set(err, "controller: output stamp %lld ns is not later than the "
                             "input stamp %lld ns (exchange rule: output at t_n + P)",
@@ -197,22 +230,12 @@ int controller_step(struct controller_model *c, const struct ives_plant_state *i
                                 (long long)in->t_ns, (long long)prev,
                                 (long long)c->period_ns);
     }
-
     /* Evaluated before the push so that a failure leaves the line untouched. */
     const double *x = controller_delay_peek(c->delay, in->x22);
-    double u_raw = 0.0;
-    for (int i = 0; i < IVES_NSTATE22; i++)
-        u_raw += c->k[i] * x[i];
-    if (!ives_finite(u_raw))
-        return ives_err_set(err, "controller: K x overflowed (%g) for the state delayed to "
-                            "%lld ns", u_raw,
-                            (long long)(in->t_ns - (int64_t)c->delay_steps * c->period_ns));
-
+    if (controller_law(c, x, in->t_ns - (int64_t)c->delay_steps * c->period_ns, t_out_ns, out, err) < 0)
+        return -1;
     controller_delay_push(c->delay, in->x22);
     c->have_previous_input = 1;
     c->previous_input_ns = in->t_ns;
-    out->t_ns = t_out_ns;
-    out->u_raw_n = u_raw;
-    out->u_n = controller_saturate(u_raw, c->u_max_n);
     return 0;
 }

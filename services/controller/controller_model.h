@@ -49,6 +49,13 @@ void controller_model_free(struct controller_model *c);
 int controller_step(struct controller_model *c, const struct ives_plant_state *in,
                     int64_t t_out_ns, struct ives_control *out, struct ives_err *err);
 
+/* The feedback alone, u = sat(K x) of the state given, stamped t_out_ns,
+ * with no delay line and no rule on the input stamps: the lab's real-time
+ * mode, where the delay is the real one of the loop. A non-finite x22 entry
+ * is an error; *out is then left unchanged. */
+int controller_feedback(const struct controller_model *c, const struct ives_plant_state *in,
+                        int64_t t_out_ns, struct ives_control *out, struct ives_err *err);
+
 /* tau / period, the delay in controller calls. */
 int controller_model_delay_steps(const struct controller_model *c);
 

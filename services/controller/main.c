@@ -1,61 +1,82 @@
 /*
  * ives-controller: the H-infinity state feedback u = sat(K x(t - tau))
  * (controller_model.c) of the ass_dvas runs. At each controller period
- * boundary t_n it reads the plant state stamped t_n and publishes u stamped
- * t_n + P. The delay tau is counted in controller periods of simulation time,
- * as in ives-sim; runs without an active suspension publish nothing.
+ * boundary t_n it reads the plant state and publishes u stamped t_n + P,
+ * with the wall stamp of the state it came from. In lockstep the delay tau
+ * is counted in controller periods of simulation time, as in ives-sim; in
+ * real time the loop's delay is its real one, plus tau injected on the
+ * control link (ives_lab_rt_run_begin). Runs without an active suspension
+ * publish nothing.
  */
 #include "controller_model.h"
 #include "ives_gains.h"
 #include "ives_service.h"
 
-static struct controller_gains controller_gains_of_case[IVES_NCASES];
+struct controller_service {
+    struct controller_gains gains[IVES_NCASES];
+    struct controller_model *m;
+};
+
+static struct controller_service controller_service;
 
 static int controller_prepare(struct ives_service_ctx *c, struct ives_err *err)
 {
-    return ives_gains_load_cases(&c->s, controller_gains_of_case, err);
+    return ives_gains_load_cases(&c->s, controller_service.gains, err);
 }
 
-static int controller_run_one(struct ives_service_ctx *c, uint32_t run, struct controller_model *m,
-                              struct ives_err *err)
+static int controller_run_begin(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
 {
-    const int64_t p = ives_topic_period_ns(&c->s, IVES_T_CONTROL);
-    struct ives_control u = {.t_ns = 0, .u_n = 0.0, .u_raw_n = 0.0};
-    int rc = ives_lab_put(c->lab, IVES_T_CONTROL, run, &u, err);
-    for (int64_t t = 0; rc == 0 && t < c->x.n_steps * c->x.h_ns; t += p) {
-        const struct ives_plant_msg *ps;
-        rc = ives_lab_get(c->lab, IVES_T_PLANT_STATE, run, t, false, (const void **)&ps, err);
-        if (rc != 0)
-            break;
-        if (controller_step(m, &ps->st, t + p, &u, err) < 0)
-            return ives_err_prefix(err, "controller at t = %.6f s: ", t * 1e-9);
-        rc = ives_lab_put(c->lab, IVES_T_CONTROL, run, &u, err);
-    }
-    return rc;
-}
-
-static int controller_run(struct ives_service_ctx *c, struct ives_err *err)
-{
-    const double period_s = ives_topic_period_ns(&c->s, IVES_T_CONTROL) * 1e-9;
-    for (uint32_t run = 0; run < (uint32_t)c->n_runs; run++) {
-        const struct ives_run_spec *spec = &c->specs[run];
-        if (!ives_topic_in_run(c, IVES_T_CONTROL, (int)run))
-            continue;
-        struct controller_model *m = NULL;
-        if (controller_model_create(&m, &controller_gains_of_case[spec->case_no - 1], spec->tau_ms * 1e-3,
-                                    period_s, c->s.controller.u_max_n, err) < 0)
-            return ives_err_prefix(err, "case %d: ", spec->case_no);
-        int rc = controller_run_one(c, run, m, err);
-        controller_model_free(m);
-        if (rc != 0)
-            return rc;
-    }
+    const struct ives_run_spec *spec = &c->specs[run];
+    if (!ives_topic_in_run(c, IVES_T_CONTROL, (int)run))
+        return 0;
+    double tau_s = c->realtime ? 0.0 : spec->tau_ms * 1e-3;
+    if (controller_model_create(&controller_service.m, &controller_service.gains[spec->case_no - 1], tau_s,
+                                c->period_ns * 1e-9, c->s.controller.u_max_n, err) < 0)
+        return ives_err_prefix(err, "case %d: ", spec->case_no);
     return 0;
+}
+
+static int controller_prologue(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
+{
+    if (!controller_service.m)
+        return 0;
+    struct ives_control u = {.t_ns = 0, .u_n = 0.0, .u_raw_n = 0.0};
+    return ives_lab_put(c->lab, IVES_T_CONTROL, run, &u, NULL, err);
+}
+
+static int controller_boundary(struct ives_service_ctx *c, uint32_t run, int64_t t_ns, struct ives_err *err)
+{
+    struct controller_model *m = controller_service.m;
+    if (!m)
+        return 0;
+    const struct ives_plant_msg *ps;
+    struct ives_lab_meta in;
+    int rc = ives_service_input(c, IVES_T_PLANT_STATE, run, t_ns, (const void **)&ps, &in, err);
+    if (rc != 0)
+        return rc == IVES_LAB_NONE ? 0 : rc;
+    struct ives_control u;
+    int64_t stamp = t_ns + c->period_ns;
+    if ((c->realtime ? controller_feedback(m, &ps->st, stamp, &u, err) : controller_step(m, &ps->st, stamp, &u, err)) < 0)
+        return ives_err_prefix(err, "controller at t = %.6f s: ", t_ns * 1e-9);
+    struct ives_lab_meta out = {.wall_ns = 0, .ref_wall_ns = in.wall_ns, .ref_t_ns = ps->st.t_ns, .tau_real_ns = -1};
+    return ives_lab_put(c->lab, IVES_T_CONTROL, run, &u, &out, err);
+}
+
+static void controller_run_end(struct ives_service_ctx *c, uint32_t run)
+{
+    (void)c;
+    (void)run;
+    controller_model_free(controller_service.m);
+    controller_service.m = NULL;
 }
 
 int main(int argc, char **argv)
 {
-    static const struct ives_service_ops ops = {
-        .self = IVES_S_CONTROLLER, .prepare = controller_prepare, .run = controller_run};
+    static const struct ives_service_ops ops = {.self = IVES_S_CONTROLLER,
+                                                .prepare = controller_prepare,
+                                                .run_begin = controller_run_begin,
+                                                .prologue = controller_prologue,
+                                                .boundary = controller_boundary,
+                                                .run_end = controller_run_end};
     return ives_service_main(argc, argv, &ops);
 }

@@ -65,6 +65,8 @@ struct plant_model {
     double h_last;   /* last CVODE step, reused as the first step after a reinit */
     long n_steps, n_rhs, n_jac; /* CVODE counters, summed over the reinits */
 
+    bool hold_inputs; /* a block that ends before the step holds its last sample (real time) */
+
     /* Inputs held during the current step (valid only inside plant_step). */
     const struct ives_srm_block *srm;
     const struct ives_tire_block *tire;
@@ -652,14 +654,14 @@ int plant_step(struct plant_model *m, const struct ives_srm_block *srm,
         return ives_err_set(err, "plant: step to %lld ns is not after the current time %lld ns",
                             (long long)t_to_ns, (long long)m->t_ns);
     double t_from = (double)m->t_ns * 1e-9, t_to = (double)t_to_ns * 1e-9;
-    if (tire) {
+    if (tire && !m->hold_inputs) {
         double t0 = (double)tire->t_ns * 1e-9;
         double t1 = t0 + tire->dt_s * (tire->count - 1);
         if (t0 > t_from + 1e-12 || t1 < t_to - 1e-12)
             return ives_err_set(err, "plant: tyre block [%.6f, %.6f] s does not cover the step [%.6f, %.6f] s",
                                 t0, t1, t_from, t_to);
     }
-    if (srm) {
+    if (srm && !m->hold_inputs) {
         double t0 = (double)srm->t_ns * 1e-9;
         double t1 = t0 + srm->dt_s * (srm->count - 1);
         if (t0 > t_from + 1e-12 || t1 < t_to - 1e-12)
@@ -742,6 +744,16 @@ out_clear_inputs:
     m->srm = NULL;
     m->tire = NULL;
     return rc;
+}
+
+int64_t plant_output_time(const struct plant_model *m)
+{
+    return m->t_ns;
+}
+
+void plant_model_hold_inputs(struct plant_model *m, bool hold)
+{
+    m->hold_inputs = hold;
 }
 
 void plant_output(const struct plant_model *m, struct ives_plant_state *out)

@@ -70,6 +70,16 @@ int plant_step(struct plant_model *m, const struct ives_srm_block *srm,
                int64_t t_to_ns, double record_dt_s, plant_record_fn record, void *user,
                struct ives_err *err);
 
+/* In real time the blocks come when they come: with hold, plant_step takes a
+ * tyre or SRM block that does not cover the step, holding its first sample
+ * before it and its last after it (the tyre's linearisation then still
+ * follows z_t through its slopes). Without hold (lockstep, ives-sim), such
+ * a block is an error. */
+void plant_model_hold_inputs(struct plant_model *m, bool hold);
+
+/* The plant's current time, ns. */
+int64_t plant_output_time(const struct plant_model *m);
+
 /* The state the plant publishes at its current time. */
 void plant_output(const struct plant_model *m, struct ives_plant_state *out);
 

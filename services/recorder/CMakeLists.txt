@@ -1,3 +1,3 @@
 # ives-recorder: subscribes to every topic; CSV per topic, results as ives-sim.
-add_executable(ives-recorder main.c recorder_csv.c)
+add_executable(ives-recorder main.c recorder_csv.c recorder_rt.c)
 target_link_libraries(ives-recorder PRIVATE ives_scenario ives_lab)

@@ -5,9 +5,12 @@
  * --out files as ives-sim (common/scenario/ives_report.c), and counts the
  * samples lost or late on each topic from their sequence numbers.
  *
- * It takes the samples in stamp order, topic by topic, so its own queues hold
- * about one step's worth; what it has not taken yet waits in the DDS reader
- * caches. A lost sample is counted and skipped.
+ * In lockstep it takes the samples in stamp order, topic by topic, so its
+ * own queues hold about one step's worth; what it has not taken yet waits in
+ * the DDS reader caches. A lost sample is counted and skipped. In real time
+ * it takes every sample as it arrives, and the services' statistics of each
+ * run (recorder_rt.c). Either way the records stream to the files and the
+ * RMS accumulate in one pass, so its memory does not grow with the run.
  */
 #include <errno.h>
 #include <stdio.h>
@@ -16,20 +19,7 @@
 
 #include "ives_clock.h"
 #include "ives_gains.h"
-#include "ives_report.h"
-#include "ives_run_result.h"
-#include "ives_service.h"
-#include "recorder_csv.h"
-
-struct recorder {
-    const char *json, *outdir;
-    char topics_dir[1100], topics_partial[1100];
-    struct recorder_csv csv;
-    bool csv_open;
-    struct controller_gains gains[IVES_NCASES];
-    struct ives_run_result *results;
-    struct ives_report_out out;        /* the --out files of ives-sim, staged */
-};
+#include "recorder.h"
 
 static struct recorder recorder;
 
@@ -73,15 +63,32 @@ static int recorder_prepare(struct ives_service_ctx *c, struct ives_err *err)
     return 0;
 }
 
-/* Every sample of run `run`, in stamp order. */
+int recorder_begin_run(struct ives_service_ctx *c, struct recorder *r, uint32_t run, struct ives_err *err)
+{
+    const struct ives_run_spec *spec = &c->specs[run];
+    return ives_run_result_begin(&r->results[run], &c->s, spec,
+                                 spec->structure == PLANT_ASS_DVAS ? r->gains[spec->case_no - 1].name : NULL,
+                                 ives_report_out_staging(&r->out), err);
+}
+
+int recorder_take(struct recorder *r, enum ives_topic t, uint32_t run, const void *sample,
+                  const struct ives_lab_meta *meta, struct ives_err *err)
+{
+    if (t == IVES_T_PLANT_STATE) {
+        const struct ives_plant_msg *m = sample;
+        if (ives_run_result_append(&r->results[run], m->rec, (size_t)m->n_rec, err) < 0)
+            return -1;
+    }
+    if (r->csv_open && recorder_csv_write(&r->csv, t, run, sample, meta, err) < 0)
+        return -1;
+    return 0;
+}
+
+/* Every sample of run `run` in lockstep, in stamp order. */
 static int recorder_take_run(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
 {
     struct recorder *r = c->user;
-    struct ives_run_result *res = &r->results[run];
-    const struct ives_run_spec *spec = &c->specs[run];
-    if (ives_run_result_begin(res, &c->s, spec,
-                              spec->structure == PLANT_ASS_DVAS ? r->gains[spec->case_no - 1].name : NULL,
-                              ives_report_out_staging(&r->out), err) < 0)
+    if (recorder_begin_run(c, r, run, err) < 0)
         return -1;
     /* each topic's grid in this run: period and last stamp (-1: not in it) */
     int64_t period[IVES_NTOPICS], last[IVES_NTOPICS], t_end = 0;
@@ -97,21 +104,17 @@ static int recorder_take_run(struct ives_service_ctx *c, uint32_t run, struct iv
             if (ts > last[t] || ts % period[t] != 0)
                 continue;
             const void *sample;
-            int rc = ives_lab_get(c->lab, topic, run, ts, true, &sample, err);
+            struct ives_lab_meta meta;
+            int rc = ives_lab_get(c->lab, topic, run, ts, true, &sample, &meta, err);
             if (rc == IVES_LAB_MISSING)
                 continue;
             if (rc != 0)
                 return rc;
-            if (topic == IVES_T_PLANT_STATE) {
-                const struct ives_plant_msg *m = sample;
-                if (ives_run_result_append(res, m->rec, (size_t)m->n_rec, err) < 0)
-                    return -1;
-            }
-            if (r->csv_open && recorder_csv_write(&r->csv, topic, run, sample, err) < 0)
+            if (recorder_take(r, topic, run, sample, &meta, err) < 0)
                 return -1;
         }
     }
-    return ives_run_result_end(res, err);
+    return ives_run_result_end(&r->results[run], err);
 }
 
 static void recorder_print_counts(const struct ives_service_ctx *c, FILE *out)
@@ -151,7 +154,12 @@ static int recorder_run(struct ives_service_ctx *c, struct ives_err *err)
 {
     struct recorder *r = c->user;
     const double wall0 = ives_clock_s();
-    for (uint32_t run = 0; run < (uint32_t)c->n_runs; run++) {
+    if (c->realtime) {
+        int rc = recorder_run_realtime(c, r, err);
+        if (rc != 0)
+            return rc;
+    }
+    for (uint32_t run = 0; run < (uint32_t)c->n_runs && !c->realtime; run++) {
         int rc = recorder_take_run(c, run, err);
         if (rc != 0)
             return rc;
@@ -168,8 +176,13 @@ static int recorder_run(struct ives_service_ctx *c, struct ives_err *err)
         return -1;
     ives_report_tables(stdout, &c->s, r->results, c->n_runs);
     recorder_print_counts(c, stdout);
+    ives_report_realtime(stdout, r->results, c->n_runs);
+    if (r->incomplete)
+        fprintf(stdout, "INCOMPLETE: the recorder lost plant_state samples, so the RMS values above miss "
+                "their records (see the recorder_lost counts)\n");
     fflush(stdout);
-    return 0;
+    return r->incomplete ? ives_err_set(err, "the results are incomplete: plant_state samples were lost "
+                                        "at the recorder") : 0;
 }
 
 static void recorder_cleanup(struct ives_service_ctx *c)

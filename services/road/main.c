@@ -1,8 +1,8 @@
 /*
  * ives-road: the road service. At each road period boundary t_n it reads the
- * plant state stamped t_n (x, v) and publishes the road window of eq. 11
- * elevations ahead of the wheel, stamped t_n + P_road (docs/architecture.md).
- * The road model (road_model.c) is built once and shared by every run.
+ * plant state (x, v) and publishes the road window of eq. 11 elevations
+ * ahead of the wheel, stamped t_n + P_road (docs/architecture.md). The road
+ * model (road_model.c) is built once and shared by every run.
  */
 #include <stdlib.h>
 
@@ -30,27 +30,24 @@ static int road_publish(struct ives_service_ctx *c, uint32_t run, int64_t t_ns, 
 {
     struct road_service *r = c->user;
     const struct ives_plant_msg *ps;
-    int rc = ives_lab_get(c->lab, IVES_T_PLANT_STATE, run, t_ns, false, (const void **)&ps, err);
+    int rc = ives_service_input(c, IVES_T_PLANT_STATE, run, t_ns, (const void **)&ps, NULL, err);
+    if (rc == IVES_LAB_NONE)
+        return 0;
     if (rc != 0)
         return rc;
-    if (road_fill_window(r->road, ps->st.x_m, ps->st.v_mps, c->x.road_lookahead_s, stamp,
-                         &r->window, err) < 0)
+    if (road_fill_window(r->road, ps->st.x_m, ps->st.v_mps, c->x.road_lookahead_s, stamp, &r->window, err) < 0)
         return ives_err_prefix(err, "road at t = %.6f s: ", t_ns * 1e-9);
-    return ives_lab_put(c->lab, IVES_T_ROAD_WINDOW, run, &r->window, err);
+    return ives_lab_put(c->lab, IVES_T_ROAD_WINDOW, run, &r->window, NULL, err);
 }
 
-static int road_run(struct ives_service_ctx *c, struct ives_err *err)
+static int road_prologue(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
 {
-    const int64_t p = ives_topic_period_ns(&c->s, IVES_T_ROAD_WINDOW);
-    for (uint32_t run = 0; run < (uint32_t)c->n_runs; run++) {
-        /* the initial sample, stamped 0, then one per boundary */
-        int rc = road_publish(c, run, 0, 0, err);
-        for (int64_t t = 0; rc == 0 && t < c->x.n_steps * c->x.h_ns; t += p)
-            rc = road_publish(c, run, t, t + p, err);
-        if (rc != 0)
-            return rc;
-    }
-    return 0;
+    return road_publish(c, run, 0, 0, err);
+}
+
+static int road_boundary(struct ives_service_ctx *c, uint32_t run, int64_t t_ns, struct ives_err *err)
+{
+    return road_publish(c, run, t_ns, t_ns + c->period_ns, err);
 }
 
 static void road_cleanup(struct ives_service_ctx *c)
@@ -63,7 +60,10 @@ static void road_cleanup(struct ives_service_ctx *c)
 
 int main(int argc, char **argv)
 {
-    static const struct ives_service_ops ops = {
-        .self = IVES_S_ROAD, .prepare = road_prepare, .run = road_run, .cleanup = road_cleanup};
+    static const struct ives_service_ops ops = {.self = IVES_S_ROAD,
+                                                .prepare = road_prepare,
+                                                .prologue = road_prologue,
+                                                .boundary = road_boundary,
+                                                .cleanup = road_cleanup};
     return ives_service_main(argc, argv, &ops);
 }

@@ -80,6 +80,12 @@ int main(int argc, char **argv)
         ives_scenario_free(&s);
         return 0;
     }
+    if (s.run.mode == IVES_MODE_REALTIME) {
+        fprintf(stderr, "ives-sim: %s: run.mode = realtime runs only in the lab (deploy/ives-lab run); "
+                "ives-sim computes in simulation time: --set run.mode=lockstep for its reference\n",
+                cfg_where(ives_scenario_table(), s.origins, "run", "mode"));
+        goto out_free_scenario;
+    }
 
     if (ives_report_check_paths(json, outdir, &err) < 0) {
         fprintf(stderr, "ives-sim: %s\n", err.msg);

@@ -1,51 +1,71 @@
 /*
  * ives-srm: the switched reluctance in-wheel motor service (eqs. 1-9 and the
  * drive's speed loop, srm_model.c). At each SRM period boundary t_n it reads
- * the plant state stamped t_n (omega, v), integrates the drive over
- * [t_n, t_n + P] and publishes the block of torque and per-phase radial
- * numerators stamped t_n + P, which the plant applies over the next period.
+ * the plant state (omega, v), integrates the drive over [t_n, t_n + P] and
+ * publishes the block of torque and per-phase radial numerators stamped
+ * t_n + P, which the plant applies over the next period. In real time, a
+ * period skipped after a deadline miss is still integrated (the drive's
+ * state is continuous in time), but only the last block is published.
  */
 #include "ives_service.h"
 #include "srm_model.h"
 
-static int srm_run_one(struct ives_service_ctx *c, uint32_t run, struct srm_model *m,
-                       struct ives_srm_block *blk, struct ives_err *err)
+struct srm_service {
+    struct srm_model *m;
+    struct ives_srm_block blk;
+    int64_t drive_ns;          /* how far the drive has been integrated */
+};
+
+static struct srm_service srm_service;
+
+static int srm_run_begin(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
 {
-    const int64_t p = ives_topic_period_ns(&c->s, IVES_T_SRM_BLOCK);
-    const double sub_s = c->x.substep_s;
-    /* the drive is not yet energised: a zero block stamped 0 */
-    *blk = (struct ives_srm_block){.t_ns = 0, .dt_s = sub_s, .count = c->x.srm_block_samples};
-    int rc = ives_lab_put(c->lab, IVES_T_SRM_BLOCK, run, blk, err);
-    for (int64_t t = 0; rc == 0 && t < c->x.n_steps * c->x.h_ns; t += p) {
-        const struct ives_plant_msg *ps;
-        rc = ives_lab_get(c->lab, IVES_T_PLANT_STATE, run, t, false, (const void **)&ps, err);
-        if (rc != 0)
-            break;
-        if (srm_step(m, ps->st.omega_radps, ps->st.v_mps, t, t + p, sub_s, blk, err) < 0)
-            return ives_err_prefix(err, "srm at t = %.6f s: ", t * 1e-9);
-        blk->t_ns = t + p;
-        rc = ives_lab_put(c->lab, IVES_T_SRM_BLOCK, run, blk, err);
-    }
-    return rc;
+    (void)run;
+    srm_service.drive_ns = 0;
+    return srm_model_create(&srm_service.m, &c->s.srm, c->s.run.speed_mps, 0, err);
 }
 
-static int srm_run(struct ives_service_ctx *c, struct ives_err *err)
+static int srm_prologue(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
 {
-    static struct ives_srm_block blk;
-    for (uint32_t run = 0; run < (uint32_t)c->n_runs; run++) {
-        struct srm_model *m = NULL;
-        if (srm_model_create(&m, &c->s.srm, c->s.run.speed_mps, 0, err) < 0)
-            return -1;
-        int rc = srm_run_one(c, run, m, &blk, err);
-        srm_model_free(m);
-        if (rc != 0)
-            return rc;
-    }
-    return 0;
+    /* the drive is not yet energised: a zero block stamped 0 */
+    srm_service.blk = (struct ives_srm_block){.t_ns = 0, .dt_s = c->x.substep_s, .count = c->x.srm_block_samples};
+    return ives_lab_put(c->lab, IVES_T_SRM_BLOCK, run, &srm_service.blk, NULL, err);
+}
+
+static int srm_boundary(struct ives_service_ctx *c, uint32_t run, int64_t t_ns, struct ives_err *err)
+{
+    struct srm_service *v = &srm_service;
+    const struct ives_plant_msg *ps;
+    int rc = ives_service_input(c, IVES_T_PLANT_STATE, run, t_ns, (const void **)&ps, NULL, err);
+    if (rc != 0)
+        return rc == IVES_LAB_NONE ? 0 : rc;
+    /* periods skipped in real time: the drive runs through them at the held speed */
+    for (; v->drive_ns < t_ns; v->drive_ns += c->period_ns)
+        if (srm_step(v->m, ps->st.omega_radps, ps->st.v_mps, v->drive_ns, v->drive_ns + c->period_ns,
+                     c->x.substep_s, &v->blk, err) < 0)
+            return ives_err_prefix(err, "srm at t = %.6f s: ", v->drive_ns * 1e-9);
+    if (srm_step(v->m, ps->st.omega_radps, ps->st.v_mps, t_ns, t_ns + c->period_ns, c->x.substep_s, &v->blk,
+                 err) < 0)
+        return ives_err_prefix(err, "srm at t = %.6f s: ", t_ns * 1e-9);
+    v->drive_ns = t_ns + c->period_ns;
+    v->blk.t_ns = t_ns + c->period_ns;
+    return ives_lab_put(c->lab, IVES_T_SRM_BLOCK, run, &v->blk, NULL, err);
+}
+
+static void srm_run_end(struct ives_service_ctx *c, uint32_t run)
+{
+    (void)c;
+    (void)run;
+    srm_model_free(srm_service.m);
+    srm_service.m = NULL;
 }
 
 int main(int argc, char **argv)
 {
-    static const struct ives_service_ops ops = {.self = IVES_S_SRM, .run = srm_run};
+    static const struct ives_service_ops ops = {.self = IVES_S_SRM,
+                                                .run_begin = srm_run_begin,
+                                                .prologue = srm_prologue,
+                                                .boundary = srm_boundary,
+                                                .run_end = srm_run_end};
     return ives_service_main(argc, argv, &ops);
 }

@@ -1,52 +1,93 @@
 /*
  * ives-tire: the frequency-compatible tyre service (eqs. 12-18 and the magic
- * formula, tire_model.c). At each tyre period boundary t_n it reads the plant
- * state stamped t_n and the road window visible at t_n, and publishes the
- * linearised contact block predicted for [t_n + P, t_n + 2P], stamped t_n + P.
+ * formula, tire_model.c). At each tyre period boundary t_n it reads the
+ * plant state and the road window visible at t_n, and publishes the
+ * linearised contact block predicted for [t_n + P, t_n + 2P], stamped
+ * t_n + P. In real time a road window too old to cover the block's reach is
+ * a stale input: the block is not published, and the plant holds the last.
  */
+#include <stdio.h>
+
 #include "ives_service.h"
 #include "tire_model.h"
 
-/* The block from run `run`'s inputs visible at t_ns, stamped `stamp`. */
-static int tire_publish(struct ives_service_ctx *c, const struct tire_model *m, uint32_t run,
-                        int64_t t_ns, int64_t stamp, struct ives_tire_block *blk, struct ives_err *err)
+struct tire_service {
+    struct tire_model *m;
+    struct ives_tire_block blk;
+    bool uncovered;            /* in an episode of road windows that do not reach */
+};
+
+static struct tire_service tire_service;
+
+static int tire_run_begin(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
 {
-    const struct ives_plant_msg *ps;
-    const struct ives_road_window *w;
-    int rc = ives_lab_get(c->lab, IVES_T_PLANT_STATE, run, t_ns, false, (const void **)&ps, err);
-    if (rc == 0)
-        rc = ives_lab_get(c->lab, IVES_T_ROAD_WINDOW, run,
-                          ives_topic_visible_stamp(&c->s, IVES_T_ROAD_WINDOW, t_ns), false,
-                          (const void **)&w, err);
-    if (rc != 0)
-        return rc;
-    if (tire_compute_block(m, &ps->st, w, stamp, c->x.substep_s, c->x.tire_block_samples, blk, err) < 0)
-        return ives_err_prefix(err, "tire at t = %.6f s: ", t_ns * 1e-9);
-    return ives_lab_put(c->lab, IVES_T_TIRE_BLOCK, run, blk, err);
+    double load = ives_static_load(&c->s, c->specs[run].structure);
+    return tire_model_create(&tire_service.m, &c->s.tire, c->s.plant.k_t, c->s.wheel.r_t, load,
+                             c->s.run.speed_mps / c->s.wheel.r_t, err);
 }
 
-static int tire_run(struct ives_service_ctx *c, struct ives_err *err)
+/* Whether window w holds the road the block predicted from ps reads: the
+ * wheel's path over the block, plus the contact patch and one grid step
+ * for the slope either side (tire_compute_block). */
+static bool tire_window_reaches(const struct ives_service_ctx *c, const struct ives_plant_state *ps,
+                                const struct ives_road_window *w, int64_t stamp)
 {
-    static struct ives_tire_block blk;
-    const int64_t p = ives_topic_period_ns(&c->s, IVES_T_TIRE_BLOCK);
-    for (uint32_t run = 0; run < (uint32_t)c->n_runs; run++) {
-        struct tire_model *m = NULL;
-        double load = ives_static_load(&c->s, c->specs[run].structure);
-        if (tire_model_create(&m, &c->s.tire, c->s.plant.k_t, c->s.wheel.r_t, load,
-                              c->s.run.speed_mps / c->s.wheel.r_t, err) < 0)
-            return -1;
-        int rc = tire_publish(c, m, run, 0, 0, &blk, err);
-        for (int64_t t = 0; rc == 0 && t < c->x.n_steps * c->x.h_ns; t += p)
-            rc = tire_publish(c, m, run, t, t + p, &blk, err);
-        tire_model_free(m);
-        if (rc != 0)
-            return rc;
+    double lead_s = (double)(stamp - ps->t_ns) * 1e-9;
+    double span_s = lead_s + (c->x.tire_block_samples - 1) * c->x.substep_s;
+    double reach = c->s.tire.sigma_c_m + 2.0 * w->dx_m;
+    double x_lo = ps->x_m + ps->v_mps * lead_s - reach, x_hi = ps->x_m + ps->v_mps * span_s + reach;
+    return w->count >= 2 && x_lo >= w->x0_m && x_hi <= w->x0_m + (w->count - 1) * w->dx_m;
+}
+
+/* The block from run `run`'s inputs visible at t_ns, stamped `stamp`. */
+static int tire_publish(struct ives_service_ctx *c, uint32_t run, int64_t t_ns, int64_t stamp,
+                        struct ives_err *err)
+{
+    struct tire_service *v = &tire_service;
+    const struct ives_plant_msg *ps;
+    const struct ives_road_window *w;
+    int rc = ives_service_input(c, IVES_T_PLANT_STATE, run, t_ns, (const void **)&ps, NULL, err);
+    if (rc == 0)
+        rc = ives_service_input(c, IVES_T_ROAD_WINDOW, run, t_ns, (const void **)&w, NULL, err);
+    if (rc != 0)
+        return rc == IVES_LAB_NONE ? 0 : rc;
+    if (c->realtime && !tire_window_reaches(c, &ps->st, w, stamp)) {
+        if (!v->uncovered)
+            fprintf(stderr, "ives-tire: at t = %.6f s the road window stamped %.6f s does not reach the "
+                    "block's road; holding the last block\n", t_ns * 1e-9, w->t_ns * 1e-9);
+        v->uncovered = true;
+        return 0;
     }
-    return 0;
+    v->uncovered = false;
+    if (tire_compute_block(v->m, &ps->st, w, stamp, c->x.substep_s, c->x.tire_block_samples, &v->blk, err) < 0)
+        return ives_err_prefix(err, "tire at t = %.6f s: ", t_ns * 1e-9);
+    return ives_lab_put(c->lab, IVES_T_TIRE_BLOCK, run, &v->blk, NULL, err);
+}
+
+static int tire_prologue(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
+{
+    return tire_publish(c, run, 0, 0, err);
+}
+
+static int tire_boundary(struct ives_service_ctx *c, uint32_t run, int64_t t_ns, struct ives_err *err)
+{
+    return tire_publish(c, run, t_ns, t_ns + c->period_ns, err);
+}
+
+static void tire_run_end(struct ives_service_ctx *c, uint32_t run)
+{
+    (void)c;
+    (void)run;
+    tire_model_free(tire_service.m);
+    tire_service.m = NULL;
 }
 
 int main(int argc, char **argv)
 {
-    static const struct ives_service_ops ops = {.self = IVES_S_TIRE, .run = tire_run};
+    static const struct ives_service_ops ops = {.self = IVES_S_TIRE,
+                                                .run_begin = tire_run_begin,
+                                                .prologue = tire_prologue,
+                                                .boundary = tire_boundary,
+                                                .run_end = tire_run_end};
     return ives_service_main(argc, argv, &ops);
 }

@@ -5,7 +5,7 @@
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
 printf '[run]\nduration_s = 3\n[plant]\nk_s = -5\n' >"$tmp/neg.ini"
-printf '[run]\nduration_s = 3\nmode = realtime\n' >"$tmp/mode.ini"
+printf '[run]\nduration_s = 3\nmode = warp\n' >"$tmp/mode.ini"
 printf '[run]\nspeed_mps = inf\n' >"$tmp/inf.ini"
 
 # refused NAME FILE [ARGS]: every executable prints one identical message

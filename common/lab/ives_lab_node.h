@@ -1,0 +1,121 @@
+/*
+ * ives_lab_node: the inside of one lab process's DDS node, shared by the
+ * lab's own modules (ives_lab.c: entities, status, handshake, lockstep;
+ * ives_rt.c: real-time reception, injection, start barrier, run
+ * statistics). Internal to common/lab: nothing outside includes it.
+ */
+#ifndef IVES_LAB_NODE_H
+#define IVES_LAB_NODE_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "dds/dds.h"
+#include "ives.h"
+#include "ives_lab.h"
+
+/* Liveliness lease of every writer. A writer that is not alive for
+ * LAB_DEAD_NS in a row is taken for dead: a process that was killed is then
+ * noticed within about LAB_DEAD_NS + LAB_LEASE_NS, while a pause of a few
+ * seconds (a loaded machine, a debugger) is survived. A writer that is gone
+ * (deleted, or its participant's lease expired) fails at once. */
+#define LAB_LEASE_NS DDS_SECS(1)
+#define LAB_DEAD_NS DDS_SECS(5)
+/* Longest time a write may block on a full writer history. */
+#define LAB_MAX_BLOCKING_NS DDS_SECS(10)
+/* Poll period of the waits: liveliness, peers' status, timeouts. */
+#define LAB_TICK_NS DDS_MSECS(50)
+
+/* Real time: the history of a data reader and writer, in samples; the
+ * recorder's, which must keep every sample while it writes its files. */
+#define LAB_RT_DEPTH 64
+#define LAB_RT_RECORDER_DEPTH 8192
+
+/* How a service that stops because of a peer begins its message. */
+#define LAB_STOPPING "stopping: "
+
+#define BIT(t) (1u << (t))
+#define ALL_TOPICS (BIT(IVES_NTOPICS) - 1u)
+
+#define DDS_CHECK(call, what)                                                                   \
+    do {                                                                                        \
+        dds_return_t rc_ = (call);                                                              \
+        if (rc_ < 0)                                                                            \
+            return ives_err_set(err, "%s: %s", what, dds_strretcode(rc_));                     \
+    } while (0)
+
+struct lab_item {
+    uint32_t run_index;
+    int64_t t_ns;
+    struct ives_lab_meta meta;
+    void *mem;
+};
+
+struct lab_input {
+    dds_entity_t reader, readcond, waitset;
+    struct lab_item *q;    /* lockstep: samples not yet asked for, in arrival order */
+    size_t q_len, q_cap;
+    void **pool;           /* free in-memory samples */
+    size_t pool_len, pool_cap;
+    bool seq_seen;
+    uint64_t last_seq;
+    struct ives_lab_counts counts;
+};
+
+struct lab_output {
+    dds_entity_t writer;
+    uint64_t seq;
+    void *idl;             /* the sample being written */
+    void *scratch;         /* its sequence buffers */
+};
+
+struct lab_rt;             /* real-time reception (ives_rt.c) */
+
+struct ives_lab {
+    enum ives_service self;
+    struct ives_lab_opts o;
+    uint64_t hash;
+    bool realtime;                         /* run.mode = realtime: the QoS and reception differ */
+    dds_entity_t participant, publisher, subscriber, guard;
+    dds_entity_t status_topic, status_writer, status_reader, status_readcond, status_waitset;
+    uint64_t status_seq;
+    int peer_state[IVES_NSERVICES];        /* ives_ServiceState, -1 unknown */
+    char peer_message[IVES_NSERVICES][256];
+    int peer_pid[IVES_NSERVICES];
+    uint32_t peer_run[IVES_NSERVICES];     /* the run_index of its last status */
+    int64_t peer_start_ns[IVES_NSERVICES]; /* its last status's start_ns */
+    struct lab_input in[IVES_NTOPICS];
+    struct lab_output out[IVES_NTOPICS];
+    dds_entity_t stats_topic, stats_writer, stats_reader; /* real time: RunStats */
+    uint64_t stats_seq;
+    uint32_t run_index;                    /* progress, reported in the status */
+    int64_t t_ns;
+    struct lab_rt *rt;
+};
+
+/* The service table's name of s. */
+const char *lab_service_name(enum ives_service s);
+/* How many services read topic t. */
+int lab_readers_of(enum ives_topic t);
+/* True once SIGINT or SIGTERM arrived; and whether it arrives within 0.1 s. */
+bool lab_signalled(void);
+bool lab_signal_follows(void);
+/* The QoS of every lab writer and reader. */
+dds_qos_t *lab_qos(dds_history_kind_t history, int32_t depth, dds_durability_kind_t durability);
+/* Publishes this service's status; start_ns for SERVICE_START, else 0. */
+int lab_status_put(struct ives_lab *l, ives_ServiceState state, int64_t start_ns, const char *message,
+                   struct ives_err *err);
+/* Takes every status sample that arrived; fails when a peer failed or stopped. */
+int lab_poll_status(struct ives_lab *l, struct ives_err *err);
+/* Whether topic t's writer is still matched, and whether it is alive. */
+int lab_writer_state(struct ives_lab *l, enum ives_topic t, bool *matched, bool *alive, struct ives_err *err);
+/* Fills the lab's header fields of an arrived sample (run, stamp, seq, hash, wall stamps). */
+void lab_read_header(enum ives_topic t, const void *idl, uint32_t *run_index, int64_t *t_ns, uint64_t *seq,
+                     uint64_t *hash, struct ives_lab_meta *meta);
+
+/* Real-time reception, ives_rt.c: stops the receive thread (before the
+ * participant goes), and frees what it held. */
+void lab_rt_stop(struct ives_lab *l);
+void lab_rt_free(struct ives_lab *l);
+
+#endif

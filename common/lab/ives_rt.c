@@ -1,0 +1,901 @@
+/*
+ * ives_rt: the lab in real time (docs/architecture.md, "Real time").
+ *
+ *  - Reception. A thread per process takes every sample the moment it
+ *    arrives (a waitset over the process's readers), stamps its arrival on
+ *    CLOCK_MONOTONIC, draws the latency the scenario injects on its link,
+ *    and holds it until its wall stamp plus that delay. Then it hands it
+ *    over as the topic's newest sample. A sample released after a newer one
+ *    (jitter can reorder) is counted and not used. The samples stamped 0,
+ *    with which every run starts as in lockstep, are not delayed.
+ *  - Reading. A service takes the newest sample when its period comes, and
+ *    never waits for one; the age of what it gets, against the staleness
+ *    bound of its link, is counted.
+ *  - The start of a run: every service announces ARMED once its samples
+ *    stamped 0 are out; the plant then chooses the common start and
+ *    announces it (START, with the instant).
+ *  - Statistics: every service sends, at the end of each run, its pacing
+ *    (deadline misses, overruns, wake-up jitter) and, per input, its counts
+ *    and latency histograms, to the recorder.
+ * Units: ns on CLOCK_MONOTONIC (the one clock every process on a host
+ * shares), ms in the scenario.
+ */
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdio.h>
+#include <time.h>
+#include <pthread.h>
+#include <sched.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+
+#include "dds/dds.h"
+#include "ives.h"
+#include "ives_array.h"
+#include "ives_clock.h"
+#include "ives_hist.h"
+#include "ives_latency.h"
+#include "ives_lab_node.h"
+#include "ives_lab_topics.h"
+#include "ives_pace.h"
+#include "ives_rng.h"
+#include "ives_scenario.h"
+
+/* Samples held for their injected delay, per link, at most: beyond, the
+ * oldest held sample is dropped and counted as lost. */
+#define RT_PENDING_MAX 4096
+/* Status, liveliness and receive errors are looked at this often while running. */
+#define RT_CHECK_NS DDS_MSECS(20)
+
+struct rt_held {
+    int64_t release_ns;
+    uint32_t run_index;
+    int64_t t_ns;
+    uint64_t seq;
+    struct ives_lab_meta meta;
+    void *mem;
+};
+
+struct rt_input {
+    bool active;                     /* this process reads the topic (and is not the recorder) */
+    struct ives_link_latency lat;    /* injected on this link */
+    double extra_ms;                 /* the run's tau, on the control link */
+    int64_t period_bound_ns;         /* realtime.stale_periods of the producer's period */
+    int64_t bound_ns;                /* staleness bound: that plus the injected delay */
+    struct ives_rng rng;
+    /* the receive thread's own */
+    struct rt_held *held;            /* sorted by release time */
+    size_t n_held, cap_held;
+    void **pool;
+    size_t n_pool, cap_pool;
+    bool seq_seen;
+    uint64_t last_seq;
+    /* shared under lab_rt.lock */
+    bool have;                       /* newest: a sample handed over */
+    struct rt_held newest;
+    uint64_t received, lost, injected_lost, stale, reordered;
+    struct ives_hist arrival, release;
+    bool stale_episode;              /* in a stale episode: logged at its start */
+    /* the service's copy */
+    void *copy;
+    uint64_t copy_seq;
+    bool copy_valid;
+    struct ives_lab_meta copy_meta;
+    int64_t copy_t_ns;
+};
+
+struct lab_rt {
+    pthread_t thread;
+    bool thread_started;
+    atomic_bool stop;
+    pthread_mutex_t lock;
+    pthread_cond_t handed;           /* a sample was handed over */
+    dds_entity_t waitset;
+    uint32_t run;
+    struct rt_input in[IVES_NTOPICS];
+    bool failed;                     /* the receive thread's first error, in err */
+    struct ives_err err;
+    const struct ives_scenario *s;   /* the service's, alive as long as the lab */
+    char sched[96];
+    int64_t last_check_ns;
+    uint64_t published_at_begin[IVES_NTOPICS];
+    /* the recorder's pump */
+    void *mem[IVES_NTOPICS];
+    struct ives_lab_run_stats stats;
+    struct ives_hist stats_hist[2 + 2 * IVES_NTOPICS];
+};
+
+/* Receive thread -------------------------------------------------------- */
+
+static void *rt_pool_get(struct rt_input *in, size_t size)
+{
+    return in->n_pool > 0 ? in->pool[--in->n_pool] : malloc(size);
+}
+
+static void rt_pool_put(struct rt_input *in, void *mem)
+{
+    if (!mem)
+        return;
+    void **p = ives_array_reserve(in->pool, &in->cap_pool, in->n_pool + 1, sizeof *p, 16);
+    if (!p) {
+        free(mem);
+        return;
+    }
+    in->pool = p;
+    in->pool[in->n_pool++] = mem;
+}
+
+static void rt_fail(struct lab_rt *rt, const struct ives_err *err)
+{
+    pthread_mutex_lock(&rt->lock);
+    if (!rt->failed) {
+        rt->failed = true;
+        rt->err = *err;
+    }
+    pthread_cond_broadcast(&rt->handed);
+    pthread_mutex_unlock(&rt->lock);
+}
+
+/* Hands a held sample over as the topic's newest (under the lock). */
+static void rt_hand_over(struct lab_rt *rt, struct rt_input *in, struct rt_held *h, int64_t now_ns)
+{
+    h->meta.release_ns = now_ns;
+    if (h->t_ns > 0 && h->run_index == rt->run)
+        ives_hist_add(&in->release, now_ns - h->meta.wall_ns);
+    bool newer = !in->have || h->run_index > in->newest.run_index ||
+                 (h->run_index == in->newest.run_index && h->seq > in->newest.seq);
+    if (!newer) {
+        if (h->run_index == rt->run)
+            in->reordered++;
+        rt_pool_put(in, h->mem);
+        return;
+    }
+    if (in->have)
+        rt_pool_put(in, in->newest.mem);
+    in->newest = *h;
+    in->have = true;
+    pthread_cond_broadcast(&rt->handed);
+}
+
+/* Inserts into the held list, kept sorted by release time. */
+static int rt_hold(struct rt_input *in, const struct rt_held *h)
+{
+    if (in->n_held >= RT_PENDING_MAX)
+        return -1;
+    struct rt_held *p = ives_array_reserve(in->held, &in->cap_held, in->n_held + 1, sizeof *p, 64);
+    if (!p)
+        return -1;
+    in->held = p;
+    size_t i = in->n_held;
+    while (i > 0 && in->held[i - 1].release_ns > h->release_ns) {
+        in->held[i] = in->held[i - 1];
+        i--;
+    }
+    in->held[i] = *h;
+    in->n_held++;
+    return 0;
+}
+
+/* Takes every sample waiting on topic t. */
+static int rt_take_topic(struct ives_lab *l, enum ives_topic t, struct ives_err *err)
+{
+    struct lab_rt *rt = l->rt;
+    struct rt_input *in = &rt->in[t];
+    const struct ives_topic_info *ti = &ives_topic_table[t];
+    for (;;) {
+        void *ptrs[1] = {NULL};
+        dds_sample_info_t info;
+        dds_return_t n = dds_take(l->in[t].reader, ptrs, &info, 1, 1);
+        if (n < 0)
+            return ives_err_set(err, "taking %s: %s", ti->name, dds_strretcode(n));
+        if (n == 0)
+            return 0;
+        int64_t arrival = ives_mono_ns();
+        int rc = 0;
+        if (!info.valid_data || strncmp((const char *)ptrs[0] + ti->off_run_id, l->o.run_id, IVES_RUN_ID_MAX) != 0)
+            goto out_return_loan;
+        struct rt_held h;
+        uint64_t hash;
+        lab_read_header(t, ptrs[0], &h.run_index, &h.t_ns, &h.seq, &hash, &h.meta);
+        h.meta.arrival_ns = arrival;
+        if (hash != l->hash) {
+            rc = ives_err_set(err, "%s sample of run %u at t = %.6f s comes from a %s with another scenario "
+                              "(hash %016" PRIx64 ", ours %016" PRIx64 ")", ti->name, (unsigned)h.run_index,
+                              h.t_ns * 1e-9, lab_service_name(ti->publisher), hash, l->hash);
+            goto out_return_loan;
+        }
+        h.mem = rt_pool_get(in, ti->mem_size);
+        if (!h.mem) {
+            rc = ives_err_set(err, "out of memory");
+            goto out_return_loan;
+        }
+        if (ti->to_mem(ptrs[0], h.mem, err) < 0) {
+            rt_pool_put(in, h.mem);
+            rc = ives_err_prefix(err, "%s sample of run %u at t = %.6f s from the %s: ", ti->name,
+                                 (unsigned)h.run_index, h.t_ns * 1e-9, lab_service_name(ti->publisher));
+            goto out_return_loan;
+        }
+        pthread_mutex_lock(&rt->lock);
+        uint64_t gap = in->seq_seen && h.seq > in->last_seq ? h.seq - in->last_seq - 1 : 0;
+        if (!in->seq_seen || h.seq > in->last_seq) {
+            in->seq_seen = true;
+            in->last_seq = h.seq;
+        }
+        bool current = h.run_index == rt->run && h.t_ns > 0;
+        if (current) {
+            in->received++;
+            in->lost += gap;
+            ives_hist_add(&in->arrival, arrival - h.meta.wall_ns);
+        }
+        if (h.run_index < rt->run) {
+            rt_pool_put(in, h.mem); /* a straggler of a run that is over */
+        } else if (h.t_ns == 0) {
+            rt_hand_over(rt, in, &h, arrival); /* the start of a run: as in lockstep */
+        } else {
+            int64_t d = ives_latency_draw(&in->lat, in->extra_ms, &in->rng);
+            if (d < 0) {
+                in->injected_lost++;
+                rt_pool_put(in, h.mem);
+            } else {
+                h.release_ns = h.meta.wall_ns + d;
+                if (h.release_ns <= arrival) {
+                    rt_hand_over(rt, in, &h, arrival);
+                } else if (rt_hold(in, &h) < 0) {
+                    in->lost++;
+                    rt_pool_put(in, h.mem);
+                }
+            }
+        }
+        pthread_mutex_unlock(&rt->lock);
+    out_return_loan:
+        dds_return_loan(l->in[t].reader, ptrs, n);
+        if (rc < 0)
+            return -1;
+    }
+}
+
+/* Hands over every held sample that is due; the earliest still held, or INT64_MAX. */
+static int64_t rt_release_due(struct lab_rt *rt)
+{
+    int64_t next = INT64_MAX;
+    pthread_mutex_lock(&rt->lock);
+    int64_t now = ives_mono_ns();
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        struct rt_input *in = &rt->in[t];
+        size_t k = 0;
+        while (k < in->n_held && in->held[k].release_ns <= now)
+            rt_hand_over(rt, in, &in->held[k++], now);
+        if (k) {
+            memmove(in->held, in->held + k, (in->n_held - k) * sizeof in->held[0]);
+            in->n_held -= k;
+        }
+        if (in->n_held && in->held[0].release_ns < next)
+            next = in->held[0].release_ns;
+    }
+    pthread_mutex_unlock(&rt->lock);
+    return next;
+}
+
+static void *rt_thread(void *arg)
+{
+    struct ives_lab *l = arg;
+    struct lab_rt *rt = l->rt;
+    int64_t next = INT64_MAX;
+    while (!atomic_load(&rt->stop)) {
+        /* a relative timeout: Cyclone's absolute times are CLOCK_REALTIME */
+        int64_t now = ives_mono_ns();
+        int64_t wait = next < now + RT_CHECK_NS ? next - now : RT_CHECK_NS;
+        dds_return_t w = dds_waitset_wait(rt->waitset, NULL, 0, wait > 0 ? wait : 0);
+        struct ives_err err = {{0}};
+        if (w < 0) {
+            ives_err_set(&err, "dds_waitset_wait: %s", dds_strretcode(w));
+            rt_fail(rt, &err);
+            return NULL;
+        }
+        for (int t = 0; t < IVES_NTOPICS; t++) {
+            if (rt->in[t].active && rt_take_topic(l, (enum ives_topic)t, &err) < 0) {
+                rt_fail(rt, &err);
+                return NULL;
+            }
+        }
+        next = rt_release_due(rt);
+    }
+    return NULL;
+}
+
+/* Setup and teardown ------------------------------------------------------ */
+
+static void rt_set_sched(struct lab_rt *rt, const struct ives_realtime_params *p)
+{
+    /* the kernel's default 50 us of timer slack would be most of the wake-up
+     * jitter; the receive thread, started after this, inherits it */
+    (void)prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL);
+    size_t n = 0;
+    if (p->sched_fifo > 0) {
+        struct sched_param sp = {.sched_priority = p->sched_fifo};
+        int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+        n += (size_t)snprintf(rt->sched, sizeof rt->sched, e == 0 ? "SCHED_FIFO %d" : "SCHED_OTHER (SCHED_FIFO %d refused: %s)",
+                              p->sched_fifo, strerror(e));
+    } else {
+        n += (size_t)snprintf(rt->sched, sizeof rt->sched, "SCHED_OTHER");
+    }
+    if (p->lock_memory && n < sizeof rt->sched) {
+        if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0)
+            snprintf(rt->sched + n, sizeof rt->sched - n, ", memory locked");
+        else
+            snprintf(rt->sched + n, sizeof rt->sched - n, ", memory not locked (%s)", strerror(errno));
+    }
+}
+
+int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, struct ives_err *err)
+{
+    struct lab_rt *rt = calloc(1, sizeof *rt);
+    if (!rt)
+        return ives_err_set(err, "out of memory");
+    l->rt = rt;
+    pthread_mutex_init(&rt->lock, NULL);
+    pthread_cond_init(&rt->handed, NULL);
+    rt->s = s;
+    const int64_t h_ns = ives_exchange_ns(s);
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        struct rt_input *in = &rt->in[t];
+        in->active = l->in[t].reader > 0 && l->self != IVES_S_RECORDER;
+        in->lat = s->latency.link[t];
+        int64_t period = ives_service_period_steps(s, ives_topic_publisher((enum ives_topic)t)) * h_ns;
+        in->period_bound_ns = (int64_t)llround(s->realtime.stale_periods * (double)period);
+        if (l->in[t].reader > 0 && l->self == IVES_S_RECORDER) {
+            rt->mem[t] = malloc(ives_topic_table[t].mem_size);
+            if (!rt->mem[t])
+                return ives_err_set(err, "out of memory");
+        }
+        if (in->active) {
+            in->copy = malloc(ives_topic_table[t].mem_size);
+            if (!in->copy)
+                return ives_err_set(err, "out of memory");
+        }
+    }
+    for (size_t i = 0; i < sizeof rt->stats_hist / sizeof rt->stats_hist[0]; i++)
+        ives_hist_reset(&rt->stats_hist[i]);
+    rt_set_sched(rt, &s->realtime);
+    if (l->self == IVES_S_RECORDER)
+        return 0;
+    rt->waitset = dds_create_waitset(l->participant);
+    DDS_CHECK(rt->waitset, "dds_create_waitset");
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        if (rt->in[t].active)
+            DDS_CHECK(dds_waitset_attach(rt->waitset, l->in[t].readcond, t), "dds_waitset_attach");
+    if (pthread_create(&rt->thread, NULL, rt_thread, l) != 0)
+        return ives_err_set(err, "cannot start the receive thread");
+    rt->thread_started = true;
+    return 0;
+}
+
+const char *ives_lab_rt_sched(const struct ives_lab *l)
+{
+    return l->rt ? l->rt->sched : "lockstep";
+}
+
+void lab_rt_stop(struct ives_lab *l)
+{
+    struct lab_rt *rt = l->rt;
+    if (!rt || !rt->thread_started)
+        return;
+    atomic_store(&rt->stop, true);
+    pthread_join(rt->thread, NULL);
+    rt->thread_started = false;
+}
+
+void lab_rt_free(struct ives_lab *l)
+{
+    struct lab_rt *rt = l->rt;
+    if (!rt)
+        return;
+    lab_rt_stop(l);
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        struct rt_input *in = &rt->in[t];
+        for (size_t i = 0; i < in->n_held; i++)
+            free(in->held[i].mem);
+        for (size_t i = 0; i < in->n_pool; i++)
+            free(in->pool[i]);
+        if (in->have)
+            free(in->newest.mem);
+        free(in->held);
+        free(in->pool);
+        free(in->copy);
+        free(rt->mem[t]);
+    }
+    pthread_cond_destroy(&rt->handed);
+    pthread_mutex_destroy(&rt->lock);
+    free(rt);
+    l->rt = NULL;
+}
+
+/* Runs ---------------------------------------------------------------------- */
+
+int ives_lab_rt_run_begin(struct ives_lab *l, uint32_t run, double extra_control_ms, struct ives_err *err)
+{
+    struct lab_rt *rt = l->rt;
+    if (!rt)
+        return ives_err_set(err, "the real-time layer is not started");
+    pthread_mutex_lock(&rt->lock);
+    rt->run = run;
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        struct rt_input *in = &rt->in[t];
+        in->received = in->lost = in->injected_lost = in->stale = in->reordered = 0;
+        ives_hist_reset(&in->arrival);
+        ives_hist_reset(&in->release);
+        in->stale_episode = false;
+        in->copy_valid = false;
+        in->extra_ms = t == IVES_T_CONTROL ? extra_control_ms : 0.0;
+        ives_rng_seed(&in->rng, ives_latency_seed(rt->s, t, (int)l->self, run));
+        double inject_ms = in->lat.delay_ms + in->extra_ms +
+                           (in->lat.jitter == IVES_JITTER_UNIFORM ? in->lat.jitter_ms
+                            : in->lat.jitter != IVES_JITTER_NONE  ? 3.0 * in->lat.jitter_ms
+                                                                  : 0.0);
+        in->bound_ns = in->period_bound_ns + (int64_t)llround(inject_ms * 1e6);
+    }
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        rt->published_at_begin[t] = l->out[t].seq;
+    pthread_mutex_unlock(&rt->lock);
+    l->run_index = run;
+    l->t_ns = 0;
+    return 0;
+}
+
+int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const void **sample,
+                      struct ives_lab_meta *meta, struct ives_err *err)
+{
+    struct lab_rt *rt = l->rt;
+    struct rt_input *in = &rt->in[t];
+    const struct ives_topic_info *ti = &ives_topic_table[t];
+    if (!in->active)
+        return ives_err_set(err, "the %s does not read %s", lab_service_name(l->self), ti->name);
+    const double deadline = ives_clock_s() + l->o.timeout_s;
+    double dead_since = -1.0;
+    for (;;) {
+        pthread_mutex_lock(&rt->lock);
+        bool got = in->have && in->newest.run_index == run && in->newest.t_ns == 0;
+        if (got) {
+            memcpy(in->copy, in->newest.mem, ti->mem_size);
+            in->copy_seq = in->newest.seq;
+            in->copy_valid = true;
+            in->copy_meta = in->newest.meta;
+            in->copy_t_ns = 0;
+            if (meta)
+                *meta = in->newest.meta;
+        } else if (!rt->failed) {
+            struct timespec ts;
+            clock_gettime(CLOCK_REALTIME, &ts);
+            ts.tv_nsec += 50000000;
+            if (ts.tv_nsec >= 1000000000) {
+                ts.tv_sec++;
+                ts.tv_nsec -= 1000000000;
+            }
+            pthread_cond_timedwait(&rt->handed, &rt->lock, &ts);
+        }
+        pthread_mutex_unlock(&rt->lock);
+        if (got) {
+            *sample = in->copy;
+            return 0;
+        }
+        int rc = ives_lab_rt_check(l, err);
+        if (rc != 0)
+            return rc;
+        bool matched = false, alive = false;
+        if (lab_writer_state(l, t, &matched, &alive, err) < 0)
+            return -1;
+        double now = ives_clock_s();
+        if (!matched || !alive) {
+            if (dead_since < 0)
+                dead_since = now;
+            else if (now - dead_since > LAB_DEAD_NS * 1e-9)
+                return ives_err_set(err, "lost the %s: its %s writer is %s while the %s waits for the start "
+                                    "of run %u", lab_service_name(ti->publisher), ti->name,
+                                    matched ? "not alive" : "gone", lab_service_name(l->self), (unsigned)run);
+        } else {
+            dead_since = -1.0;
+        }
+        if (now > deadline)
+            return ives_err_set(err, "timeout: no %s stamped 0 for run %u from the %s within %g s", ti->name,
+                                (unsigned)run, lab_service_name(ti->publisher), l->o.timeout_s);
+    }
+}
+
+int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
+                       const void **sample, struct ives_lab_meta *meta, bool *stale, struct ives_err *err)
+{
+    struct lab_rt *rt = l->rt;
+    struct rt_input *in = &rt->in[t];
+    const struct ives_topic_info *ti = &ives_topic_table[t];
+    if (!in->active)
+        return ives_err_set(err, "the %s does not read %s", lab_service_name(l->self), ti->name);
+    bool begins = false, old = false;
+    int64_t age = 0;
+    pthread_mutex_lock(&rt->lock);
+    if (!in->have || in->newest.run_index != run) {
+        pthread_mutex_unlock(&rt->lock);
+        return IVES_LAB_NONE;
+    }
+    if (!in->copy_valid || in->copy_seq != in->newest.seq) {
+        memcpy(in->copy, in->newest.mem, ti->mem_size);
+        in->copy_seq = in->newest.seq;
+        in->copy_valid = true;
+        in->copy_meta = in->newest.meta;
+        in->copy_t_ns = in->newest.t_ns;
+    }
+    age = t_now_ns - in->copy_t_ns;
+    old = age > in->bound_ns;
+    if (old) {
+        in->stale++;
+        begins = !in->stale_episode;
+    }
+    in->stale_episode = old;
+    pthread_mutex_unlock(&rt->lock);
+    if (begins)
+        fprintf(stderr, "ives-%s: stale %s at t = %.6f s: the newest, stamped %.6f s, is %.3f ms old "
+                "(bound %.3f ms); holding it\n", lab_service_name(l->self), ti->name, t_now_ns * 1e-9,
+                in->copy_t_ns * 1e-9, age * 1e-6, in->bound_ns * 1e-6);
+    *sample = in->copy;
+    if (meta)
+        *meta = in->copy_meta;
+    if (stale)
+        *stale = old;
+    return 0;
+}
+
+int ives_lab_rt_check(struct ives_lab *l, struct ives_err *err)
+{
+    struct lab_rt *rt = l->rt;
+    if (lab_signalled())
+        return IVES_LAB_STOPPED;
+    pthread_mutex_lock(&rt->lock);
+    bool failed = rt->failed;
+    if (failed)
+        *err = rt->err;
+    pthread_mutex_unlock(&rt->lock);
+    if (failed)
+        return -1;
+    int64_t now = ives_mono_ns();
+    if (now - rt->last_check_ns < RT_CHECK_NS)
+        return 0;
+    rt->last_check_ns = now;
+    if (lab_poll_status(l, err) < 0)
+        return lab_signal_follows() ? IVES_LAB_STOPPED : -1;
+    return 0;
+}
+
+/* Waits on the status until done(l, run) holds, failing on a peer's end,
+ * a signal or the timeout; `what` names what is awaited. */
+static int rt_wait_status(struct ives_lab *l, uint32_t run, bool (*done)(const struct ives_lab *, uint32_t),
+                          const char *what, struct ives_err *err)
+{
+    const double deadline = ives_clock_s() + l->o.timeout_s;
+    for (;;) {
+        if (lab_signalled())
+            return IVES_LAB_STOPPED;
+        if (lab_poll_status(l, err) < 0)
+            return lab_signal_follows() ? IVES_LAB_STOPPED : -1;
+        if (l->rt && l->rt->failed) {
+            *err = l->rt->err;
+            return -1;
+        }
+        if (done(l, run))
+            return 0;
+        if (ives_clock_s() > deadline)
+            return ives_err_set(err, "start of run %u: after %g s still waiting for %s", (unsigned)run,
+                                l->o.timeout_s, what);
+        dds_return_t rc = dds_waitset_wait(l->status_waitset, NULL, 0, DDS_MSECS(10));
+        if (rc < 0)
+            return ives_err_set(err, "dds_waitset_wait: %s", dds_strretcode(rc));
+    }
+}
+
+static bool rt_all_armed(const struct ives_lab *l, uint32_t run)
+{
+    for (int s = 0; s < IVES_NSERVICES; s++)
+        if (s != (int)l->self && !(l->peer_state[s] == ives_SERVICE_ARMED && l->peer_run[s] == run))
+            return false;
+    return true;
+}
+
+static bool rt_started(const struct ives_lab *l, uint32_t run)
+{
+    return l->peer_state[IVES_S_PLANT] == ives_SERVICE_START && l->peer_run[IVES_S_PLANT] == run;
+}
+
+int ives_lab_rt_arm(struct ives_lab *l, uint32_t run, int64_t *t0_ns, struct ives_err *err)
+{
+    l->run_index = run;
+    if (lab_status_put(l, ives_SERVICE_ARMED, 0, NULL, err) < 0)
+        return -1;
+    int rc;
+    if (l->self == IVES_S_PLANT) {
+        rc = rt_wait_status(l, run, rt_all_armed, "ARMED from every service", err);
+        if (rc != 0)
+            return rc;
+        /* far enough ahead for every process to hear of it and sleep to it */
+        *t0_ns = ives_mono_ns() + (int64_t)llround(l->rt->s->realtime.start_lead_ms * 1e6);
+        return lab_status_put(l, ives_SERVICE_START, *t0_ns, NULL, err);
+    }
+    rc = rt_wait_status(l, run, rt_started, "the plant's START", err);
+    if (rc != 0)
+        return rc;
+    *t0_ns = l->peer_start_ns[IVES_S_PLANT];
+    return 0;
+}
+
+/* Statistics ---------------------------------------------------------------- */
+
+/* A histogram as its nonzero bins, into buf (IVES_HIST_BINS entries). */
+static void rt_hist_to_idl(const struct ives_hist *h, ives_Hist *o, ives_HistBin *buf)
+{
+    uint32_t n = 0;
+    for (int b = 0; b < IVES_HIST_BINS; b++)
+        if (h->bin[b])
+            buf[n++] = (ives_HistBin){.bin = (uint32_t)b, .count = h->bin[b]};
+    *o = (ives_Hist){.count = h->count, .min_ns = h->min_ns, .max_ns = h->max_ns, .sum_ns = h->sum_ns,
+                     .bins = {._maximum = n, ._length = n, ._buffer = buf, ._release = false}};
+}
+
+static int rt_hist_from_idl(const ives_Hist *o, struct ives_hist *h, const char *what, struct ives_err *err)
+{
+    ives_hist_reset(h);
+    uint64_t total = 0;
+    for (uint32_t i = 0; i < o->bins._length; i++) {
+        const ives_HistBin *b = &o->bins._buffer[i];
+        if (b->bin >= IVES_HIST_BINS)
+            return ives_err_set(err, "%s: histogram bin %u is beyond the %d bins", what, (unsigned)b->bin,
+                                IVES_HIST_BINS);
+        ives_hist_add_bin(h, (int)b->bin, b->count);
+        total += b->count;
+    }
+    if (total != o->count || !isfinite(o->sum_ns) || (o->count && o->min_ns > o->max_ns))
+        return ives_err_set(err, "%s: the histogram is inconsistent (%llu in its bins, count %llu)", what,
+                            (unsigned long long)total, (unsigned long long)o->count);
+    ives_hist_set_extremes(h, o->min_ns, o->max_ns, o->sum_ns);
+    return 0;
+}
+
+int ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace *pace,
+                        const struct ives_hist *tau, struct ives_err *err)
+{
+    struct lab_rt *rt = l->rt;
+    if (l->stats_writer <= 0)
+        return 0;
+    const int n_hist = 2 + 2 * IVES_NTOPICS;
+    ives_HistBin *bins = malloc(sizeof *bins * (size_t)IVES_HIST_BINS * (size_t)n_hist);
+    ives_InputStats inputs[IVES_NTOPICS];
+    struct ives_hist *snap = malloc(sizeof *snap * 2 * IVES_NTOPICS);
+    if (!bins || !snap) {
+        free(bins);
+        free(snap);
+        return ives_err_set(err, "out of memory");
+    }
+    ives_RunStats st;
+    memset(&st, 0, sizeof st);
+    snprintf(st.run_id, sizeof st.run_id, "%s", l->o.run_id);
+    snprintf(st.service, sizeof st.service, "%s", lab_service_name(l->self));
+    st.run_index = run;
+    st.t_ns = l->t_ns;
+    st.seq = l->stats_seq++;
+    st.scenario_hash = l->hash;
+    st.wall_ns = ives_mono_ns();
+    st.slots = pace->slots;
+    st.deadline_misses = pace->misses;
+    st.skipped = pace->skipped;
+    st.overrun_max_ns = pace->overrun_max_ns;
+    st.overrun_total_ns = pace->overrun_total_ns;
+    rt_hist_to_idl(&pace->wake, &st.wake, bins);
+    struct ives_hist none;
+    ives_hist_reset(&none);
+    rt_hist_to_idl(tau ? tau : &none, &st.tau_real, bins + IVES_HIST_BINS);
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        if (l->out[t].writer > 0)
+            st.published += l->out[t].seq - rt->published_at_begin[t];
+    snprintf(st.sched, sizeof st.sched, "%s", rt->sched);
+    uint32_t n_in = 0;
+    pthread_mutex_lock(&rt->lock);
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        const struct rt_input *in = &rt->in[t];
+        if (!in->active)
+            continue;
+        snap[2 * n_in] = in->arrival;
+        snap[2 * n_in + 1] = in->release;
+        inputs[n_in] = (ives_InputStats){.topic = (uint32_t)t, .received = in->received, .lost = in->lost,
+                                         .injected_lost = in->injected_lost, .stale = in->stale,
+                                         .reordered = in->reordered};
+        n_in++;
+    }
+    pthread_mutex_unlock(&rt->lock);
+    for (uint32_t i = 0; i < n_in; i++) {
+        rt_hist_to_idl(&snap[2 * i], &inputs[i].arrival, bins + (size_t)(2 + 2 * i) * IVES_HIST_BINS);
+        rt_hist_to_idl(&snap[2 * i + 1], &inputs[i].release, bins + (size_t)(3 + 2 * i) * IVES_HIST_BINS);
+    }
+    st.inputs = (dds_sequence_ives_InputStats){._maximum = n_in, ._length = n_in, ._buffer = inputs,
+                                               ._release = false};
+    dds_return_t rc = dds_write(l->stats_writer, &st);
+    free(snap);
+    free(bins);
+    if (rc < 0)
+        return ives_err_set(err, "writing the statistics of run %u: %s", (unsigned)run, dds_strretcode(rc));
+    return 0;
+}
+
+/* The recorder's pump -------------------------------------------------------- */
+
+static enum ives_service rt_service_of(const char *name)
+{
+    for (int s = 0; s < IVES_NSERVICES; s++)
+        if (strcmp(name, lab_service_name((enum ives_service)s)) == 0)
+            return (enum ives_service)s;
+    return IVES_NSERVICES;
+}
+
+/* Decodes a RunStats sample into rt->stats. */
+static int rt_decode_stats(struct lab_rt *rt, const ives_RunStats *st, struct ives_err *err)
+{
+    struct ives_lab_run_stats *o = &rt->stats;
+    memset(o, 0, sizeof *o);
+    o->service = rt_service_of(st->service);
+    if (o->service == IVES_NSERVICES || o->service == IVES_S_RECORDER)
+        return ives_err_set(err, "run statistics from an unknown service '%.15s'", st->service);
+    o->run_index = st->run_index;
+    o->slots = st->slots;
+    o->misses = st->deadline_misses;
+    o->skipped = st->skipped;
+    o->published = st->published;
+    o->overrun_max_ns = st->overrun_max_ns;
+    o->overrun_total_ns = st->overrun_total_ns;
+    snprintf(o->sched, sizeof o->sched, "%s", st->sched);
+    o->wake = &rt->stats_hist[0];
+    o->tau = &rt->stats_hist[1];
+    char what[64];
+    snprintf(what, sizeof what, "run statistics of the %s", lab_service_name(o->service));
+    if (rt_hist_from_idl(&st->wake, o->wake, what, err) < 0 || rt_hist_from_idl(&st->tau_real, o->tau, what, err) < 0)
+        return -1;
+    for (uint32_t i = 0; i < st->inputs._length; i++) {
+        const ives_InputStats *s = &st->inputs._buffer[i];
+        if (s->topic >= IVES_NTOPICS || o->in[s->topic].present)
+            return ives_err_set(err, "%s: input %u is not a topic, or is repeated", what, (unsigned)s->topic);
+        struct ives_lab_input_stats *d = &o->in[s->topic];
+        d->present = true;
+        d->received = s->received;
+        d->lost = s->lost;
+        d->injected_lost = s->injected_lost;
+        d->stale = s->stale;
+        d->reordered = s->reordered;
+        d->arrival = &rt->stats_hist[2 + 2 * s->topic];
+        d->release = &rt->stats_hist[3 + 2 * s->topic];
+        if (rt_hist_from_idl(&s->arrival, d->arrival, what, err) < 0 ||
+            rt_hist_from_idl(&s->release, d->release, what, err) < 0)
+            return -1;
+    }
+    return 0;
+}
+
+/* One sample or statistics from any reader that has one; 1 when ev is filled. */
+static int rt_pump_once(struct ives_lab *l, struct ives_lab_event *ev, struct ives_err *err)
+{
+    struct lab_rt *rt = l->rt;
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        if (l->in[t].reader <= 0)
+            continue;
+        const struct ives_topic_info *ti = &ives_topic_table[t];
+        void *ptrs[1] = {NULL};
+        dds_sample_info_t info;
+        dds_return_t n = dds_take(l->in[t].reader, ptrs, &info, 1, 1);
+        if (n < 0)
+            return ives_err_set(err, "taking %s: %s", ti->name, dds_strretcode(n));
+        if (n == 0)
+            continue;
+        int rc = 0;
+        int64_t arrival = ives_mono_ns();
+        if (!info.valid_data || strncmp((const char *)ptrs[0] + ti->off_run_id, l->o.run_id, IVES_RUN_ID_MAX) != 0)
+            goto out_return_loan;
+        uint64_t hash;
+        memset(ev, 0, sizeof *ev);
+        ev->kind = IVES_LAB_EV_SAMPLE;
+        ev->topic = (enum ives_topic)t;
+        lab_read_header((enum ives_topic)t, ptrs[0], &ev->run_index, &ev->t_ns, &ev->seq, &hash, &ev->meta);
+        ev->meta.arrival_ns = ev->meta.release_ns = arrival;
+        if (hash != l->hash) {
+            rc = ives_err_set(err, "%s sample of run %u comes from a %s with another scenario (hash %016" PRIx64
+                              ", ours %016" PRIx64 ")", ti->name, (unsigned)ev->run_index,
+                              lab_service_name(ti->publisher), hash, l->hash);
+            goto out_return_loan;
+        }
+        if (ti->to_mem(ptrs[0], rt->mem[t], err) < 0) {
+            rc = ives_err_prefix(err, "%s sample of run %u at t = %.6f s from the %s: ", ti->name,
+                                 (unsigned)ev->run_index, ev->t_ns * 1e-9, lab_service_name(ti->publisher));
+            goto out_return_loan;
+        }
+        ev->sample = rt->mem[t];
+        struct lab_input *in = &l->in[t];
+        in->counts.received++;
+        if (in->seq_seen && ev->seq <= in->last_seq) {
+            in->counts.late++;
+        } else {
+            in->counts.lost += in->seq_seen ? ev->seq - in->last_seq - 1 : ev->seq;
+            in->seq_seen = true;
+            in->last_seq = ev->seq;
+        }
+        rc = 1;
+    out_return_loan:
+        dds_return_loan(l->in[t].reader, ptrs, n);
+        if (rc != 0)
+            return rc;
+    }
+    if (l->stats_reader > 0) {
+        void *ptrs[1] = {NULL};
+        dds_sample_info_t info;
+        dds_return_t n = dds_take(l->stats_reader, ptrs, &info, 1, 1);
+        if (n < 0)
+            return ives_err_set(err, "taking ives_run_stats: %s", dds_strretcode(n));
+        if (n > 0) {
+            const ives_RunStats *st = ptrs[0];
+            int rc = 0;
+            if (info.valid_data && strcmp(st->run_id, l->o.run_id) == 0) {
+                if (st->scenario_hash != l->hash)
+                    rc = ives_err_set(err, "run statistics from a %.15s with another scenario", st->service);
+                else if (rt_decode_stats(rt, st, err) < 0)
+                    rc = -1;
+                else {
+                    memset(ev, 0, sizeof *ev);
+                    ev->kind = IVES_LAB_EV_STATS;
+                    ev->run_index = st->run_index;
+                    ev->stats = &rt->stats;
+                    rc = 1;
+                }
+            }
+            dds_return_loan(l->stats_reader, ptrs, n);
+            if (rc != 0)
+                return rc;
+        }
+    }
+    return 0;
+}
+
+int ives_lab_rt_next(struct ives_lab *l, int64_t until_ns, struct ives_lab_event *ev, struct ives_err *err)
+{
+    struct lab_rt *rt = l->rt;
+    if (!rt->waitset) {
+        rt->waitset = dds_create_waitset(l->participant);
+        DDS_CHECK(rt->waitset, "dds_create_waitset");
+        for (int t = 0; t < IVES_NTOPICS; t++)
+            if (l->in[t].reader > 0)
+                DDS_CHECK(dds_waitset_attach(rt->waitset, l->in[t].readcond, t), "dds_waitset_attach");
+        dds_entity_t kc = dds_create_readcondition(l->stats_reader, DDS_ANY_STATE);
+        DDS_CHECK(kc, "dds_create_readcondition ives_run_stats");
+        DDS_CHECK(dds_waitset_attach(rt->waitset, kc, IVES_NTOPICS), "dds_waitset_attach");
+        /* not the status: it stays readable until the throttled poll takes
+         * it, and would wake the wait at once; the wait ends every
+         * RT_CHECK_NS to look at it */
+        DDS_CHECK(dds_waitset_attach(rt->waitset, l->guard, IVES_NTOPICS + 1), "dds_waitset_attach");
+    }
+    for (;;) {
+        if (lab_signalled())
+            return IVES_LAB_STOPPED;
+        int got = rt_pump_once(l, ev, err);
+        if (got < 0)
+            return -1;
+        if (got > 0)
+            return 0;
+        int rc = ives_lab_rt_check(l, err);
+        if (rc != 0)
+            return rc;
+        int64_t now = ives_mono_ns();
+        if (now >= until_ns) {
+            memset(ev, 0, sizeof *ev);
+            ev->kind = IVES_LAB_EV_NONE;
+            return 0;
+        }
+        int64_t wait = until_ns < now + RT_CHECK_NS ? until_ns - now : RT_CHECK_NS;
+        dds_return_t w = dds_waitset_wait(l->rt->waitset, NULL, 0, wait);
+        if (w < 0)
+            return ives_err_set(err, "dds_waitset_wait: %s", dds_strretcode(w));
+    }
+}
