@@ -2,7 +2,8 @@
 # Install every Debian package IVES needs. Idempotent: packages already
 # present are left alone, and apt-get is only asked for what is missing.
 # bash runs deploy/ives-lab; util-linux gives it flock and setpriv; procps
-# gives the lab tests pgrep.
+# gives the lab tests pgrep; iproute2 the kernel-delay experiment (deploy/ives-netem);
+# jq reads the results JSON in the tests.
 set -eu
 
 PACKAGES="build-essential cmake pkg-config \
@@ -12,7 +13,7 @@ PACKAGES="build-essential cmake pkg-config \
   libfftw3-dev \
   libinih-dev libcjson-dev \
   gnuplot-nox \
-  bash util-linux procps"
+  bash util-linux procps iproute2 jq"
 
 missing=""
 for p in $PACKAGES; do

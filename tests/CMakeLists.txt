@@ -13,10 +13,22 @@ foreach(src ${IVES_UNIT_TESTS})
 endforeach()
 
 # Command-line tests (tests/cli/*.sh): the executables as a user runs them.
+# IVES_SANITIZED tells the real-time tests that wall-clock timing is not
+# representative (the sanitizers slow every process several times over).
+if(IVES_SANITIZE)
+  set(IVES_SANITIZED 1)
+else()
+  set(IVES_SANITIZED 0)
+endif()
 file(GLOB IVES_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.sh)
 foreach(src ${IVES_CLI_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_test(NAME cli_${name} COMMAND sh ${src})
   set_tests_properties(cli_${name} PROPERTIES TIMEOUT 300
-    ENVIRONMENT "IVES_SOURCE_DIR=${PROJECT_SOURCE_DIR};IVES_BIN=${CMAKE_BINARY_DIR}/bin")
+    ENVIRONMENT "IVES_SOURCE_DIR=${PROJECT_SOURCE_DIR};IVES_BIN=${CMAKE_BINARY_DIR}/bin;IVES_SANITIZED=${IVES_SANITIZED}")
+  # Real-time runs measure wall-clock timing: they run alone, not beside
+  # other tests on the same cores.
+  if(name MATCHES "^test_rt_")
+    set_tests_properties(cli_${name} PROPERTIES RUN_SERIAL TRUE)
+  endif()
 endforeach()

@@ -102,6 +102,7 @@ struct lab_rt {
     const struct ives_scenario *s;   /* the service's, alive as long as the lab */
     char sched[96];
     int64_t last_check_ns;
+    int64_t dead_since_ns[IVES_NTOPICS];     /* when an input's writer was last seen gone, 0: alive */
     uint64_t published_at_begin[IVES_NTOPICS];
     /* the recorder's pump */
     void *mem[IVES_NTOPICS];
@@ -565,6 +566,25 @@ int ives_lab_rt_check(struct ives_lab *l, struct ives_err *err)
     rt->last_check_ns = now;
     if (lab_poll_status(l, err) < 0)
         return lab_signal_follows() ? IVES_LAB_STOPPED : -1;
+    /* a producer that was killed sends no status: its writer's liveliness
+     * tells, after the lease and the same grace as in lockstep */
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        if (l->in[t].reader <= 0)
+            continue;
+        bool matched = false, alive = false;
+        if (lab_writer_state(l, (enum ives_topic)t, &matched, &alive, err) < 0)
+            return -1;
+        if (matched && alive) {
+            rt->dead_since_ns[t] = 0;
+            continue;
+        }
+        if (rt->dead_since_ns[t] == 0)
+            rt->dead_since_ns[t] = now;
+        else if (now - rt->dead_since_ns[t] > LAB_DEAD_NS)
+            return ives_err_set(err, "lost the %s: its %s writer has been %s for %g s (lease %g s)",
+                                lab_service_name(ives_topic_table[t].publisher), ives_topic_table[t].name,
+                                matched ? "not alive" : "gone", LAB_DEAD_NS * 1e-9, LAB_LEASE_NS * 1e-9);
+    }
     return 0;
 }
 

@@ -162,7 +162,7 @@ static const struct cfg_key scenario_keys[] = {
     CASE_KEYS(3, "case4", "ass_dvas", ""),
 
     /* real-time pacing (run.mode = realtime) */
-    KI("realtime", "phase_us", realtime.phase_us, 400, 0, 100000, "us",
+    KI("realtime", "phase_us", realtime.phase_us, 500, 0, 100000, "us",
        "wake-up of the plant state's readers after the plant's slot starts"),
     KD("realtime", "start_lead_ms", realtime.start_lead_ms, 200.0, 10.0, 10000.0, "ms",
        "from the plant's start announcement to the common start"),

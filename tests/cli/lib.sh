@@ -61,3 +61,26 @@ lab_wait_running() {
     done
     return 1
 }
+
+# --- real time (tests/cli/test_rt_*.sh) ------------------------------------
+# The short scenario in real time: 1 s runs, RMS over 0.3-1 s.
+rt_sets="--set run.mode=realtime --set run.duration_s=1.0 --set run.rms_start_s=0.3 --set run.rms_end_s=1.0 \
+--set tables.table3_cases= --set tables.fig9_case=0"
+
+# jq_num FILE FILTER: a number of a JSON file (jq), or "null"
+jq_num() {
+    jq -r "$2" "$1" 2>/dev/null
+}
+
+# within X LO HI: whether LO <= X <= HI (numbers, awk)
+within() {
+    awk -v x="$1" -v lo="$2" -v hi="$3" 'BEGIN { exit !(x != "" && x != "null" && x + 0 >= lo + 0 && x + 0 <= hi + 0) }'
+}
+
+# timing_representative: whether wall-clock timing means what it says here:
+# not in a sanitizer build, where every process runs several times slower and
+# the real-time lab overloads the machine (the checks that depend on timing
+# then print what they measured and do not judge it)
+timing_representative() {
+    [ "${IVES_SANITIZED:-0}" = 0 ]
+}

@@ -1,0 +1,34 @@
+# Latency injection in real time: 15 ms on the control link (a run's tau,
+# controller.tau_ms = 15, applied as injected latency) measures as 15 ms
+# within 1 ms at p50 on the control topic, and the loop's tau_real grows by
+# as much; an injected loss drops about its share of the samples; a bad
+# jitter or an injection in lockstep is refused, naming the key.
+. "$IVES_SOURCE_DIR/tests/cli/lib.sh"
+
+"$lab" run "$paper" $rt_sets --set tables.table2_cases=4 --set controller.tau_ms=15 --run-id rt-inj-$$ \
+    --json "$tmp/inj.json" >"$tmp/inj.txt" 2>"$tmp/inj.err"
+check "a real-time run with 15 ms on the control link exits 0" $?
+j="$tmp/inj.json"
+p50=$(jq_num "$j" '.runs[0].realtime.topics.ives_control.latency_ms.p50')
+within "$p50" 14 16; check "control latency p50 $p50 ms is 15 ms within 1 ms" $?
+within "$(jq_num "$j" '.runs[0].realtime.injected_control_ms')" 15 15; check "the report names the 15 ms injected" $?
+dds=$(jq_num "$j" '.runs[0].realtime.topics.ives_control.dds_latency_ms.p50')
+within "$dds" 0 5; check "its DDS part ($dds ms) is reported apart" $?
+tau=$(jq_num "$j" '.runs[0].realtime.tau_ms.p50')
+within "$tau" 15 25; check "tau_real p50 $tau ms includes the 15 ms" $?
+
+"$lab" run "$paper" $rt_sets --set tables.table2_cases=4 --set latency.control_loss_pct=20 --run-id rt-loss-$$ \
+    --json "$tmp/loss.json" >"$tmp/loss.txt" 2>"$tmp/loss.err"
+check "a real-time run with 20 % loss on the control link exits 0" $?
+lost=$(jq_num "$tmp/loss.json" '.runs[0].realtime.topics.ives_control.injected_lost')
+within "$lost" 100 300; check "about 20 % of about 1000 control samples dropped ($lost)" $?
+
+out=$("$sim" "$paper" --set run.mode=realtime --set latency.srm_block_jitter=normal:-1 --print-scenario 2>&1)
+[ $? -eq 1 ] && echo "$out" | grep -q "latency.srm_block_jitter" && echo "$out" | grep -q "normal:-1"
+check "a bad jitter is refused, naming the key and the value" $?
+out=$("$sim" "$paper" --set latency.plant_state_delay_ms=5 --print-scenario 2>&1)
+[ $? -eq 1 ] && echo "$out" | grep -q "latency.plant_state_delay_ms.*needs run.mode = realtime"
+check "injection in lockstep is refused" $?
+"$sim" "$paper" --set run.mode=realtime --print-scenario | grep -q "^control_jitter = none"
+check "--print-scenario lists the latency keys" $?
+finish

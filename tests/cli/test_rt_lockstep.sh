@@ -1,0 +1,29 @@
+# At tau = 0 a real-time run of cases 1-4 agrees with the lockstep reference
+# (ives-sim, which the lockstep lab equals byte for byte) on the RMS SMA
+# within 5 %: the real-time schedule reproduces the exchange rule (each
+# input from the previous slot), and only the timing noise differs. In a
+# sanitizer build the lab overloads the machine and misses deadlines; the
+# uncontrolled cases 1 and 2 must still agree, while the controlled ones,
+# whose published gains lose their benefit within 2-3 ms of extra delay,
+# are printed and not judged.
+. "$IVES_SOURCE_DIR/tests/cli/lib.sh"
+
+sets="--set run.duration_s=2.0 --set run.rms_start_s=1.0 --set run.rms_end_s=2.0 --set tables.table3_cases= \
+--set tables.fig9_case=0"
+"$sim" "$paper" $sets --json "$tmp/ls.json" >/dev/null 2>&1
+check "the lockstep reference" $?
+"$lab" run "$paper" $sets --set run.mode=realtime --run-id rt-ls-$$ --json "$tmp/rt.json" \
+    >"$tmp/rt.txt" 2>"$tmp/rt.err"
+check "the real-time run of cases 1-4 exits 0" $?
+for c in 1 2 3 4; do
+    a=$(jq_num "$tmp/ls.json" ".runs[] | select(.case == $c) | .rms.sma")
+    b=$(jq_num "$tmp/rt.json" ".runs[] | select(.case == $c) | .rms.sma")
+    awk -v a="$a" -v b="$b" 'BEGIN { d = (b - a) / a; if (d < 0) d = -d; printf "  case %s: SMA lockstep %.4f, real time %.4f (%.2f %%)\n", "'$c'", a, b, 100 * d; exit !(d <= 0.05) }'
+    r=$?
+    if [ $c -ge 3 ] && ! timing_representative; then
+        echo "  case $c not judged: sanitizer build (misses: $(jq_num "$tmp/rt.json" "[.runs[] | select(.case == $c) | .realtime.services[].deadline_misses] | add"))"
+        continue
+    fi
+    check "case $c: real-time RMS SMA within 5 % of lockstep" $r
+done
+finish

@@ -1,0 +1,42 @@
+# A real-time run of case 4 (2 s) completes through the launcher, and reports
+# for every topic its rate and latency (p50, p90, p99, max, from the wall
+# stamps), the services' pacing, and the distribution of tau_real; --out
+# holds the tau_real histogram and the topic CSVs carry the wall stamps.
+# Bounds are wide: the machine may be loaded; the figures are measured, not
+# expected.
+. "$IVES_SOURCE_DIR/tests/cli/lib.sh"
+
+"$lab" run "$paper" $rt_sets --set run.duration_s=2 --set tables.table2_cases=4 --run-id rt-run-$$ \
+    --json "$tmp/rt.json" --out "$tmp/out" >"$tmp/rt.txt" 2>"$tmp/rt.err"
+check "a 2-s real-time run of case 4 exits 0" $?
+j="$tmp/rt.json"
+[ "$(jq_num "$j" '.runs | length')" = 1 ]; check "one run in the JSON" $?
+for t in ives_plant_state ives_road_window ives_srm_block ives_tire_block ives_control; do
+    ok=0
+    for k in p50 p90 p99 max; do
+        within "$(jq_num "$j" ".runs[0].realtime.topics.$t.latency_ms.$k")" 0.000001 1000 || ok=1
+    done
+    for k in lost stale deadline_misses rate_hz; do
+        [ "$(jq_num "$j" ".runs[0].realtime.topics.$t.$k")" != null ] || ok=1
+    done
+    check "$t: latency p50..max, lost, stale, misses and rate in the JSON" $ok
+    grep -q "^$t " "$tmp/rt.txt"; check "$t in the printed real-time table" $?
+done
+within "$(jq_num "$j" '.runs[0].realtime.topics.ives_plant_state.rate_hz')" 900 1100
+check "the plant state came at about 1 kHz" $?
+within "$(jq_num "$j" '.runs[0].realtime.topics.ives_road_window.rate_hz')" 90 110
+check "the road window at about 100 Hz" $?
+for k in min p50 p99 max; do
+    within "$(jq_num "$j" ".runs[0].realtime.tau_ms.$k")" 0.01 1000; check "tau_real $k in the JSON" $?
+done
+within "$(jq_num "$j" '.runs[0].realtime.tau_ms.count')" 1000 2000; check "tau_real measured on most steps" $?
+# with nothing injected, the loop's delay is about one plant period: the
+# command from the state sampled at slot k is applied at slot k + 1
+within "$(jq_num "$j" '.runs[0].realtime.tau_ms.p50')" 0.5 10; check "tau_real p50 is of the order of a period" $?
+grep -q "^tau_real, sensing to actuation" "$tmp/rt.txt"; check "the tau_real distribution is printed" $?
+[ -s "$tmp/out/case4_tau0ms_uemfon_tau.png" ]; check "the tau_real histogram PNG is written" $?
+head -1 "$tmp/out/topics/ives_control.csv" | grep -q "wall_ns,arrival_ns,state_wall_ns"
+check "the control CSV carries the wall stamps" $?
+[ "$(jq_num "$j" '.runs[0].realtime.services | length')" = 5 ]; check "five services report their pacing" $?
+[ -z "$(lab_leftovers rt-run-$$)" ]; check "no process left after the run" $?
+finish
