@@ -28,7 +28,11 @@ foreach(src ${IVES_CLI_TESTS})
     ENVIRONMENT "IVES_SOURCE_DIR=${PROJECT_SOURCE_DIR};IVES_BIN=${CMAKE_BINARY_DIR}/bin;IVES_SANITIZED=${IVES_SANITIZED}")
   # Real-time runs measure wall-clock timing: they run alone, not beside
   # other tests on the same cores.
-  if(name MATCHES "^test_rt_")
+  if(name MATCHES "^test_rt_|^test_netem")
     set_tests_properties(cli_${name} PROPERTIES RUN_SERIAL TRUE)
+  endif()
+  # 77: this host cannot run it (deploy/ives-netem: no netem, no namespaces)
+  if(name STREQUAL "test_netem")
+    set_tests_properties(cli_${name} PROPERTIES SKIP_RETURN_CODE 77)
   endif()
 endforeach()

@@ -154,7 +154,13 @@ struct ives_scenario;
 struct ives_hist;
 struct ives_pace;
 
-/* Starts real-time reception and asks for the scheduling of [realtime]. */
+struct ives_realtime_params;
+/* Asks for the scheduling of [realtime] (SCHED_FIFO, memory locking, a
+ * 1 us timer slack) for the whole process: call it before ives_lab_open, so
+ * that every thread, Cyclone's included, inherits it. What was obtained is
+ * reported, granted or refused (ives_lab_rt_sched). */
+void ives_lab_rt_schedule(const struct ives_realtime_params *p);
+/* Starts real-time reception (after the handshake). */
 int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, struct ives_err *err);
 /* The scheduling this process obtained, in words ("SCHED_OTHER", ...). */
 const char *ives_lab_rt_sched(const struct ives_lab *l);

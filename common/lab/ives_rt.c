@@ -310,25 +310,30 @@ static void *rt_thread(void *arg)
 
 /* Setup and teardown ------------------------------------------------------ */
 
-static void rt_set_sched(struct lab_rt *rt, const struct ives_realtime_params *p)
+/* The scheduling obtained, in words: set once per process, before the DDS
+ * participant exists, so that every thread (Cyclone's too) inherits it. */
+static char rt_sched_text[96] = "SCHED_OTHER";
+
+void ives_lab_rt_schedule(const struct ives_realtime_params *p)
 {
     /* the kernel's default 50 us of timer slack would be most of the wake-up
-     * jitter; the receive thread, started after this, inherits it */
+     * jitter; every thread created after this inherits it */
     (void)prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL);
-    size_t n = 0;
+    char *buf = rt_sched_text;
+    size_t len = sizeof rt_sched_text, n;
     if (p->sched_fifo > 0) {
         struct sched_param sp = {.sched_priority = p->sched_fifo};
         int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
-        n += (size_t)snprintf(rt->sched, sizeof rt->sched, e == 0 ? "SCHED_FIFO %d" : "SCHED_OTHER (SCHED_FIFO %d refused: %s)",
-                              p->sched_fifo, strerror(e));
+        n = (size_t)snprintf(buf, len, e == 0 ? "SCHED_FIFO %d" : "SCHED_OTHER (SCHED_FIFO %d refused: %s)",
+                             p->sched_fifo, strerror(e));
     } else {
-        n += (size_t)snprintf(rt->sched, sizeof rt->sched, "SCHED_OTHER");
+        n = (size_t)snprintf(buf, len, "SCHED_OTHER");
     }
-    if (p->lock_memory && n < sizeof rt->sched) {
+    if (p->lock_memory && n < len) {
         if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0)
-            snprintf(rt->sched + n, sizeof rt->sched - n, ", memory locked");
+            snprintf(buf + n, len - n, ", memory locked");
         else
-            snprintf(rt->sched + n, sizeof rt->sched - n, ", memory not locked (%s)", strerror(errno));
+            snprintf(buf + n, len - n, ", memory not locked (%s)", strerror(errno));
     }
 }
 
@@ -361,7 +366,7 @@ int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, struct 
     }
     for (size_t i = 0; i < sizeof rt->stats_hist / sizeof rt->stats_hist[0]; i++)
         ives_hist_reset(&rt->stats_hist[i]);
-    rt_set_sched(rt, &s->realtime);
+    snprintf(rt->sched, sizeof rt->sched, "%s", rt_sched_text);
     if (l->self == IVES_S_RECORDER)
         return 0;
     rt->waitset = dds_create_waitset(l->participant);

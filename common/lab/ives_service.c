@@ -215,6 +215,8 @@ int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         goto out_cleanup;
     }
+    if (c->realtime)
+        ives_lab_rt_schedule(&c->s.realtime);
     if (ives_lab_open(&c->lab, ops->self, &c->opts, hash, c->realtime, &err) < 0) {
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         goto out_cleanup;

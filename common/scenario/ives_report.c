@@ -354,7 +354,7 @@ static void gnuplot_figure(FILE *gp, const char *png, const char *title,
     fprintf(gp, "unset multiplot\nunset output\n");
 }
 
-static int run_gnuplot(const char *dir, const char *script, struct ives_err *err)
+int ives_report_gnuplot(const char *dir, const char *script, struct ives_err *err)
 {
     pid_t pid = fork();
     if (pid < 0)
@@ -465,7 +465,7 @@ static int write_plots(const char *dir, const struct ives_scenario *s,
         return ives_err_set(err, "%s: write failed", path);
     if (figures == 0)
         return 0;
-    return run_gnuplot(dir, "figures.gp", err);
+    return ives_report_gnuplot(dir, "figures.gp", err);
 
 }
 

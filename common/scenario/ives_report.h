@@ -51,6 +51,9 @@ int ives_report_out_finish(struct ives_report_out *o, const struct ives_scenario
                            const struct ives_run_result *runs, int n_runs, struct ives_err *err);
 void ives_report_out_abort(struct ives_report_out *o);
 
+/* Runs gnuplot on dir/script, in dir; fails naming the script and the exit. */
+int ives_report_gnuplot(const char *dir, const char *script, struct ives_err *err);
+
 /* Creates dir and its missing parents. */
 int ives_report_make_dir(const char *dir, struct ives_err *err);
 

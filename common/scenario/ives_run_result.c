@@ -7,6 +7,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -45,6 +46,8 @@ int ives_run_result_begin(struct ives_run_result *res, const struct ives_scenari
     res->window_lo_s = s->run.rms_start_s - slack;
     res->window_hi_s = s->run.rms_end_s + slack;
     res->t_last_s = -INFINITY;
+    double expected = floor((s->run.rms_end_s - s->run.rms_start_s) / res->substep_s + 0.5) + 1.0;
+    res->segment = expected > IVES_SPECTRUM_SEGMENT ? IVES_SPECTRUM_SEGMENT : 0;
     if (!dir)
         return 0;
     if (strlen(dir) >= sizeof res->dir)
@@ -60,23 +63,54 @@ int ives_run_result_begin(struct ives_run_result *res, const struct ives_scenari
     return 0;
 }
 
+static int result_amplitude_spectrum(const double *y, int n, double *amp, struct ives_err *err);
+
+/* A full segment's spectra, added to the sums of squared amplitudes. */
+static int result_segment_done(struct ives_run_result *res, struct ives_err *err)
+{
+    const size_t nf = res->segment / 2 + 1;
+    if (!res->seg_power) {
+        res->seg_power = calloc(2 * nf, sizeof *res->seg_power);
+        if (!res->seg_power)
+            return ives_err_set(err, "out of memory");
+    }
+    double *amp = malloc(sizeof *amp * nf);
+    if (!amp)
+        return ives_err_set(err, "out of memory");
+    int rc = 0;
+    const double *y[2] = {res->win_sma, res->win_ecc};
+    for (int c = 0; c < 2 && rc == 0; c++) {
+        rc = result_amplitude_spectrum(y[c], (int)res->segment, amp, err);
+        for (size_t k = 0; rc == 0 && k < nf; k++)
+            res->seg_power[c * nf + k] += amp[k] * amp[k];
+    }
+    free(amp);
+    res->n_segments++;
+    res->win_fill = 0;
+    return rc;
+}
+
 /* One record into the window: its squares, and its SMA and ECC kept. */
-static int result_window_take(struct ives_run_result *res, const struct ives_plant_record *r)
+static int result_window_take(struct ives_run_result *res, const struct ives_plant_record *r,
+                              struct ives_err *err)
 {
     if (res->dir[0]) {
         size_t cap = res->win_cap;
-        double *a = ives_array_reserve(res->win_sma, &cap, res->n_window + 1, sizeof *a, 4096);
+        double *a = ives_array_reserve(res->win_sma, &cap, res->win_fill + 1, sizeof *a, 4096);
         if (!a)
-            return -1;
+            return ives_err_set(err, "out of memory");
         res->win_sma = a;
         cap = res->win_cap;
-        double *b = ives_array_reserve(res->win_ecc, &cap, res->n_window + 1, sizeof *b, 4096);
+        double *b = ives_array_reserve(res->win_ecc, &cap, res->win_fill + 1, sizeof *b, 4096);
         if (!b)
-            return -1;
+            return ives_err_set(err, "out of memory");
         res->win_ecc = b;
         res->win_cap = cap;
-        res->win_sma[res->n_window] = r->sma;
-        res->win_ecc[res->n_window] = r->ecc;
+        res->win_sma[res->win_fill] = r->sma;
+        res->win_ecc[res->win_fill] = r->ecc;
+        res->win_fill++;
+        if (res->segment && res->win_fill == res->segment && result_segment_done(res, err) < 0)
+            return -1;
     }
     res->sum_sq[0] += r->sma * r->sma;
     res->sum_sq[1] += r->ecc * r->ecc;
@@ -100,9 +134,8 @@ int ives_run_result_append(struct ives_run_result *res, const struct ives_plant_
             fprintf(res->csv, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", p->t_s,
                     p->sma, p->rs, p->td, p->ecc, p->u_n, p->ftz_n, p->fu_n, p->fx_n, p->torque_nm,
                     p->omega_radps, p->v_mps, p->zr_m);
-        if (p->t_s >= res->window_lo_s && p->t_s <= res->window_hi_s &&
-            result_window_take(res, p) < 0)
-            return ives_err_set(err, "out of memory");
+        if (p->t_s >= res->window_lo_s && p->t_s <= res->window_hi_s && result_window_take(res, p, err) < 0)
+            return -1;
         res->peak.rs = fmax(res->peak.rs, fabs(p->rs));
         res->peak.td = fmax(res->peak.td, fabs(p->td));
         res->peak.u = fmax(res->peak.u, fabs(p->u_n));
@@ -145,22 +178,34 @@ static int result_amplitude_spectrum(const double *y, int n, double *amp, struct
     return 0;
 }
 
-static int result_write_spectrum(const struct ives_run_result *res, struct ives_err *err)
+/* The window's spectrum: of all its records at once, or (a window longer
+ * than IVES_SPECTRUM_SEGMENT) the RMS average of its whole segments' spectra;
+ * a long window whose segments were all cut short by lost records falls
+ * back to the records held. */
+static int result_write_spectrum(struct ives_run_result *res, struct ives_err *err)
 {
-    int n = (int)res->n_window;
+    bool averaged = res->n_segments > 0;
+    int n = averaged ? (int)res->segment : (int)res->win_fill;
     if (n < 2)
         return ives_err_set(err, "spectrum: the RMS window holds fewer than 2 samples");
     char path[CFG_PATH_MAX + 160];
     if (result_path(res, "_spectrum.csv", path, sizeof path, err) < 0)
         return -1;
     int rc = -1;
-    double *amp = malloc(sizeof(double) * (size_t)(n / 2 + 1) * 2);
+    const size_t nf = (size_t)n / 2 + 1;
+    double *amp = malloc(sizeof(double) * nf * 2);
     if (!amp)
         return ives_err_set(err, "spectrum: out of memory");
-    double *amp_sma = amp, *amp_ecc = amp + n / 2 + 1;
-    if (result_amplitude_spectrum(res->win_ecc, n, amp_ecc, err) < 0 ||
-        result_amplitude_spectrum(res->win_sma, n, amp_sma, err) < 0)
+    double *amp_sma = amp, *amp_ecc = amp + nf;
+    if (averaged) {
+        for (size_t k = 0; k < nf; k++) {
+            amp_sma[k] = sqrt(res->seg_power[k] / (double)res->n_segments);
+            amp_ecc[k] = sqrt(res->seg_power[nf + k] / (double)res->n_segments);
+        }
+    } else if (result_amplitude_spectrum(res->win_ecc, n, amp_ecc, err) < 0 ||
+               result_amplitude_spectrum(res->win_sma, n, amp_sma, err) < 0) {
         goto out_free_amp;
+    }
     FILE *fp = fopen(path, "w");
     if (!fp) {
         ives_err_set(err, "%s: cannot write: %s", path, strerror(errno));
@@ -188,8 +233,9 @@ static void result_free_run(struct ives_run_result *res)
     res->csv = NULL;
     free(res->win_sma);
     free(res->win_ecc);
-    res->win_sma = res->win_ecc = NULL;
-    res->win_cap = 0;
+    free(res->seg_power);
+    res->win_sma = res->win_ecc = res->seg_power = NULL;
+    res->win_cap = res->win_fill = 0;
 }
 
 int ives_run_result_end(struct ives_run_result *res, struct ives_err *err)

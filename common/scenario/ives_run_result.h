@@ -5,8 +5,10 @@
  * written to the run's CSV time series (when an --out folder is being
  * written), and the RMS values of Tables 2 and 3 accumulate over the
  * scenario's RMS window in one pass. Only the window's SMA and ECC stay in
- * memory, for their spectrum; a long run costs no more memory than a short
- * one with the same window.
+ * memory, for their spectrum, and at most IVES_SPECTRUM_SEGMENT samples of
+ * them: a window longer than that gets the average of the spectra of its
+ * whole segments (Welch's method with rectangular, non-overlapping
+ * segments), so that a long run costs no more memory than a short one.
  * Units: m/s^2 (SMA), m (ECC, RS, TD), N, s.
  */
 #ifndef IVES_RUN_RESULT_H
@@ -74,6 +76,10 @@ struct ives_rt_result {
     struct ives_rt_service service[IVES_RT_MAX_SERVICES];
 };
 
+/* The longest stretch of the RMS window transformed at once: 2^17 records,
+ * 13.1 s at the default 100 us. */
+#define IVES_SPECTRUM_SEGMENT (1 << 17)
+
 struct ives_run_result {
     struct ives_run_spec spec;
     char controller[CONTROLLER_NAME_MAX]; /* gains name or "none" */
@@ -86,8 +92,12 @@ struct ives_run_result {
     double window_lo_s, window_hi_s;     /* the RMS window, with half a sample of slack */
     double substep_s;                    /* record spacing (the spectrum's sample time) */
     double sum_sq[4];                    /* SMA, ECC, RS, TD squared, summed in time order */
-    double *win_sma, *win_ecc;           /* the window's records, for the spectrum */
+    double *win_sma, *win_ecc;           /* the window's records (of the current segment), for the spectrum */
     size_t win_cap;
+    size_t win_fill;                     /* records in the buffers */
+    size_t segment;                      /* 0: the whole window at once; else the segment length */
+    double *seg_power;                   /* segments: their summed squared amplitudes, SMA then ECC */
+    size_t n_segments;
     double t_last_s;
     FILE *csv;                           /* the run's time series, NULL when none is written */
     char dir[CFG_PATH_MAX];              /* where its files go ("" for none) */

@@ -15,7 +15,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cjson/cJSON.h>
@@ -267,19 +266,7 @@ static int sweep_plot(const struct sweep *w, const char *dir, struct ives_err *e
     bad |= fclose(fg) != 0;
     if (bad)
         return ives_err_set(err, "%s: cannot write the sweep's plot files", dir);
-    pid_t pid = fork();
-    if (pid < 0)
-        return ives_err_set(err, "gnuplot: fork failed: %s", strerror(errno));
-    if (pid == 0) {
-        if (chdir(dir) != 0)
-            _exit(126);
-        execlp("gnuplot", "gnuplot", "sweep.gp", (char *)NULL);
-        _exit(127);
-    }
-    int status = 0;
-    if (waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
-        return ives_err_set(err, "gnuplot %s/sweep.gp failed", dir);
-    return 0;
+    return ives_report_gnuplot(dir, "sweep.gp", err);
 }
 
 int main(int argc, char **argv)

@@ -39,4 +39,21 @@ head -1 "$tmp/out/topics/ives_control.csv" | grep -q "wall_ns,arrival_ns,state_w
 check "the control CSV carries the wall stamps" $?
 [ "$(jq_num "$j" '.runs[0].realtime.services | length')" = 5 ]; check "five services report their pacing" $?
 [ -z "$(lab_leftovers rt-run-$$)" ]; check "no process left after the run" $?
+
+# SCHED_FIFO and memory locking are asked for, and what was obtained is
+# reported, granted or not (a sanitizer build reserves terabytes of shadow
+# memory, which mlockall cannot lock: it asks for SCHED_FIFO only)
+lock="--set realtime.lock_memory=true"
+timing_representative || lock=""
+"$lab" run "$paper" $rt_sets --set tables.table2_cases=2 --set realtime.sched_fifo=10 $lock \
+    --run-id rt-fifo-$$ --json "$tmp/fifo.json" >"$tmp/fifo.txt" 2>"$tmp/fifo.err"
+check "a real-time run asking for SCHED_FIFO 10 exits 0" $?
+sched=$(jq_num "$tmp/fifo.json" '.runs[0].realtime.services.plant.scheduling')
+echo "  the plant's scheduling: $sched"
+case $sched in "SCHED_FIFO 10"* | "SCHED_OTHER (SCHED_FIFO 10 refused:"*) r=0 ;; *) r=1 ;; esac
+check "the scheduling obtained is reported, granted or refused" $r
+if [ -n "$lock" ]; then
+    case $sched in *", memory locked" | *", memory not locked ("*) r=0 ;; *) r=1 ;; esac
+    check "memory locking is reported, done or refused" $r
+fi
 finish

@@ -1,0 +1,42 @@
+# The kernel-delay experiment (deploy/ives-netem): where the kernel has the
+# netem qdisc, 15 ms in the kernel on the controller's link measures as
+# about 15 ms on the control topic, as the same delay injected in user space
+# does; where it has not, the script says so and exits 77 ("skipped"). Its
+# namespace set-up (the controller in a network namespace of its own) is
+# checked without the qdisc wherever namespaces can be made.
+. "$IVES_SOURCE_DIR/tests/cli/lib.sh"
+netem="$IVES_SOURCE_DIR/deploy/ives-netem"
+short="--set run.duration_s=1 --set run.rms_start_s=0.3 --set run.rms_end_s=1"
+ran=0
+
+"$netem" --no-netem $short >"$tmp/ns.txt" 2>"$tmp/ns.err"
+st=$?
+if [ $st -eq 77 ]; then
+    echo "  namespaces: $(cat "$tmp/ns.err")"
+else
+    check "the namespace set-up runs the lab across two namespaces" $st
+    [ "$(grep -c -E '^(kernel|user space) ' "$tmp/ns.txt")" = 2 ]; check "both rows printed" $?
+    k=$(awk '$1 == "kernel" { print $3 }' "$tmp/ns.txt")
+    within "$k" 0.001 5; check "the control link across the veth measures $k ms at p99 with no delay" $?
+    ran=1
+fi
+
+"$netem" --delay-ms 15 $short >"$tmp/netem.txt" 2>"$tmp/netem.err"
+st=$?
+if [ $st -eq 77 ]; then
+    grep -q -E "skipped: (this kernel has no netem qdisc|this host cannot)" "$tmp/netem.err"
+    check "without netem the script says so plainly" $?
+    echo "  $(cat "$tmp/netem.err")"
+else
+    check "the experiment with 15 ms in the kernel runs" $st
+    k=$(awk '$1 == "kernel" { print $2 }' "$tmp/netem.txt")
+    u=$(awk '$1 == "user" { print $3 }' "$tmp/netem.txt")
+    within "$k" 14 17; check "15 ms in the kernel measures $k ms at p50" $?
+    within "$u" 14 17; check "15 ms in user space measures $u ms at p50" $?
+    ran=1
+fi
+"$netem" --delay-ms x >/dev/null 2>&1
+[ $? -eq 2 ]; check "a bad --delay-ms is refused with exit 2" $?
+finish
+[ $? -eq 0 ] || exit 1
+[ $ran -eq 1 ] || exit 77
