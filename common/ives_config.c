@@ -28,6 +28,12 @@ struct cfg_parse_ctx {
     int error_line;       /* line of the first error the handler found */
     struct ives_err *err;
     bool failed;
+    bool continuation;    /* the line read is indented: it continues the previous value */
+    int last_key;         /* the key of the previous value, -1 if none */
+    int key_line;         /* the line where that value began */
+    int pending;          /* a list whose line ended with a comma, -1 if none */
+    int pending_line;
+    char value[CFG_PATH_MAX]; /* that value's text, continuations included */
 };
 
 /* Index of a key, or -1. */
@@ -113,6 +119,93 @@ static int check_range(const struct cfg_key *k, double v, const char *where, con
     return 0;
 }
 
+/* strtok_r would skip an empty item ("1,,2"): refuse it instead. */
+static int list_check_items(const char *value, const char *where, struct ives_err *err)
+{
+    for (const char *c = value; *c; c++) {
+        const char *n = c + 1;
+        while (*n == ' ' || *n == '\t')
+            n++;
+        if (*c == ',' && (*n == ',' || *n == '\0'))
+            return ives_err_set(err, "%s: empty item in the list '%s'", where, value);
+    }
+    const char *first = value;
+    while (*first == ' ' || *first == '\t')
+        first++;
+    if (*first == ',')
+        return ives_err_set(err, "%s: empty item in the list '%s'", where, value);
+    return 0;
+}
+
+/* Relative paths resolve against dir (the file's folder; NULL or "": as given). */
+static int resolve_path(char *dst, const char *value, const char *dir, const char *where, struct ives_err *err)
+{
+    if (value[0] != '\0' && value[0] != '/' && dir && dir[0]) {
+        int n = snprintf(dst, CFG_PATH_MAX, "%s/%s", dir, value);
+        if (n < 0 || n >= CFG_PATH_MAX)
+            return ives_err_set(err, "%s: path is too long", where);
+    } else {
+        memcpy(dst, value, strlen(value) + 1);
+    }
+    return 0;
+}
+
+/* "x:path, x:path" into a struct cfg_keyed_paths, x in [min, max] and
+ * strictly ascending. */
+static int cfg_store_keyed_paths(const struct cfg_key *k, char *field, const char *value, const char *dir,
+                                 const char *where, struct ives_err *err)
+{
+    struct cfg_keyed_paths *kp = malloc(sizeof *kp);
+    if (!kp)
+        return ives_err_set(err, "%s: out of memory", where);
+    memset(kp, 0, sizeof *kp);
+    char list[CFG_PATH_MAX];
+    memcpy(list, value, strlen(value) + 1);
+    int rc = -1;
+    const char *why = NULL;
+    if (list_check_items(value, where, err) < 0)
+        goto out_free_list;
+    char *save = NULL;
+    for (char *tok = strtok_r(list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        char *colon = strchr(tok, ':');
+        if (kp->count >= CFG_KEYED_MAX) {
+            ives_err_set(err, "%s: more than %d items", where, CFG_KEYED_MAX);
+            goto out_free_list;
+        }
+        if (!colon) {
+            ives_err_set(err, "%s: item '%s' is not NUMBER:PATH", where, trim(tok));
+            goto out_free_list;
+        }
+        *colon = '\0';
+        const char *num = trim(tok), *path = trim(colon + 1);
+        double x;
+        if (parse_double(num, &x, &why) < 0) {
+            ives_err_set(err, "%s: item '%s:%s': '%s' %s", where, num, path, num, why);
+            goto out_free_list;
+        }
+        if (check_range(k, x, where, num, err) < 0)
+            goto out_free_list;
+        if (kp->count > 0 && !(x > kp->key[kp->count - 1])) {
+            ives_err_set(err, "%s: item '%s:%s': %g is not above the previous item's %g (the list is ascending)",
+                         where, num, path, x, kp->key[kp->count - 1]);
+            goto out_free_list;
+        }
+        if (path[0] == '\0') {
+            ives_err_set(err, "%s: item '%s:': the path is empty", where, num);
+            goto out_free_list;
+        }
+        kp->key[kp->count] = x;
+        if (resolve_path(kp->path[kp->count], path, dir, where, err) < 0)
+            goto out_free_list;
+        kp->count++;
+    }
+    memcpy(field, kp, sizeof *kp);
+    rc = 0;
+out_free_list:
+    free(kp);
+    return rc;
+}
+
 /* Stores `value` into key k. `dir` resolves relative paths (NULL: as given). */
 static int cfg_store(const struct cfg_key *k, void *base, const char *value_in,
                      const char *dir, const char *where, struct ives_err *err)
@@ -172,17 +265,12 @@ static int cfg_store(const struct cfg_key *k, void *base, const char *value_in,
         return ives_err_set(err, "%s: value '%s' is not one of: %s", where, value, choices);
     }
     case CFG_PATH:
-    case CFG_STRING: {
-        char *dst = field;
-        if (k->type == CFG_PATH && value[0] != '\0' && value[0] != '/' && dir && dir[0]) {
-            int n = snprintf(dst, CFG_PATH_MAX, "%s/%s", dir, value);
-            if (n < 0 || n >= CFG_PATH_MAX)
-                return ives_err_set(err, "%s: path is too long", where);
-        } else {
-            memcpy(dst, value, strlen(value) + 1);
-        }
+        return resolve_path(field, value, dir, where, err);
+    case CFG_STRING:
+        memcpy(field, value, strlen(value) + 1);
         return 0;
-    }
+    case CFG_KEYED_PATHS:
+        return cfg_store_keyed_paths(k, field, value, dir, where, err);
     case CFG_DOUBLE_LIST:
     case CFG_INT_LIST: {
         struct cfg_double_list dl = {0};
@@ -190,21 +278,8 @@ static int cfg_store(const struct cfg_key *k, void *base, const char *value_in,
         char *save = NULL;
         char list[CFG_PATH_MAX];
         memcpy(list, value, strlen(value) + 1);
-        /* strtok_r would skip an empty item ("1,,2"): refuse it instead */
-        for (const char *c = list; *c; c++) {
-            const char *n = c + 1;
-            while (*n == ' ' || *n == '\t')
-                n++;
-            if (*c == ',' && (*n == ',' || *n == '\0'))
-                return ives_err_set(err, "%s: empty item in the list '%s'", where, value);
-        }
-        {
-            const char *first = value;
-            while (*first == ' ' || *first == '\t')
-                first++;
-            if (*first == ',')
-                return ives_err_set(err, "%s: empty item in the list '%s'", where, value);
-        }
+        if (list_check_items(value, where, err) < 0)
+            return -1;
         for (char *tok = strtok_r(list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
             const char *item = trim(tok);
             int count = k->type == CFG_DOUBLE_LIST ? dl.count : il.count;
@@ -262,9 +337,56 @@ static char *cfg_reader(char *str, int num, void *stream)
 {
     struct cfg_parse_ctx *c = stream;
     char *r = fgets(str, num, c->fp);
-    if (r)
-        c->line++;
+    if (!r)
+        return NULL;
+    c->line++;
+    size_t n = strlen(str);
+    /* inih reads a line into a fixed buffer and would take the rest of a
+     * longer one as the next line: refuse it instead */
+    if (n == (size_t)num - 1 && str[n - 1] != '\n' && !feof(c->fp)) {
+        if (!c->failed) {
+            ives_err_set(c->err, "%s:%d: line longer than %d characters (continue a list on indented lines)",
+                         c->path, c->line, num - 2);
+            c->failed = true;
+            c->error_line = c->line;
+        }
+        return NULL;
+    }
+    c->continuation = str[0] == ' ' || str[0] == '\t';
     return r;
+}
+
+/* A list's text so far (c->value): stored, or, when it ends with a comma,
+ * left pending for the indented line that continues it. */
+static int cfg_store_list_line(struct cfg_parse_ctx *c, int i, const char *where)
+{
+    size_t n = strlen(c->value);
+    if (n > 0 && c->value[n - 1] == ',') {
+        c->pending = i;
+        c->pending_line = c->line;
+        return 1;
+    }
+    c->pending = -1;
+    if (cfg_store(&c->t->keys[i], c->base, c->value, c->dir, where, c->err) < 0) {
+        c->failed = true;
+        c->error_line = c->line;
+        return 0;
+    }
+    snprintf(c->origins[i].where, sizeof c->origins[i].where, "%s:%d", c->path, c->key_line);
+    return 1;
+}
+
+/* A list that ended with a comma and was not continued is an error. */
+static int cfg_pending_list(struct cfg_parse_ctx *c)
+{
+    if (c->pending < 0 || c->failed)
+        return 0;
+    const struct cfg_key *k = &c->t->keys[c->pending];
+    ives_err_set(c->err, "%s:%d: key '%s.%s': the list ends with a comma, and no indented line continues it",
+                 c->path, c->pending_line, k->section, k->name);
+    c->failed = true;
+    c->error_line = c->pending_line;
+    return -1;
 }
 
 static int cfg_handler(void *user, const char *section, const char *name, const char *value)
@@ -273,6 +395,10 @@ static int cfg_handler(void *user, const char *section, const char *name, const 
     if (c->failed)
         return 1; /* keep only the first error; inih goes on reading */
     char where[CFG_PATH_MAX + 200];
+    /* a list left open by a comma must be continued by this very line */
+    if (c->pending >= 0 && !(c->continuation && cfg_find(c->t, section, name) == c->pending) &&
+        cfg_pending_list(c) < 0)
+        return 0;
     if (section[0] == '\0') {
         ives_err_set(c->err, "%s:%d: key '%s' appears before any [section]", c->path, c->line, name);
         c->failed = true;
@@ -293,13 +419,38 @@ static int cfg_handler(void *user, const char *section, const char *name, const 
         return 0;
     }
     snprintf(where, sizeof where, "%s:%d: key '%s.%s'", c->path, c->line, section, name);
+    enum cfg_type type = c->t->keys[i].type;
+    bool is_list = type == CFG_DOUBLE_LIST || type == CFG_INT_LIST || type == CFG_KEYED_PATHS;
+    if (c->seen[i] && c->continuation && i == c->last_key && is_list) {
+        /* an indented line continues a list: its items are appended (the
+         * line break separates them, or the comma that ended the line) */
+        size_t used = strlen(c->value);
+        bool comma = used > 0 && c->value[used - 1] == ',';
+        int n = snprintf(c->value + used, sizeof c->value - used, "%s%s", comma ? " " : ", ", value);
+        if (n < 0 || (size_t)n >= sizeof c->value - used) {
+            ives_err_set(c->err, "%s: the list is longer than %zu characters", where, sizeof c->value - 1);
+            c->failed = true;
+            c->error_line = c->line;
+            return 0;
+        }
+        return cfg_store_list_line(c, i, where);
+    }
     if (c->seen[i]) {
-        ives_err_set(c->err, "%s: set twice (an indented line continues the previous value)", where);
+        if (c->continuation)
+            ives_err_set(c->err, "%s: an indented line continues the previous value, and only a list can "
+                         "be continued", where);
+        else
+            ives_err_set(c->err, "%s: set twice", where);
         c->failed = true;
         c->error_line = c->line;
         return 0;
     }
     c->seen[i] = true;
+    c->last_key = i;
+    c->key_line = c->line;
+    snprintf(c->value, sizeof c->value, "%s", value);
+    if (is_list)
+        return cfg_store_list_line(c, i, where);
     if (cfg_store(&c->t->keys[i], c->base, value, c->dir, where, c->err) < 0) {
         c->failed = true;
         c->error_line = c->line;
@@ -336,9 +487,10 @@ int cfg_parse_file(const struct cfg_table *t, void *base, struct cfg_origin *ori
     }
     struct cfg_parse_ctx c = {
         .t = t, .base = base, .origins = origins, .path = path, .dir = dir, .fp = fp,
-        .line = 0, .seen = seen, .err = err, .failed = false,
+        .line = 0, .seen = seen, .err = err, .failed = false, .last_key = -1, .pending = -1,
     };
     int line = ini_parse_stream(cfg_reader, &c, cfg_handler, &c);
+    cfg_pending_list(&c);
     /* inih reports the first malformed line, the handler the first bad key:
      * whichever comes first in the file is the error to report */
     if (c.failed && !(line > 0 && line < c.error_line)) {
@@ -462,6 +614,12 @@ void cfg_dump(const struct cfg_table *t, const void *base, const struct cfg_orig
             memcpy(&l, field, sizeof l);
             for (int j = 0; j < l.count; j++)
                 fprintf(out, "%s%d", j ? ", " : "", l.v[j]);
+            break;
+        }
+        case CFG_KEYED_PATHS: {
+            const struct cfg_keyed_paths *l = (const struct cfg_keyed_paths *)(const void *)field;
+            for (int j = 0; j < l->count; j++)
+                fprintf(out, "%s%.17g:%s", j ? ", " : "", l->key[j], l->path[j]);
             break;
         }
         }

@@ -21,6 +21,7 @@ enum cfg_type {
     CFG_STRING,      /* char[CFG_PATH_MAX] */
     CFG_DOUBLE_LIST, /* struct cfg_double_list */
     CFG_INT_LIST,    /* struct cfg_int_list */
+    CFG_KEYED_PATHS, /* struct cfg_keyed_paths: "x:path, x:path", x ascending, paths as CFG_PATH */
 };
 
 #define CFG_PATH_MAX 1024
@@ -36,12 +37,21 @@ struct cfg_int_list {
     int v[CFG_LIST_MAX];
 };
 
+#define CFG_KEYED_MAX 8
+
+/* A list of paths, each under a number (e.g. a delay in ms), ascending. */
+struct cfg_keyed_paths {
+    int count;
+    double key[CFG_KEYED_MAX];
+    char path[CFG_KEYED_MAX][CFG_PATH_MAX];
+};
+
 struct cfg_key {
     const char *section;
     const char *name;
     enum cfg_type type;
     size_t offset;              /* into the configured struct */
-    double def, min, max;       /* numbers; for lists, bounds of each element */
+    double def, min, max;       /* numbers; for lists, bounds of each element (keyed paths: of each key) */
     const char *unit;
     const char *def_str;        /* default of enums (a name), paths, strings and lists */
     const char *const *names;   /* enum names, NULL-terminated */

@@ -112,6 +112,7 @@ struct wheel_params {
 
 #define CONTROLLER_NAME_MAX 128
 #define CONTROLLER_HASH_MAX 32
+#define CONTROLLER_SCHEDULE_MAX 8 /* designs of a delay-scheduled controller (= CFG_KEYED_MAX) */
 
 struct controller_gains {
     char name[CONTROLLER_NAME_MAX];   /* "name" of the gains file */
@@ -123,6 +124,12 @@ struct controller_gains {
     double rho;                       /* "rho" of eqs. 32/34 (NaN when absent) */
     int solver_status;                /* "solver"."status" (-1 when absent) */
     double solver_rel_gap;            /* "solver"."rel_gap" (NaN when absent) */
+    /* A delay-scheduled controller (controller.schedule = measured): its
+     * designs, K at each extra delay, interpolated linearly in the delay
+     * (controller_model.h); n_schedule = 0 for a fixed K. */
+    int n_schedule;
+    double schedule_tau_ms[CONTROLLER_SCHEDULE_MAX];          /* ascending, ms */
+    double schedule_k[CONTROLLER_SCHEDULE_MAX][IVES_NSTATE22];
 };
 
 #endif

@@ -113,6 +113,7 @@ struct ives_control {
     int64_t t_ns;
     double u_n;        /* ASS force, N; +u pushes the body up and the axle down */
     double u_raw_n;    /* K x before saturation, N (diagnostic) */
+    double tau_sched_ms; /* a delay-scheduled gain: the extra delay it was interpolated for, ms; -1: fixed */
 };
 
 /* Linear interpolation of a road window at x. Fails with a message naming

@@ -3,13 +3,13 @@
 # present are left alone, and apt-get is only asked for what is missing.
 # bash runs deploy/ives-lab; util-linux gives it flock and setpriv; procps
 # gives the lab tests pgrep; iproute2 the kernel-delay experiment (deploy/ives-netem);
-# jq reads the results JSON in the tests.
+# jq reads the results JSON in the tests; NLopt is the direct design's optimiser.
 set -eu
 
 PACKAGES="build-essential cmake pkg-config \
   cyclonedds-dev cyclonedds-tools \
   libsundials-dev \
-  libsdp-dev liblapacke-dev liblapack-dev libblas-dev \
+  libsdp-dev liblapacke-dev liblapack-dev libblas-dev libnlopt-dev \
   libfftw3-dev \
   libinih-dev libcjson-dev \
   gnuplot-nox \

@@ -773,13 +773,15 @@ void lab_read_header(enum ives_topic t, const void *idl_in, uint32_t *run_index,
     memcpy(hash, idl + ti->off_hash, sizeof *hash);
     memset(meta, 0, sizeof *meta);
     memcpy(&meta->wall_ns, idl + ti->off_wall_ns, sizeof meta->wall_ns);
-    meta->ref_wall_ns = meta->ref_t_ns = meta->tau_real_ns = -1;
+    meta->ref_wall_ns = meta->ref_t_ns = meta->tau_real_ns = meta->act_latency_ns = -1;
     if (ti->off_ref_wall_ns != SIZE_MAX) {
         memcpy(&meta->ref_wall_ns, idl + ti->off_ref_wall_ns, sizeof meta->ref_wall_ns);
         memcpy(&meta->ref_t_ns, idl + ti->off_ref_t_ns, sizeof meta->ref_t_ns);
     }
-    if (ti->off_tau_real_ns != SIZE_MAX)
+    if (ti->off_tau_real_ns != SIZE_MAX) {
         memcpy(&meta->tau_real_ns, idl + ti->off_tau_real_ns, sizeof meta->tau_real_ns);
+        memcpy(&meta->act_latency_ns, idl + ti->off_act_latency_ns, sizeof meta->act_latency_ns);
+    }
 }
 
 int ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, const void *sample,
@@ -806,8 +808,9 @@ int ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, cons
         memcpy(idl + ti->off_ref_t_ns, &rt, sizeof rt);
     }
     if (ti->off_tau_real_ns != SIZE_MAX) {
-        int64_t tau = meta ? meta->tau_real_ns : -1;
+        int64_t tau = meta ? meta->tau_real_ns : -1, act = meta ? meta->act_latency_ns : -1;
         memcpy(idl + ti->off_tau_real_ns, &tau, sizeof tau);
+        memcpy(idl + ti->off_act_latency_ns, &act, sizeof act);
     }
     dds_return_t rc = dds_write(o->writer, idl);
     if (rc < 0)

@@ -121,6 +121,8 @@ struct ives_lab_meta {
     int64_t ref_t_ns;      /* control: t_ns of that state; else -1 */
     int64_t tau_real_ns;   /* plant_state: the loop delay of the command applied over the step
                               that ended at its stamp; -1: none */
+    int64_t act_latency_ns; /* plant_state: of that delay, the command's application minus its own
+                              wall_ns; -1: none */
     int64_t arrival_ns;    /* get: when it reached this process */
     int64_t release_ns;    /* get: when it was handed over (after any injected delay) */
 };
@@ -187,7 +189,7 @@ int ives_lab_rt_arm(struct ives_lab *l, uint32_t run, int64_t *t0_ns, struct ive
 int ives_lab_rt_check(struct ives_lab *l, struct ives_err *err);
 /* Sends the run's statistics (pacing from pace, the plant's tau, may be NULL). */
 int ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace *pace,
-                        const struct ives_hist *tau, struct ives_err *err);
+                        const struct ives_hist *tau, const struct ives_hist *tau_sched, struct ives_err *err);
 
 /* One service's statistics of a run, as the recorder receives them. */
 struct ives_lab_input_stats {
@@ -200,7 +202,7 @@ struct ives_lab_run_stats {
     uint32_t run_index;
     uint64_t slots, misses, skipped, published;
     int64_t overrun_max_ns, overrun_total_ns;
-    struct ives_hist *wake, *tau;
+    struct ives_hist *wake, *tau, *tau_sched;
     char sched[96];
     struct ives_lab_input_stats in[IVES_NTOPICS];
 };

@@ -243,8 +243,10 @@ static int control_to_mem(const void *idl, void *mem, struct ives_err *err)
     o->t_ns = m->t_ns;
     o->u_n = m->u_n;
     o->u_raw_n = m->u_raw_n;
+    o->tau_sched_ms = m->tau_sched_ms;
     CHECK1(o->u_n, "u_n");
     CHECK1(o->u_raw_n, "u_raw_n");
+    CHECK1(o->tau_sched_ms, "tau_sched_ms");
     return 0;
 }
 
@@ -256,6 +258,7 @@ static void control_to_idl(const void *mem, void *idl, void *scratch)
     m->t_ns = o->t_ns;
     m->u_n = o->u_n;
     m->u_raw_n = o->u_raw_n;
+    m->tau_sched_ms = o->tau_sched_ms;
 }
 
 static int64_t control_t_ns(const void *mem) { return ((const struct ives_control *)mem)->t_ns; }
@@ -265,11 +268,12 @@ static int64_t control_t_ns(const void *mem) { return ((const struct ives_contro
     .off_t_ns = offsetof(T, t_ns), .off_seq = offsetof(T, seq), .off_hash = offsetof(T, scenario_hash), \
     .off_wall_ns = offsetof(T, wall_ns), .idl_size = sizeof(T), .desc = &T##_desc
 #define NO_REF .off_ref_wall_ns = SIZE_MAX, .off_ref_t_ns = SIZE_MAX
-#define NO_TAU .off_tau_real_ns = SIZE_MAX
+#define NO_TAU .off_tau_real_ns = SIZE_MAX, .off_act_latency_ns = SIZE_MAX
 
 const struct ives_topic_info ives_topic_table[IVES_NTOPICS] = {
     [IVES_T_PLANT_STATE] = {.name = "ives_plant_state", HEADER(ives_PlantState), NO_REF,
                             .off_tau_real_ns = offsetof(ives_PlantState, tau_real_ns),
+                            .off_act_latency_ns = offsetof(ives_PlantState, act_latency_ns),
                             .mem_size = sizeof(struct ives_plant_msg),
                             .scratch_size = IVES_BLOCK_MAX * sizeof(ives_PlantRecord),
                             .publisher = IVES_S_PLANT, .to_mem = plant_to_mem,

@@ -22,7 +22,7 @@ struct ives_topic_info {
     /* The header every IDL struct starts with (idl/ives.idl), and the wall
      * stamps some carry besides (SIZE_MAX: this topic has none). */
     size_t off_run_id, off_run_index, off_t_ns, off_seq, off_hash, off_wall_ns;
-    size_t off_ref_wall_ns, off_ref_t_ns, off_tau_real_ns;
+    size_t off_ref_wall_ns, off_ref_t_ns, off_tau_real_ns, off_act_latency_ns;
     /* Checks an arrived sample (sizes, NaN, Inf) and copies it out. */
     int (*to_mem)(const void *idl, void *mem, struct ives_err *err);
     /* Fills the IDL sample's payload; sequences point into scratch or mem. */

@@ -107,7 +107,7 @@ struct lab_rt {
     /* the recorder's pump */
     void *mem[IVES_NTOPICS];
     struct ives_lab_run_stats stats;
-    struct ives_hist stats_hist[2 + 2 * IVES_NTOPICS];
+    struct ives_hist stats_hist[3 + 2 * IVES_NTOPICS];
 };
 
 /* Receive thread -------------------------------------------------------- */
@@ -237,7 +237,7 @@ static int rt_take_topic(struct ives_lab *l, enum ives_topic t, struct ives_err 
         } else if (h.t_ns == 0) {
             rt_hand_over(rt, in, &h, arrival); /* the start of a run: as in lockstep */
         } else {
-            int64_t d = ives_latency_draw(&in->lat, in->extra_ms, &in->rng);
+            int64_t d = ives_latency_draw(&in->lat, in->extra_ms, h.t_ns, &in->rng);
             if (d < 0) {
                 in->injected_lost++;
                 rt_pool_put(in, h.mem);
@@ -534,7 +534,11 @@ int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int6
         in->copy_t_ns = in->newest.t_ns;
     }
     age = t_now_ns - in->copy_t_ns;
-    old = age > in->bound_ns;
+    /* from a step in the injected delay on, the bound has the step too */
+    int64_t bound = in->bound_ns;
+    if (in->lat.step_ms > 0.0 && t_now_ns >= in->lat.step_at_ns)
+        bound += (int64_t)llround(in->lat.step_ms * 1e6);
+    old = age > bound;
     if (old) {
         in->stale++;
         begins = !in->stale_episode;
@@ -544,7 +548,7 @@ int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int6
     if (begins)
         fprintf(stderr, "ives-%s: stale %s at t = %.6f s: the newest, stamped %.6f s, is %.3f ms old "
                 "(bound %.3f ms); holding it\n", lab_service_name(l->self), ti->name, t_now_ns * 1e-9,
-                in->copy_t_ns * 1e-9, age * 1e-6, in->bound_ns * 1e-6);
+                in->copy_t_ns * 1e-9, age * 1e-6, bound * 1e-6);
     *sample = in->copy;
     if (meta)
         *meta = in->copy_meta;
@@ -686,12 +690,12 @@ static int rt_hist_from_idl(const ives_Hist *o, struct ives_hist *h, const char 
 }
 
 int ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace *pace,
-                        const struct ives_hist *tau, struct ives_err *err)
+                        const struct ives_hist *tau, const struct ives_hist *tau_sched, struct ives_err *err)
 {
     struct lab_rt *rt = l->rt;
     if (l->stats_writer <= 0)
         return 0;
-    const int n_hist = 2 + 2 * IVES_NTOPICS;
+    const int n_hist = 3 + 2 * IVES_NTOPICS;
     ives_HistBin *bins = malloc(sizeof *bins * (size_t)IVES_HIST_BINS * (size_t)n_hist);
     ives_InputStats inputs[IVES_NTOPICS];
     struct ives_hist *snap = malloc(sizeof *snap * 2 * IVES_NTOPICS);
@@ -718,6 +722,7 @@ int ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace
     struct ives_hist none;
     ives_hist_reset(&none);
     rt_hist_to_idl(tau ? tau : &none, &st.tau_real, bins + IVES_HIST_BINS);
+    rt_hist_to_idl(tau_sched ? tau_sched : &none, &st.tau_sched, bins + 2 * IVES_HIST_BINS);
     for (int t = 0; t < IVES_NTOPICS; t++)
         if (l->out[t].writer > 0)
             st.published += l->out[t].seq - rt->published_at_begin[t];
@@ -737,8 +742,8 @@ int ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace
     }
     pthread_mutex_unlock(&rt->lock);
     for (uint32_t i = 0; i < n_in; i++) {
-        rt_hist_to_idl(&snap[2 * i], &inputs[i].arrival, bins + (size_t)(2 + 2 * i) * IVES_HIST_BINS);
-        rt_hist_to_idl(&snap[2 * i + 1], &inputs[i].release, bins + (size_t)(3 + 2 * i) * IVES_HIST_BINS);
+        rt_hist_to_idl(&snap[2 * i], &inputs[i].arrival, bins + (size_t)(3 + 2 * i) * IVES_HIST_BINS);
+        rt_hist_to_idl(&snap[2 * i + 1], &inputs[i].release, bins + (size_t)(4 + 2 * i) * IVES_HIST_BINS);
     }
     st.inputs = (dds_sequence_ives_InputStats){._maximum = n_in, ._length = n_in, ._buffer = inputs,
                                                ._release = false};
@@ -778,9 +783,11 @@ static int rt_decode_stats(struct lab_rt *rt, const ives_RunStats *st, struct iv
     snprintf(o->sched, sizeof o->sched, "%s", st->sched);
     o->wake = &rt->stats_hist[0];
     o->tau = &rt->stats_hist[1];
+    o->tau_sched = &rt->stats_hist[2];
     char what[64];
     snprintf(what, sizeof what, "run statistics of the %s", lab_service_name(o->service));
-    if (rt_hist_from_idl(&st->wake, o->wake, what, err) < 0 || rt_hist_from_idl(&st->tau_real, o->tau, what, err) < 0)
+    if (rt_hist_from_idl(&st->wake, o->wake, what, err) < 0 || rt_hist_from_idl(&st->tau_real, o->tau, what, err) < 0 ||
+        rt_hist_from_idl(&st->tau_sched, o->tau_sched, what, err) < 0)
         return -1;
     for (uint32_t i = 0; i < st->inputs._length; i++) {
         const ives_InputStats *s = &st->inputs._buffer[i];
@@ -793,8 +800,8 @@ static int rt_decode_stats(struct lab_rt *rt, const ives_RunStats *st, struct iv
         d->injected_lost = s->injected_lost;
         d->stale = s->stale;
         d->reordered = s->reordered;
-        d->arrival = &rt->stats_hist[2 + 2 * s->topic];
-        d->release = &rt->stats_hist[3 + 2 * s->topic];
+        d->arrival = &rt->stats_hist[3 + 2 * s->topic];
+        d->release = &rt->stats_hist[4 + 2 * s->topic];
         if (rt_hist_from_idl(&s->arrival, d->arrival, what, err) < 0 ||
             rt_hist_from_idl(&s->release, d->release, what, err) < 0)
             return -1;

@@ -124,6 +124,7 @@ static int service_runs(struct ives_service_ctx *c, const struct ives_service_op
         struct ives_pace pace;
         ives_pace_init(&pace, 0, c->period_ns, 0, 0);
         ives_hist_reset(&c->tau);
+        ives_hist_reset(&c->tau_sched);
         int rc = 0;
         if (c->realtime) {
             const struct ives_run_spec *spec = &c->specs[run];
@@ -140,7 +141,8 @@ static int service_runs(struct ives_service_ctx *c, const struct ives_service_op
         if (rc == 0 && ops->epilogue)
             rc = ops->epilogue(c, run, err);
         if (rc == 0 && c->realtime)
-            rc = ives_lab_rt_run_end(c->lab, run, &pace, c->self == IVES_S_PLANT ? &c->tau : NULL, err);
+            rc = ives_lab_rt_run_end(c->lab, run, &pace, c->self == IVES_S_PLANT ? &c->tau : NULL,
+                                     c->tau_sched.count ? &c->tau_sched : NULL, err);
         if (c->realtime && pace.misses)
             fprintf(stderr, "%s: run %u: %llu deadline misses (overrun %.3f ms at most, %.3f ms in all), "
                     "%llu periods skipped\n", c->prog, (unsigned)run, (unsigned long long)pace.misses,

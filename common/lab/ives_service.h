@@ -39,6 +39,7 @@ struct ives_service_ctx {
     int64_t period_ns;                         /* this service's period */
     int64_t t0_ns;                             /* real time: the run's common start, CLOCK_MONOTONIC */
     struct ives_hist tau;                      /* real time, the plant: its loop delays of the run */
+    struct ives_hist tau_sched;                /* real time, the controller: the delays it scheduled for */
     struct ives_lab_opts opts;
     struct ives_lab *lab;
     void *user;                                /* the service's own state */

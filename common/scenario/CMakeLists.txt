@@ -5,4 +5,5 @@ add_library(ives_scenario STATIC
   ives_args.c ives_exchange.c ives_gains.c ives_latency.c ives_report.c ives_run_result.c
   ives_scenario.c)
 target_include_directories(ives_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ives_scenario PUBLIC ives_common PkgConfig::CJSON PkgConfig::FFTW3 m)
+find_package(Threads REQUIRED)
+target_link_libraries(ives_scenario PUBLIC ives_common PkgConfig::CJSON PkgConfig::FFTW3 Threads::Threads m)

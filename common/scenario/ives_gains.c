@@ -7,6 +7,7 @@
 #include <cjson/cJSON.h>
 #include <errno.h>
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -307,25 +308,65 @@ out_free_buf:
     return rc;
 }
 
+/* A gains file for this scenario's plant: gains designed by ives-synth carry
+ * the hash of their design model; the published presets carry none (they
+ * come from the paper's model). */
+static int gains_load_for_plant(const char *path, const char *hash, const char *key,
+                                struct controller_gains *g, struct ives_err *err)
+{
+    if (ives_gains_load(path, g, err) < 0)
+        return ives_err_prefix(err, "%s: ", key);
+    if (g->plant_hash[0] && strcmp(g->plant_hash, hash) != 0)
+        return ives_err_set(err, "%s: %s was designed for the plant %s, but this "
+                            "scenario's plant is %s (the keys of ives_plant_hash differ: plant.*, "
+                            "controller.u_max_n, z1_max_m, z2_max_m, tire.*, wheel.r_t, "
+                            "run.speed_mps); run ives-synth on this scenario",
+                            key, path, g->plant_hash, hash);
+    return 0;
+}
+
+/* controller.gains_schedule's designs, into one scheduled controller. */
+static int gains_load_schedule(const struct ives_scenario *s, const char *hash, struct controller_gains *g,
+                               struct ives_err *err)
+{
+    const struct cfg_keyed_paths *kp = &s->controller.gains_schedule;
+    memset(g, 0, sizeof *g);
+    snprintf(g->name, sizeof g->name, "scheduled");
+    g->gamma = g->tau_max_ms = g->eta = g->rho = g->solver_rel_gap = NAN;
+    g->solver_status = -1;
+    for (int i = 0; i < kp->count && i < CONTROLLER_SCHEDULE_MAX; i++) {
+        struct controller_gains one;
+        if (gains_load_for_plant(kp->path[i], hash, "controller.gains_schedule", &one, err) < 0)
+            return -1;
+        g->schedule_tau_ms[i] = kp->key[i];
+        memcpy(g->schedule_k[i], one.k, sizeof one.k);
+        g->n_schedule = i + 1;
+    }
+    /* K itself is the schedule at no extra delay (controller_model.h interpolates) */
+    memcpy(g->k, g->schedule_k[0], sizeof g->k);
+    return 0;
+}
+
 int ives_gains_load_cases(const struct ives_scenario *s, struct controller_gains gains[IVES_NCASES],
                           struct ives_err *err)
 {
     memset(gains, 0, sizeof(struct controller_gains) * IVES_NCASES);
     char hash[IVES_PLANT_HASH_LEN];
     ives_plant_hash(s, hash);
+    bool have_schedule = false;
+    struct controller_gains sched;
     for (int c = 0; c < IVES_NCASES; c++) {
-        if (!s->cases[c].gains[0])
-            continue;
-        if (ives_gains_load(s->cases[c].gains, &gains[c], err) < 0)
-            return ives_err_prefix(err, "case%d.gains: ", c + 1);
-        /* Gains designed by ives-synth carry the hash of their design model;
-         * the published presets carry none (they come from the paper's model). */
-        if (gains[c].plant_hash[0] && strcmp(gains[c].plant_hash, hash) != 0)
-            return ives_err_set(err, "case%d.gains: %s was designed for the plant %s, but this "
-                                "scenario's plant is %s (the keys of ives_plant_hash differ: plant.*, "
-                                "controller.u_max_n, z1_max_m, z2_max_m, tire.*, wheel.r_t, "
-                                "run.speed_mps); run ives-synth on this scenario",
-                                c + 1, s->cases[c].gains, gains[c].plant_hash, hash);
+        char key[32];
+        snprintf(key, sizeof key, "case%d.gains", c + 1);
+        if (s->cases[c].gains[0]) {
+            if (gains_load_for_plant(s->cases[c].gains, hash, key, &gains[c], err) < 0)
+                return -1;
+        } else if (s->cases[c].structure == PLANT_ASS_DVAS && s->controller.schedule == IVES_SCHEDULE_MEASURED) {
+            if (!have_schedule && gains_load_schedule(s, hash, &sched, err) < 0)
+                return -1;
+            have_schedule = true;
+            gains[c] = sched;
+        }
     }
     return 0;
 }

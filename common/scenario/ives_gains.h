@@ -25,7 +25,10 @@ int ives_gains_load(const char *path, struct controller_gains *g, struct ives_er
 
 /* Reads the gains file of every case that has one, once, before any run,
  * and refuses a file designed for another plant (its plant_hash is not
- * this scenario's ives_plant_hash). gains[c - 1] is case c's. */
+ * this scenario's ives_plant_hash). gains[c - 1] is case c's. With
+ * controller.schedule = measured, an ass_dvas case without a gains file
+ * gets the scheduled controller "scheduled": every design of
+ * controller.gains_schedule, under its delay (n_schedule > 0). */
 int ives_gains_load_cases(const struct ives_scenario *s, struct controller_gains gains[IVES_NCASES],
                           struct ives_err *err);
 

@@ -36,15 +36,16 @@ int ives_latency_parse_jitter(const char *text, int *kind, double *ms, struct iv
 
 int ives_latency_active(const struct ives_link_latency *l, double extra_delay_ms)
 {
-    return l->delay_ms + extra_delay_ms > 0.0 || l->jitter != IVES_JITTER_NONE || l->loss_pct > 0.0;
+    return l->delay_ms + extra_delay_ms > 0.0 || l->jitter != IVES_JITTER_NONE || l->loss_pct > 0.0 ||
+           l->step_ms > 0.0;
 }
 
-int64_t ives_latency_draw(const struct ives_link_latency *l, double extra_delay_ms, struct ives_rng *rng)
+int64_t ives_latency_draw(const struct ives_link_latency *l, double extra_delay_ms, int64_t t_ns, struct ives_rng *rng)
 {
     /* the loss draw first, so that the delay stream does not depend on it */
     if (l->loss_pct > 0.0 && ives_rng_uniform(rng) * 100.0 < l->loss_pct)
         return -1;
-    double d = l->delay_ms + extra_delay_ms;
+    double d = l->delay_ms + extra_delay_ms + (t_ns >= l->step_at_ns ? l->step_ms : 0.0);
     switch (l->jitter) {
     case IVES_JITTER_UNIFORM:
         d += l->jitter_ms * ives_rng_uniform(rng);

@@ -60,35 +60,41 @@ void ives_report_tables(FILE *out, const struct ives_scenario *s,
     if (s->tables.table2_cases.count > 0) {
         const struct ives_run_result *ref = find_run(runs, n_runs, 1, 0.0, r->uemf);
         fprintf(out, "Table 2. RMS values and decrement against case 1\n");
-        fprintf(out, "%-5s %-9s %-10s %6s | %-18s | %-18s | %-18s | %-18s | %8s\n", "case", "structure",
-                "controller", "tau_ms", "SMA (m/s^2)", "ECC (1e-5 m)", "RS (1e-3 m)", "TD (1e-4 m)", "max|u| N");
+        fprintf(out, "%-5s %-9s %-14s %6s | %-18s | %-18s | %-18s | %-18s | %-18s | %8s\n", "case", "structure",
+                "controller", "tau_ms", "SMA (m/s^2)", "SMA W_k (m/s^2)", "ECC (1e-5 m)", "RS (1e-3 m)",
+                "TD (1e-4 m)", "max|u| N");
         for (int i = 0; i < s->tables.table2_cases.count; i++) {
             int c = s->tables.table2_cases.v[i];
             double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
             const struct ives_run_result *x = find_run(runs, n_runs, c, tau, r->uemf);
             if (!x)
                 continue;
-            char d[4][24];
+            char d[5][24];
             fmt_change(d[0], sizeof d[0], x->rms.sma, ref ? ref->rms.sma : 0, "v", "^");
-            fmt_change(d[1], sizeof d[1], x->rms.ecc, ref ? ref->rms.ecc : 0, "v", "^");
-            fmt_change(d[2], sizeof d[2], x->rms.rs, ref ? ref->rms.rs : 0, "v", "^");
-            fmt_change(d[3], sizeof d[3], x->rms.td, ref ? ref->rms.td : 0, "v", "^");
+            fmt_change(d[1], sizeof d[1], x->rms.sma_wk, ref ? ref->rms.sma_wk : 0, "v", "^");
+            fmt_change(d[2], sizeof d[2], x->rms.ecc, ref ? ref->rms.ecc : 0, "v", "^");
+            fmt_change(d[3], sizeof d[3], x->rms.rs, ref ? ref->rms.rs : 0, "v", "^");
+            fmt_change(d[4], sizeof d[4], x->rms.td, ref ? ref->rms.td : 0, "v", "^");
             if (c == 1)
-                for (int k = 0; k < 4; k++)
+                for (int k = 0; k < 5; k++)
                     snprintf(d[k], sizeof d[k], "-");
-            fprintf(out, "%-5d %-9s %-10s %6g | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.1f\n",
-                    c, ives_structure_name(x->spec.structure), x->controller, x->spec.tau_ms,
-                    x->rms.sma, d[0], x->rms.ecc * 1e5, d[1], x->rms.rs * 1e3, d[2], x->rms.td * 1e4, d[3],
+            fprintf(out, "%-5d %-9s %-14s %6g | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.1f\n",
+                    c, ives_structure_name(x->spec.structure), x->controller, x->spec.tau_ms, x->rms.sma, d[0],
+                    x->rms.sma_wk, d[1], x->rms.ecc * 1e5, d[2], x->rms.rs * 1e3, d[3], x->rms.td * 1e4, d[4],
                     x->u_max_abs);
         }
         fprintf(out, "(v = decrement, ^ = increment against case 1)\n\n");
     }
 
-    /* Table 3 */
+    /* Table 3; and, when case 2 is the passive DVAS, each run against it */
     if (s->tables.table3_cases.count > 0 && s->tables.table3_tau_ms.count > 0) {
-        fprintf(out, "Table 3. RMS values with an extra loop delay, deterioration against the first delay\n");
-        fprintf(out, "%-5s %-10s %6s | %-18s | %-18s | %8s\n", "case", "controller", "tau_ms",
-                "SMA (m/s^2)", "ECC (1e-5 m)", "max|u| N");
+        const struct ives_run_result *dvas = find_run(runs, n_runs, 2, 0.0, r->uemf);
+        if (dvas && dvas->spec.structure != PLANT_DVAS)
+            dvas = NULL;
+        fprintf(out, "Table 3. RMS values with an extra loop delay, deterioration against the first delay%s\n",
+                dvas ? "; SMA against case 2 (passive DVAS)" : "");
+        fprintf(out, "%-5s %-14s %6s | %-18s | %-18s | %-18s | %8s%s\n", "case", "controller", "tau_ms",
+                "SMA (m/s^2)", "SMA W_k (m/s^2)", "ECC (1e-5 m)", "max|u| N", dvas ? " | SMA vs case 2" : "");
         for (int i = 0; i < s->tables.table3_cases.count; i++) {
             int c = s->tables.table3_cases.v[i];
             const struct ives_run_result *base =
@@ -98,15 +104,22 @@ void ives_report_tables(FILE *out, const struct ives_scenario *s,
                     find_run(runs, n_runs, c, s->tables.table3_tau_ms.v[j], r->uemf);
                 if (!x || !base)
                     continue;
-                char d0[24], d1[24];
+                char d0[24], d1[24], d2[24], d3[24];
                 fmt_change(d0, sizeof d0, x->rms.sma, base->rms.sma, "v", "^");
-                fmt_change(d1, sizeof d1, x->rms.ecc, base->rms.ecc, "v", "^");
+                fmt_change(d1, sizeof d1, x->rms.sma_wk, base->rms.sma_wk, "v", "^");
+                fmt_change(d2, sizeof d2, x->rms.ecc, base->rms.ecc, "v", "^");
                 if (j == 0) {
                     snprintf(d0, sizeof d0, "-");
                     snprintf(d1, sizeof d1, "-");
+                    snprintf(d2, sizeof d2, "-");
                 }
-                fprintf(out, "%-5d %-10s %6g | %8.4f %-9s | %8.4f %-9s | %8.1f\n", c, x->controller,
-                        x->spec.tau_ms, x->rms.sma, d0, x->rms.ecc * 1e5, d1, x->u_max_abs);
+                fprintf(out, "%-5d %-14s %6g | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.1f", c, x->controller,
+                        x->spec.tau_ms, x->rms.sma, d0, x->rms.sma_wk, d1, x->rms.ecc * 1e5, d2, x->u_max_abs);
+                if (dvas) {
+                    fmt_change(d3, sizeof d3, x->rms.sma, dvas->rms.sma, "v", "^");
+                    fprintf(out, " | %s", d3);
+                }
+                fprintf(out, "\n");
             }
         }
         fprintf(out, "\n");
@@ -156,6 +169,8 @@ static void report_json_realtime(cJSON *run, const struct ives_rt_result *rt)
     cJSON_AddNumberToObject(o, "duration_s", rt->duration_s);
     cJSON_AddNumberToObject(o, "injected_control_ms", rt->injected_control_ms);
     report_json_ms(o, "tau_ms", &rt->tau, true, false);
+    if (rt->tau_sched.count)
+        report_json_ms(o, "tau_sched_ms", &rt->tau_sched, true, false);
     cJSON *topics = cJSON_AddObjectToObject(o, "topics");
     for (int k = 0; k < IVES_NLINKS && topics; k++) {
         const struct ives_rt_link *l = &rt->link[k];
@@ -252,6 +267,11 @@ void ives_report_realtime(FILE *out, const struct ives_run_result *runs, int n_r
                     rt->tau.max_ns * 1e-6);
         else
             fprintf(out, "tau_real: no command (no active suspension)\n\n");
+        if (rt->tau_sched.count)
+            fprintf(out, "tau_sched, the extra delay the scheduled gain was set for (%llu periods), ms: "
+                    "min %.3f, p50 %.3f, p99 %.3f, max %.3f\n\n", (unsigned long long)rt->tau_sched.count,
+                    rt->tau_sched.min_ns * 1e-6, ives_hist_quantile(&rt->tau_sched, 0.5) * 1e-6,
+                    ives_hist_quantile(&rt->tau_sched, 0.99) * 1e-6, rt->tau_sched.max_ns * 1e-6);
     }
 }
 
@@ -279,11 +299,19 @@ int ives_report_json(const char *path, const struct ives_scenario *s,
         cJSON *rms = cJSON_AddObjectToObject(o, "rms");
         if (rms) {
             cJSON_AddNumberToObject(rms, "sma", r->rms.sma);
+            cJSON_AddNumberToObject(rms, "sma_wk", r->rms.sma_wk);
             cJSON_AddNumberToObject(rms, "ecc", r->rms.ecc);
             cJSON_AddNumberToObject(rms, "rs", r->rms.rs);
             cJSON_AddNumberToObject(rms, "td", r->rms.td);
         }
         cJSON_AddNumberToObject(o, "u_max_abs", r->u_max_abs);
+        cJSON_AddNumberToObject(o, "saturated", r->saturated);
+        cJSON *pk = cJSON_AddObjectToObject(o, "peak");
+        if (pk) {
+            cJSON_AddNumberToObject(pk, "rs", r->peak.rs);
+            cJSON_AddNumberToObject(pk, "td", r->peak.td);
+            cJSON_AddNumberToObject(pk, "u", r->peak.u);
+        }
         if (r->rt)
             report_json_realtime(o, r->rt);
     }

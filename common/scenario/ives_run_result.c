@@ -6,6 +6,7 @@
 #include "ives_run_result.h"
 
 #include <errno.h>
+#include <pthread.h>
 #include <math.h>
 #include <stdbool.h>
 #include <stdlib.h>
@@ -46,6 +47,8 @@ int ives_run_result_begin(struct ives_run_result *res, const struct ives_scenari
     res->window_lo_s = s->run.rms_start_s - slack;
     res->window_hi_s = s->run.rms_end_s + slack;
     res->t_last_s = -INFINITY;
+    res->u_max_n = s->controller.u_max_n;
+    ives_wk_init(&res->wk, res->substep_s);
     double expected = floor((s->run.rms_end_s - s->run.rms_start_s) / res->substep_s + 0.5) + 1.0;
     res->segment = expected > IVES_SPECTRUM_SEGMENT ? IVES_SPECTRUM_SEGMENT : 0;
     if (!dir)
@@ -91,7 +94,7 @@ static int result_segment_done(struct ives_run_result *res, struct ives_err *err
 }
 
 /* One record into the window: its squares, and its SMA and ECC kept. */
-static int result_window_take(struct ives_run_result *res, const struct ives_plant_record *r,
+static int result_window_take(struct ives_run_result *res, const struct ives_plant_record *r, double sma_wk,
                               struct ives_err *err)
 {
     if (res->dir[0]) {
@@ -116,6 +119,7 @@ static int result_window_take(struct ives_run_result *res, const struct ives_pla
     res->sum_sq[1] += r->ecc * r->ecc;
     res->sum_sq[2] += r->rs * r->rs;
     res->sum_sq[3] += r->td * r->td;
+    res->sum_sq[4] += sma_wk * sma_wk;
     res->u_max_abs = fmax(res->u_max_abs, fabs(r->u_n));
     res->n_window++;
     return 0;
@@ -134,8 +138,14 @@ int ives_run_result_append(struct ives_run_result *res, const struct ives_plant_
             fprintf(res->csv, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", p->t_s,
                     p->sma, p->rs, p->td, p->ecc, p->u_n, p->ftz_n, p->fu_n, p->fx_n, p->torque_nm,
                     p->omega_radps, p->v_mps, p->zr_m);
-        if (p->t_s >= res->window_lo_s && p->t_s <= res->window_hi_s && result_window_take(res, p, err) < 0)
+        /* the weighting filter runs from the start, so that it has settled by the window */
+        double sma_wk = ives_wk_step(&res->wk, p->sma);
+        if (p->t_s >= res->window_lo_s && p->t_s <= res->window_hi_s &&
+            result_window_take(res, p, sma_wk, err) < 0)
             return -1;
+        /* saturated: at the limit to within the controller's rounding */
+        if (fabs(p->u_n) >= res->u_max_n * (1.0 - 1e-9))
+            res->n_saturated++;
         res->peak.rs = fmax(res->peak.rs, fabs(p->rs));
         res->peak.td = fmax(res->peak.td, fabs(p->td));
         res->peak.u = fmax(res->peak.u, fabs(p->u_n));
@@ -143,6 +153,8 @@ int ives_run_result_append(struct ives_run_result *res, const struct ives_plant_
     }
     return 0;
 }
+
+static pthread_mutex_t result_fftw_planner = PTHREAD_MUTEX_INITIALIZER;
 
 /* One-sided amplitude spectrum of y (n samples) with FFTW into amp[0..n/2],
  * after removing the mean: a sine of amplitude A shows as A at its bin. */
@@ -161,7 +173,11 @@ static int result_amplitude_spectrum(const double *y, int n, double *amp, struct
     mean /= n;
     for (int i = 0; i < n; i++)
         in[i] = y[i] - mean;
+    /* FFTW's planner is not thread-safe (only fftw_execute is), and runs
+     * end their spectra on several threads at once (sim_run_all) */
+    pthread_mutex_lock(&result_fftw_planner);
     fftw_plan plan = fftw_plan_dft_r2c_1d(n, in, outc, FFTW_ESTIMATE);
+    pthread_mutex_unlock(&result_fftw_planner);
     if (!plan) {
         fftw_free(in);
         fftw_free(outc);
@@ -172,7 +188,9 @@ static int result_amplitude_spectrum(const double *y, int n, double *amp, struct
         double mag = hypot(outc[k][0], outc[k][1]) / n;
         amp[k] = (k == 0 || (n % 2 == 0 && k == n / 2)) ? mag : 2.0 * mag;
     }
+    pthread_mutex_lock(&result_fftw_planner);
     fftw_destroy_plan(plan);
+    pthread_mutex_unlock(&result_fftw_planner);
     fftw_free(in);
     fftw_free(outc);
     return 0;
@@ -251,6 +269,8 @@ int ives_run_result_end(struct ives_run_result *res, struct ives_err *err)
     res->rms.ecc = sqrt(res->sum_sq[1] / dn);
     res->rms.rs = sqrt(res->sum_sq[2] / dn);
     res->rms.td = sqrt(res->sum_sq[3] / dn);
+    res->rms.sma_wk = sqrt(res->sum_sq[4] / dn);
+    res->saturated = res->n_rec ? (double)res->n_saturated / (double)res->n_rec : 0.0;
     if (res->dir[0] && result_write_spectrum(res, err) < 0)
         goto out_free;
     if (res->csv) {

@@ -22,9 +22,11 @@
 #include "ives_params.h"
 #include "ives_scenario.h"
 #include "ives_signals.h"
+#include "ives_wk.h"
 
 struct ives_rms {
     double sma;   /* m/s^2 */
+    double sma_wk; /* the SMA weighted by ISO 2631-1 W_k (common/ives_wk.h), m/s^2 */
     double ecc;   /* m */
     double rs;    /* m */
     double td;    /* m */
@@ -71,6 +73,7 @@ struct ives_rt_result {
     double duration_s;
     double injected_control_ms;    /* the fixed delay injected on the control link, tau included */
     struct ives_hist tau;          /* the plant's tau_real, every step */
+    struct ives_hist tau_sched;    /* a delay-scheduled controller: the extra delay of its gain, every period */
     struct ives_rt_link link[IVES_NLINKS];
     int n_services;
     struct ives_rt_service service[IVES_RT_MAX_SERVICES];
@@ -86,12 +89,16 @@ struct ives_run_result {
     struct ives_rms rms;
     double u_max_abs;                    /* max |u| in the RMS window, N */
     struct ives_peaks peak;
+    double saturated;                    /* share of the run's records with |u| at u_max, 1 */
     size_t n_rec;                        /* records taken */
     size_t n_window;                     /* of them in the RMS window */
     /* while the run goes, between _begin and _end */
     double window_lo_s, window_hi_s;     /* the RMS window, with half a sample of slack */
     double substep_s;                    /* record spacing (the spectrum's sample time) */
-    double sum_sq[4];                    /* SMA, ECC, RS, TD squared, summed in time order */
+    double sum_sq[5];                    /* SMA, ECC, RS, TD, W_k SMA squared, summed in time order */
+    struct ives_wk_filter wk;            /* W_k over every record from the run's start */
+    size_t n_saturated;                  /* records with |u| at u_max (the whole run) */
+    double u_max_n;                      /* controller.u_max_n */
     double *win_sma, *win_ecc;           /* the window's records (of the current segment), for the spectrum */
     size_t win_cap;
     size_t win_fill;                     /* records in the buffers */

@@ -25,6 +25,7 @@ _Static_assert(CONTROLLER_NAME_MAX <= CFG_PATH_MAX, "gains names fit a config st
 #define KS(sec, nm, f, d, h) {sec, nm, CFG_STRING, OFF(f), 0, 0, 0, "", d, NULL, h}
 #define KLD(sec, nm, f, d, lo, hi, u, h) {sec, nm, CFG_DOUBLE_LIST, OFF(f), 0, lo, hi, u, d, NULL, h}
 #define KLI(sec, nm, f, d, lo, hi, u, h) {sec, nm, CFG_INT_LIST, OFF(f), 0, lo, hi, u, d, NULL, h}
+#define KKP(sec, nm, f, d, lo, hi, u, h) {sec, nm, CFG_KEYED_PATHS, OFF(f), 0, lo, hi, u, d, NULL, h}
 
 static const char *const road_profiles[] = {"iso", "sine", "bump", "csv", NULL};
 static const char *const iso_classes[] = {"A", "B", "C", "D", "E", "F", "G", "H", NULL};
@@ -32,6 +33,7 @@ static const char *const tire_models[] = {"spring", "rrm", "fct", NULL};
 static const char *const structures[] = {"passive", "dvas", "ass_dvas", NULL};
 /* How the distributed services keep time (docs/architecture.md). */
 static const char *const run_modes[] = {"lockstep", "realtime", NULL};
+static const char *const schedules[] = {"fixed", "measured", NULL};
 
 #define CASE_KEYS(n, sec, st, g) \
     KE(sec, "structure", cases[n].structure, st, structures, "quarter-car structure (eq. 19, 20 or 21)"), \
@@ -40,7 +42,11 @@ static const char *const run_modes[] = {"lockstep", "realtime", NULL};
 #define LATENCY_KEYS(k, topic) \
     KD("latency", topic "_delay_ms", latency.delay_ms[k], 0.0, 0.0, 10000.0, "ms", "fixed delay added to " topic), \
     KS("latency", topic "_jitter", latency.jitter[k], "none", "none, uniform:W, normal:SD or exp:MEAN (ms) on " topic), \
-    KD("latency", topic "_loss_pct", latency.loss_pct[k], 0.0, 0.0, 100.0, "%", "samples of " topic " dropped")
+    KD("latency", topic "_loss_pct", latency.loss_pct[k], 0.0, 0.0, 100.0, "%", "samples of " topic " dropped"), \
+    KD("latency", topic "_step_ms", latency.step_ms[k], 0.0, 0.0, 10000.0, "ms", \
+       "delay added to " topic " from " topic "_step_at_s on (a step in the delay)"), \
+    KD("latency", topic "_step_at_s", latency.step_at_s[k], 0.0, 0.0, 600.0, "s", \
+       "simulation time of the step in the delay of " topic)
 
 static const struct cfg_key scenario_keys[] = {
     /* run */
@@ -145,6 +151,11 @@ static const struct cfg_key scenario_keys[] = {
     KI("controller", "period_steps", controller.period_steps, 1, 1, 1000, "steps", "controller period in base steps"),
     KD("controller", "z1_max_m", controller.z1_max_m, 0.08, 1e-4, 1.0, "m", "suspension travel limit z_1max (eq. 24)"),
     KD("controller", "z2_max_m", controller.z2_max_m, 2.15e-3, 1e-6, 0.1, "m", "tyre deflection limit z_2max (eq. 24)"),
+    KE("controller", "schedule", controller.schedule, "fixed", schedules,
+       "fixed: each ass_dvas case has its gains file; measured: an ass_dvas case without one interpolates "
+       "controller.gains_schedule on the loop delay"),
+    KKP("controller", "gains_schedule", controller.gains_schedule, "", 0.0, 1000.0, "ms",
+        "DELAY:GAINS.json, ... ascending: the designs the scheduled controller interpolates between"),
 
     /* H-infinity synthesis (ives-synth) */
     KD("synth", "tau_max_ms", synth.tau_max_ms, 40.0, 0.01, 1000.0, "ms", "delay bound of the delay-dependent design"),
@@ -160,6 +171,11 @@ static const struct cfg_key scenario_keys[] = {
     CASE_KEYS(1, "case2", "dvas", ""),
     CASE_KEYS(2, "case3", "ass_dvas", ""),
     CASE_KEYS(3, "case4", "ass_dvas", ""),
+    /* further cases, for the project's own comparisons */
+    CASE_KEYS(4, "case5", "passive", ""),
+    CASE_KEYS(5, "case6", "passive", ""),
+    CASE_KEYS(6, "case7", "passive", ""),
+    CASE_KEYS(7, "case8", "passive", ""),
 
     /* real-time pacing (run.mode = realtime) */
     KI("realtime", "phase_us", realtime.phase_us, 500, 0, 100000, "us",
@@ -293,9 +309,16 @@ static int scenario_cross_check(struct ives_scenario *s, struct ives_err *err)
             return ives_err_prefix(err, "%s: ", WHERE("latency", key));
         l->delay_ms = s->latency.delay_ms[k];
         l->loss_pct = s->latency.loss_pct[k];
+        l->step_ms = s->latency.step_ms[k];
+        l->step_at_ns = (int64_t)llround(s->latency.step_at_s[k] * 1e9);
+        if (s->latency.step_at_s[k] > 0.0 && l->step_ms == 0.0) {
+            snprintf(key, sizeof key, "%s_step_at_s", ives_link_name((enum ives_link)k));
+            return ives_err_set(err, "%s: a step time without a step (%s_step_ms = 0)", WHERE("latency", key),
+                                ives_link_name((enum ives_link)k));
+        }
         if (ives_latency_active(l, 0.0) && !injects && r->mode != IVES_MODE_REALTIME) {
             snprintf(key, sizeof key, "%s_%s", ives_link_name((enum ives_link)k),
-                     l->delay_ms > 0.0 ? "delay_ms" : l->loss_pct > 0.0 ? "loss_pct" : "jitter");
+                     l->delay_ms > 0.0 ? "delay_ms" : l->loss_pct > 0.0 ? "loss_pct" : l->step_ms > 0.0 ? "step_ms" : "jitter");
             return ives_err_set(err, "%s: injected latency needs run.mode = realtime (lockstep advances in "
                                 "simulation time, where a delay is a count of controller periods: "
                                 "controller.tau_ms)", WHERE("latency", key));
@@ -328,6 +351,14 @@ static int scenario_cross_check(struct ives_scenario *s, struct ives_err *err)
         if (s->cases[c].structure != PLANT_ASS_DVAS && s->cases[c].gains[0] != '\0')
             return ives_err_set(err, "%s: only an ass_dvas case has a controller", WHERE(sec, "gains"));
     }
+    const struct cfg_keyed_paths *gs = &s->controller.gains_schedule;
+    if (s->controller.schedule == IVES_SCHEDULE_FIXED && gs->count > 0)
+        return ives_err_set(err, "%s: is used only with controller.schedule = measured",
+                            WHERE("controller", "gains_schedule"));
+    if (s->controller.schedule == IVES_SCHEDULE_MEASURED && gs->count < 2)
+        return ives_err_set(err, "%s: controller.schedule = measured needs at least two designs to "
+                            "interpolate between (DELAY:GAINS.json, DELAY:GAINS.json, ...)",
+                            WHERE("controller", "gains_schedule"));
     for (int i = 0; i < s->tables.table3_cases.count; i++) {
         int c = s->tables.table3_cases.v[i];
         if (s->cases[c - 1].structure != PLANT_ASS_DVAS)
@@ -392,18 +423,38 @@ static int add_run(struct ives_run_spec *runs, int *n, int max_runs, const struc
     return 0;
 }
 
+/* Whether case c is in Table 2, Table 3 or Fig. 9. */
+static bool scenario_case_runs(const struct ives_scenario *s, int c)
+{
+    for (int i = 0; i < s->tables.table2_cases.count; i++)
+        if (s->tables.table2_cases.v[i] == c)
+            return true;
+    for (int i = 0; i < s->tables.table3_cases.count; i++)
+        if (s->tables.table3_cases.v[i] == c && s->tables.table3_tau_ms.count > 0)
+            return true;
+    return s->tables.fig9_case == c;
+}
+
 int ives_scenario_runs(const struct ives_scenario *s, struct ives_run_spec *runs, int max_runs,
                        struct ives_err *err)
 {
     int n = 0;
     /* Checked here rather than at load, so that the defaults alone form a
      * valid scenario for tools that run no case (ives-srm-sweep, tests). */
+    bool measured = s->controller.schedule == IVES_SCHEDULE_MEASURED, scheduled = false;
     for (int c = 0; c < IVES_NCASES; c++) {
         char sec[16];
         snprintf(sec, sizeof sec, "case%d", c + 1);
-        if (s->cases[c].structure == PLANT_ASS_DVAS && s->cases[c].gains[0] == '\0')
-            return ives_err_set(err, "%s: an ass_dvas case needs a gains file", WHERE(sec, "gains"));
+        if (s->cases[c].structure != PLANT_ASS_DVAS || s->cases[c].gains[0] != '\0')
+            continue;
+        if (!measured)
+            return ives_err_set(err, "%s: an ass_dvas case needs a gains file (or controller.schedule = "
+                                "measured, which schedules the cases without one)", WHERE(sec, "gains"));
+        scheduled |= scenario_case_runs(s, c + 1);
     }
+    if (measured && !scheduled)
+        return ives_err_set(err, "%s: no ass_dvas case that runs is without its own gains file, so none "
+                            "would use controller.gains_schedule", WHERE("controller", "schedule"));
     for (int i = 0; i < s->tables.table2_cases.count; i++) {
         int c = s->tables.table2_cases.v[i];
         double tau = s->cases[c - 1].structure == PLANT_ASS_DVAS ? s->controller.tau_ms : 0.0;
@@ -465,6 +516,22 @@ void ives_plant_hash(const struct ives_scenario *s, char out[IVES_PLANT_HASH_LEN
     snprintf(out, IVES_PLANT_HASH_LEN, "fnv1a64:%016llx", (unsigned long long)h);
 }
 
+/* h continued over the bytes of the file at path ("" or unreadable: h). */
+static uint64_t scenario_hash_file(uint64_t h, const char *path)
+{
+    if (!path[0])
+        return h;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return h;
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+        h = scenario_fnv1a64(h, buf, n);
+    fclose(f);
+    return h;
+}
+
 int ives_scenario_hash(const struct ives_scenario *s, uint64_t *out, struct ives_err *err)
 {
     /* The effective values, as ives-sim --print-scenario prints them, without
@@ -486,17 +553,14 @@ int ives_scenario_hash(const struct ives_scenario *s, uint64_t *out, struct ives
      * that cannot be read adds nothing here; its loader reports it. */
     const struct cfg_table *t = ives_scenario_table();
     for (size_t i = 0; i < t->count; i++) {
-        const char *path = (const char *)s + t->keys[i].offset;
-        if (t->keys[i].type != CFG_PATH || !path[0])
-            continue;
-        FILE *f = fopen(path, "rb");
-        if (!f)
-            continue;
-        char buf[4096];
-        size_t n;
-        while ((n = fread(buf, 1, sizeof buf, f)) > 0)
-            h = scenario_fnv1a64(h, buf, n);
-        fclose(f);
+        const char *field = (const char *)s + t->keys[i].offset;
+        if (t->keys[i].type == CFG_PATH) {
+            h = scenario_hash_file(h, field);
+        } else if (t->keys[i].type == CFG_KEYED_PATHS) {
+            const struct cfg_keyed_paths *kp = (const struct cfg_keyed_paths *)(const void *)field;
+            for (int j = 0; j < kp->count; j++)
+                h = scenario_hash_file(h, kp->path[j]);
+        }
     }
     *out = h;
     return 0;

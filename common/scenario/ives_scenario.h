@@ -15,7 +15,7 @@
 #include "ives_err.h"
 #include "ives_params.h"
 
-#define IVES_NCASES 4
+#define IVES_NCASES 8
 #define IVES_MAX_RUNS 64
 
 struct ives_run_params {
@@ -65,6 +65,8 @@ struct ives_link_latency {
     int jitter;               /* enum ives_jitter_kind */
     double jitter_ms;         /* uniform: width W; normal: SD; exp: mean; ms */
     double loss_pct;          /* samples dropped, % */
+    double step_ms;           /* delay added to the samples stamped from step_at_ns on, ms */
+    int64_t step_at_ns;       /* simulation time of that step, ns */
 };
 
 /* [latency]: the keys as written, and what they mean once checked. */
@@ -72,6 +74,8 @@ struct ives_latency_params {
     double delay_ms[IVES_NLINKS];
     char jitter[IVES_NLINKS][CFG_PATH_MAX];   /* none | uniform:W | normal:SD | exp:MEAN */
     double loss_pct[IVES_NLINKS];
+    double step_ms[IVES_NLINKS];
+    double step_at_s[IVES_NLINKS];
     struct ives_link_latency link[IVES_NLINKS]; /* parsed by the cross-checks */
 };
 
@@ -81,7 +85,12 @@ struct ives_controller_params {
     int period_steps;         /* controller period in base steps */
     double z1_max_m;          /* suspension travel limit z_1max of eq. 24, m */
     double z2_max_m;          /* tyre deflection limit z_2max of eq. 24, m */
+    int schedule;             /* enum ives_schedule */
+    struct cfg_keyed_paths gains_schedule; /* delay (ms) : gains file, ascending */
 };
+
+/* controller.schedule: fixed gains, or gains interpolated on the loop delay. */
+enum ives_schedule { IVES_SCHEDULE_FIXED, IVES_SCHEDULE_MEASURED };
 
 struct ives_synth_params {
     double tau_max_ms;        /* delay bound of the delay-dependent design, ms */
@@ -127,7 +136,7 @@ struct ives_scenario {
 
 /* One simulation the scenario asks for. */
 struct ives_run_spec {
-    int case_no;              /* 1..4 */
+    int case_no;              /* 1..IVES_NCASES */
     int structure;            /* enum plant_structure */
     char gains[CFG_PATH_MAX]; /* "" when none */
     double tau_ms;

@@ -91,6 +91,8 @@ double controller_saturate(double u, double u_max)
 
 struct controller_model {
     double k[IVES_NSTATE22];
+    struct controller_gains sched;   /* a scheduled controller's designs (n_schedule > 0) */
+    double tau_sched_ms;             /* the delay its gain is set for; -1: fixed gain */
     double u_max_n;
     double period_s;
     int64_t period_ns;
@@ -111,6 +113,18 @@ int controller_model_create(struct controller_model **out, const struct controll
         if (!ives_finite(g->k[i]))
             return ives_err_set(err, "controller: gains '%s': K[%d] (gain on %s) is not finite",
                                 g->name, i, ives_state22_name(i));
+    }
+    if (g->n_schedule < 0 || g->n_schedule > CONTROLLER_SCHEDULE_MAX)
+        return ives_err_set(err, "controller: gains '%s': %d designs in its schedule (0 to %d)", g->name,
+                            g->n_schedule, CONTROLLER_SCHEDULE_MAX);
+    for (int j = 0; j < g->n_schedule; j++) {
+        if (!ives_finite(g->schedule_tau_ms[j]) || (j > 0 && !(g->schedule_tau_ms[j] > g->schedule_tau_ms[j - 1])))
+            return ives_err_set(err, "controller: gains '%s': schedule delay %d (%g ms) is not finite and "
+                                "ascending", g->name, j, g->schedule_tau_ms[j]);
+        for (int i = 0; i < IVES_NSTATE22; i++)
+            if (!ives_finite(g->schedule_k[j][i]))
+                return ives_err_set(err, "controller: gains '%s': design %d of its schedule: K[%d] is not finite",
+                                    g->name, j, i);
     }
     if (!ives_finite(period_s) || !(period_s > 0.0))
         return ives_err_set(err, "controller: period (controller.period_steps x run.exchange_us) = %g ms, "
@@ -145,6 +159,11 @@ int controller_model_create(struct controller_model **out, const struct controll
     if (!c)
         return ives_err_set(err, "controller: out of memory");
     memcpy(c->k, g->k, sizeof c->k);
+    c->tau_sched_ms = -1.0;
+    if (g->n_schedule > 0) {
+        c->sched = *g;
+        controller_model_schedule(c, tau_s * 1e3);
+    }
     c->u_max_n = u_max_n;
     c->period_s = period_s;
     c->period_ns = period_ns;
@@ -186,6 +205,7 @@ static int controller_law(const struct controller_model *c, const double x[IVES_
     out->t_ns = t_out_ns;
     out->u_raw_n = u_raw;
     out->u_n = controller_saturate(u_raw, c->u_max_n);
+    out->tau_sched_ms = c->tau_sched_ms;
     return 0;
 }
 
@@ -238,4 +258,90 @@ int controller_step(struct controller_model *c, const struct ives_plant_state *i
     c->have_previous_input = 1;
     c->previous_input_ns = in->t_ns;
     return 0;
+}
+
+/* ------------------------------------------------------- delay scheduling */
+
+void controller_schedule_gain(const struct controller_gains *g, double tau_ms, double k[IVES_NSTATE22])
+{
+    int n = g->n_schedule;
+    if (n <= 0) {
+        memcpy(k, g->k, sizeof g->k);
+        return;
+    }
+    if (!(tau_ms > g->schedule_tau_ms[0])) {
+        memcpy(k, g->schedule_k[0], sizeof g->schedule_k[0]);
+        return;
+    }
+    if (tau_ms >= g->schedule_tau_ms[n - 1]) {
+        memcpy(k, g->schedule_k[n - 1], sizeof g->schedule_k[0]);
+        return;
+    }
+    int j = 0;
+    while (tau_ms >= g->schedule_tau_ms[j + 1])
+        j++;
+    double w = (tau_ms - g->schedule_tau_ms[j]) / (g->schedule_tau_ms[j + 1] - g->schedule_tau_ms[j]);
+    for (int i = 0; i < IVES_NSTATE22; i++)
+        k[i] = (1.0 - w) * g->schedule_k[j][i] + w * g->schedule_k[j + 1][i];
+}
+
+bool controller_model_scheduled(const struct controller_model *c)
+{
+    return c->sched.n_schedule > 0;
+}
+
+void controller_model_schedule(struct controller_model *c, double tau_ms)
+{
+    if (c->sched.n_schedule <= 0 || !ives_finite(tau_ms))
+        return;
+    controller_schedule_gain(&c->sched, tau_ms, c->k);
+    c->tau_sched_ms = tau_ms;
+}
+
+void controller_estimate_init(struct controller_delay_estimate *e, double period_s, double start_ms)
+{
+    memset(e, 0, sizeof *e);
+    e->own_ms = period_s * 1e3;
+    e->tau_ms = start_ms;
+}
+
+static int estimate_cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+double controller_estimate_p95(const struct controller_delay_estimate *e)
+{
+    if (e->n == 0)
+        return NAN;
+    double v[CONTROLLER_ESTIMATE_WINDOW];
+    memcpy(v, e->sample_ms, sizeof(double) * (size_t)e->n);
+    qsort(v, (size_t)e->n, sizeof v[0], estimate_cmp);
+    /* the nearest-rank 95th percentile: ceil(0.95 n)-th of n */
+    int r = (int)ceil(0.95 * e->n) - 1;
+    return v[r < 0 ? 0 : r];
+}
+
+double controller_estimate_push(struct controller_delay_estimate *e, double loop_ms, double dt_s)
+{
+    if (ives_finite(loop_ms) && loop_ms >= 0.0) {
+        e->sample_ms[e->head] = loop_ms;
+        e->head = (e->head + 1) % CONTROLLER_ESTIMATE_WINDOW;
+        if (e->n < CONTROLLER_ESTIMATE_WINDOW)
+            e->n++;
+    }
+    if (e->n < CONTROLLER_ESTIMATE_MIN)
+        return e->tau_ms;
+    double target = fmax(0.0, controller_estimate_p95(e) - e->own_ms);
+    if (!e->locked) {
+        e->locked = true;
+        e->tau_ms = target;
+    } else if (target > e->tau_ms) {
+        e->tau_ms = target;
+    } else if (target < e->tau_ms - CONTROLLER_ESTIMATE_HYST_MS) {
+        double dt = ives_finite(dt_s) && dt_s > 0.0 ? dt_s : 0.0;
+        e->tau_ms = fmax(target, e->tau_ms - CONTROLLER_ESTIMATE_FALL_MS_PER_S * dt);
+    }
+    return e->tau_ms;
 }

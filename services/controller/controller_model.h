@@ -11,6 +11,7 @@
 #ifndef CONTROLLER_MODEL_H
 #define CONTROLLER_MODEL_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "ives_err.h"
@@ -58,5 +59,60 @@ int controller_feedback(const struct controller_model *c, const struct ives_plan
 
 /* tau / period, the delay in controller calls. */
 int controller_model_delay_steps(const struct controller_model *c);
+
+/*
+ * Delay scheduling (controller.schedule = measured; docs/controller.md,
+ * "Delay-scheduled control"). A scheduled controller's gains hold designs
+ * K_i for extra delays tau_i (ascending); its gain at an extra delay tau is
+ * the linear interpolation between the two designs around tau, and the end
+ * designs' gains outside [tau_1, tau_n]. controller_model_create() sets it
+ * for its tau_s (lockstep: the scenario's tau drives the schedule).
+ */
+void controller_schedule_gain(const struct controller_gains *g, double tau_ms, double k[IVES_NSTATE22]);
+
+/* Whether the model's gains are a schedule. */
+bool controller_model_scheduled(const struct controller_model *c);
+
+/* A scheduled model's gain for extra delay tau_ms (a fixed one: no change).
+ * The outputs carry tau_sched_ms = tau_ms; a fixed gain's carry -1. */
+void controller_model_schedule(struct controller_model *c, double tau_ms);
+
+/*
+ * The online estimate that drives the schedule in real time. Each
+ * controller period gives one sample of the loop delay, in ms: the sensing
+ * latency (the state's age when the controller uses it) plus the actuation
+ * latency the plant reports back (ives::PlantState.act_latency_ns). The
+ * scheduled extra delay is the running 95th percentile of the last
+ * CONTROLLER_ESTIMATE_WINDOW samples minus the loop's own delay (one
+ * controller period: what tau = 0 means in a design, docs/model.md,
+ * "Timing"), floored at 0, with hysteresis:
+ *   - until CONTROLLER_ESTIMATE_MIN samples have come, it holds the start
+ *     value (the largest design delay: the conservative gain);
+ *   - then it locks on to the estimate once;
+ *   - after that it rises at once to an estimate above it, and falls only
+ *     when the estimate is more than CONTROLLER_ESTIMATE_HYST_MS below it,
+ *     and then by at most CONTROLLER_ESTIMATE_FALL_MS_PER_S.
+ * A rise makes the gain more conservative, so it is never delayed; a fall
+ * makes it more aggressive, so it is slow and needs a clear margin.
+ */
+#define CONTROLLER_ESTIMATE_WINDOW 256
+#define CONTROLLER_ESTIMATE_MIN 32
+#define CONTROLLER_ESTIMATE_HYST_MS 2.0
+#define CONTROLLER_ESTIMATE_FALL_MS_PER_S 10.0
+
+struct controller_delay_estimate {
+    double sample_ms[CONTROLLER_ESTIMATE_WINDOW];
+    int n, head;               /* samples held, next slot */
+    double own_ms;             /* the loop's own delay, one controller period, ms */
+    double tau_ms;             /* the scheduled extra delay, ms */
+    bool locked;
+};
+
+void controller_estimate_init(struct controller_delay_estimate *e, double period_s, double start_ms);
+/* Takes one loop-delay sample (ms; a non-finite or negative one is not
+ * taken), dt_s after the previous; returns the scheduled extra delay, ms. */
+double controller_estimate_push(struct controller_delay_estimate *e, double loop_ms, double dt_s);
+/* The running 95th percentile of the samples held (NaN when none), ms. */
+double controller_estimate_p95(const struct controller_delay_estimate *e);
 
 #endif

@@ -8,13 +8,18 @@
  * control link (ives_lab_rt_run_begin). Runs without an active suspension
  * publish nothing.
  */
+#include <math.h>
+
 #include "controller_model.h"
+#include "ives_clock.h"
 #include "ives_gains.h"
 #include "ives_service.h"
 
 struct controller_service {
     struct controller_gains gains[IVES_NCASES];
     struct controller_model *m;
+    bool estimate;                         /* real time, a scheduled gain: driven by the estimate */
+    struct controller_delay_estimate est;
 };
 
 static struct controller_service controller_service;
@@ -30,9 +35,17 @@ static int controller_run_begin(struct ives_service_ctx *c, uint32_t run, struct
     if (!ives_topic_in_run(c, IVES_T_CONTROL, (int)run))
         return 0;
     double tau_s = c->realtime ? 0.0 : spec->tau_ms * 1e-3;
-    if (controller_model_create(&controller_service.m, &controller_service.gains[spec->case_no - 1], tau_s,
-                                c->period_ns * 1e-9, c->s.controller.u_max_n, err) < 0)
+    const struct controller_gains *g = &controller_service.gains[spec->case_no - 1];
+    if (controller_model_create(&controller_service.m, g, tau_s, c->period_ns * 1e-9, c->s.controller.u_max_n,
+                                err) < 0)
         return ives_err_prefix(err, "case %d: ", spec->case_no);
+    /* in real time a schedule follows the measured loop delay; it starts
+     * from its most conservative design until it has measured enough */
+    controller_service.estimate = c->realtime && controller_model_scheduled(controller_service.m);
+    if (controller_service.estimate) {
+        controller_estimate_init(&controller_service.est, c->period_ns * 1e-9, g->schedule_tau_ms[g->n_schedule - 1]);
+        controller_model_schedule(controller_service.m, controller_service.est.tau_ms);
+    }
     return 0;
 }
 
@@ -40,7 +53,7 @@ static int controller_prologue(struct ives_service_ctx *c, uint32_t run, struct 
 {
     if (!controller_service.m)
         return 0;
-    struct ives_control u = {.t_ns = 0, .u_n = 0.0, .u_raw_n = 0.0};
+    struct ives_control u = {.t_ns = 0, .u_n = 0.0, .u_raw_n = 0.0, .tau_sched_ms = -1.0};
     return ives_lab_put(c->lab, IVES_T_CONTROL, run, &u, NULL, err);
 }
 
@@ -54,6 +67,14 @@ static int controller_boundary(struct ives_service_ctx *c, uint32_t run, int64_t
     int rc = ives_service_input(c, IVES_T_PLANT_STATE, run, t_ns, (const void **)&ps, &in, err);
     if (rc != 0)
         return rc == IVES_LAB_NONE ? 0 : rc;
+    if (controller_service.estimate) {
+        /* the loop delay of this period: the state's age now, plus the
+         * actuation latency the plant reported with it (-1: none yet) */
+        double loop_ms = in.act_latency_ns >= 0 ? (double)(ives_mono_ns() - in.wall_ns + in.act_latency_ns) * 1e-6 : NAN;
+        double tau = controller_estimate_push(&controller_service.est, loop_ms, c->period_ns * 1e-9);
+        controller_model_schedule(m, tau);
+        ives_hist_add(&c->tau_sched, (int64_t)llround(tau * 1e6));
+    }
     struct ives_control u;
     int64_t stamp = t_ns + c->period_ns;
     if ((c->realtime ? controller_feedback(m, &ps->st, stamp, &u, err) : controller_step(m, &ps->st, stamp, &u, err)) < 0)

@@ -23,6 +23,7 @@ struct plant_service {
     bool controlled;
     int64_t published_ns;        /* stamp of the last state published */
     int64_t tau_ns;              /* the loop delay of the step just integrated, -1: none */
+    int64_t act_ns;              /* of it, the command's application minus its wall stamp, -1: none */
 };
 
 static struct plant_service plant_service;
@@ -42,7 +43,7 @@ static int plant_run_begin(struct ives_service_ctx *c, uint32_t run, struct ives
     const struct ives_run_spec *spec = &c->specs[run];
     v->controlled = ives_topic_in_run(c, IVES_T_CONTROL, (int)run);
     v->msg.n_rec = 0;
-    v->tau_ns = -1;
+    v->tau_ns = v->act_ns = -1;
     if (plant_model_create(&v->m, spec->structure, &c->s.plant, &c->s.wheel, spec->uemf, c->s.srm.air_gap_m,
                            ives_static_load(&c->s, spec->structure), c->s.run.speed_mps, 0, err) < 0)
         return -1;
@@ -55,7 +56,8 @@ static int plant_publish(struct ives_service_ctx *c, uint32_t run, struct ives_e
 {
     struct plant_service *v = &plant_service;
     plant_output(v->m, &v->msg.st);
-    struct ives_lab_meta meta = {.wall_ns = 0, .ref_wall_ns = -1, .ref_t_ns = -1, .tau_real_ns = v->tau_ns};
+    struct ives_lab_meta meta = {.wall_ns = 0, .ref_wall_ns = -1, .ref_t_ns = -1, .tau_real_ns = v->tau_ns,
+                                 .act_latency_ns = v->act_ns};
     int rc = ives_lab_put(c->lab, IVES_T_PLANT_STATE, run, &v->msg, &meta, err);
     v->msg.n_rec = 0;
     v->published_ns = v->msg.st.t_ns;
@@ -79,7 +81,7 @@ static int plant_inputs(struct ives_service_ctx *c, uint32_t run, const struct i
 
 static int plant_prologue(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
 {
-    plant_service.tau_ns = -1;
+    plant_service.tau_ns = plant_service.act_ns = -1;
     int rc = plant_publish(c, run, err);
     if (rc != 0 || !c->realtime)
         return rc;
@@ -111,12 +113,14 @@ static int plant_one_step(struct ives_service_ctx *c, uint32_t run, struct ives_
     rc = plant_inputs(c, run, &srm, &tire, &u, &um, err);
     if (rc != 0)
         return rc;
-    v->tau_ns = -1;
+    v->tau_ns = v->act_ns = -1;
     /* a command computed from the state exchanged at the start barrier
      * (sampled before the common start) has the barrier's age, not the
      * loop's: it is not counted */
     if (c->realtime && u && um.ref_wall_ns >= c->t0_ns) {
-        v->tau_ns = ives_mono_ns() - um.ref_wall_ns;
+        int64_t now = ives_mono_ns();
+        v->tau_ns = now - um.ref_wall_ns;
+        v->act_ns = now - um.wall_ns;
         ives_hist_add(&c->tau, v->tau_ns);
     }
     if (plant_step(v->m, srm, tire, u, t + c->x.h_ns, c->x.substep_s, plant_collect, &v->msg, err) < 0)

@@ -43,6 +43,7 @@ static void recorder_rt_account_init(struct ives_service_ctx *c, struct ives_rt_
     rt->injected_control_ms = c->s.latency.delay_ms[IVES_LINK_CONTROL] +
                               (spec->structure == PLANT_ASS_DVAS ? spec->tau_ms : 0.0);
     ives_hist_reset(&rt->tau);
+    ives_hist_reset(&rt->tau_sched);
     for (int t = 0; t < IVES_NTOPICS; t++) {
         struct ives_rt_link *l = &rt->link[t];
         snprintf(l->name, sizeof l->name, "%s", ives_topic_name((enum ives_topic)t));
@@ -87,6 +88,8 @@ static void recorder_rt_merge(struct ives_rt_result *rt, const struct ives_lab_r
     }
     if (st->service == IVES_S_PLANT)
         ives_hist_merge(&rt->tau, st->tau);
+    if (st->service == IVES_S_CONTROLLER)
+        ives_hist_merge(&rt->tau_sched, st->tau_sched);
 }
 
 /* A sample of the run being recorded. */

@@ -3,7 +3,7 @@
  * sweep). Reads the results JSON of N repeats of the same real-time runs
  * (ives-recorder --json), and for each run point (case, controller, injected
  * delay) prints the mean and standard deviation over the repeats of the RMS
- * SMA, ECC, RS and TD, the measured tau_real (p50 and p99, their means) and
+ * SMA, its ISO 2631-1 W_k RMS, ECC, RS and TD, the measured tau_real (p50 and p99, their means) and
  * the deadline misses (all repeats). Writes the same as JSON, and a gnuplot
  * PNG of RMS SMA against the measured tau_real, one line per controller,
  * with the standard deviation as error bars. Units: m/s^2, m, ms.
@@ -26,8 +26,9 @@
 #define SWEEP_MAX_FILES 64
 #define SWEEP_FILE_MAX (64 * 1024 * 1024)
 
-enum { Q_SMA, Q_ECC, Q_RS, Q_TD, Q_TAU50, Q_TAU99, NQ };
-static const char *const sweep_rms_keys[4] = {"sma", "ecc", "rs", "td"};
+enum { Q_SMA, Q_SMA_WK, Q_ECC, Q_RS, Q_TD, Q_TAU50, Q_TAU99, NQ };
+#define SWEEP_NRMS 5
+static const char *const sweep_rms_keys[SWEEP_NRMS] = {"sma", "sma_wk", "ecc", "rs", "td"};
 
 struct sweep_point {
     int case_no;
@@ -120,7 +121,7 @@ static int sweep_add_file(struct sweep *w, const char *path, struct ives_err *er
         }
         if (sweep_number(r, "case", path, i, &case_no, err) < 0 || sweep_number(r, "tau_ms", path, i, &tau, err) < 0)
             goto out_free;
-        for (int q = 0; q < 4; q++)
+        for (int q = 0; q < SWEEP_NRMS; q++)
             if (sweep_number(rms, sweep_rms_keys[q], path, i, &v[q], err) < 0)
                 goto out_free;
         if (sweep_number(tau_o, "p50", path, i, &v[Q_TAU50], err) < 0 ||
@@ -173,13 +174,14 @@ static void sweep_print(const struct sweep *w, FILE *out)
 {
     fprintf(out, "Latency sweep: %d repeat%s in real time, injected delay on the control link "
             "(Table 3 with measured latency); mean +- sd over the repeats\n", w->files, w->files == 1 ? "" : "s");
-    fprintf(out, "%-4s %-12s %7s | %-17s | %-17s | %-17s | %-17s | %-15s | %s\n", "case", "controller", "tau ms",
-            "SMA (m/s^2)", "ECC (1e-5 m)", "RS (1e-3 m)", "TD (1e-4 m)", "tau_real p50 p99", "misses");
-    const double scale[4] = {1.0, 1e5, 1e3, 1e4};
+    fprintf(out, "%-4s %-14s %7s | %-17s | %-17s | %-17s | %-17s | %-17s | %-15s | %s\n", "case", "controller",
+            "tau ms", "SMA (m/s^2)", "SMA W_k (m/s^2)", "ECC (1e-5 m)", "RS (1e-3 m)", "TD (1e-4 m)",
+            "tau_real p50 p99", "misses");
+    const double scale[SWEEP_NRMS] = {1.0, 1.0, 1e5, 1e3, 1e4};
     for (int i = 0; i < w->n; i++) {
         const struct sweep_point *p = &w->p[i];
-        fprintf(out, "%-4d %-12s %7g |", p->case_no, p->controller, p->tau_ms);
-        for (int q = 0; q < 4; q++)
+        fprintf(out, "%-4d %-14s %7g |", p->case_no, p->controller, p->tau_ms);
+        for (int q = 0; q < SWEEP_NRMS; q++)
             fprintf(out, " %7.4f +- %-6.4f |", sweep_mean(p, q) * scale[q], sweep_sd(p, q) * scale[q]);
         fprintf(out, " %6.2f %8.2f | %.0f\n", sweep_mean(p, Q_TAU50), sweep_mean(p, Q_TAU99), p->misses);
     }
@@ -206,7 +208,7 @@ static int sweep_json(const struct sweep *w, const char *path, struct ives_err *
         cJSON_AddNumberToObject(o, "tau_ms", p->tau_ms);
         cJSON_AddNumberToObject(o, "runs", p->n);
         cJSON *rms = cJSON_AddObjectToObject(o, "rms");
-        for (int q = 0; q < 4 && rms; q++) {
+        for (int q = 0; q < SWEEP_NRMS && rms; q++) {
             cJSON *x = cJSON_AddObjectToObject(rms, sweep_rms_keys[q]);
             cJSON_AddNumberToObject(x, "mean", sweep_mean(p, q));
             cJSON_AddNumberToObject(x, "sd", sweep_sd(p, q));

@@ -232,9 +232,7 @@ int sim_road_create(const struct ives_scenario *s, struct road_model **road, str
 
 struct sim_pool {
     const struct ives_scenario *s;
-    const struct road_model *road;
-    const struct ives_run_spec *specs;
-    const struct controller_gains *gains;
+    const struct sim_job *jobs;
     const char *dir;
     struct ives_run_result *results;
     struct sim_run_stats *stats;
@@ -254,11 +252,9 @@ static void *sim_pool_worker(void *arg)
         pthread_mutex_unlock(&p->lock);
         if (i < 0)
             return NULL;
-        const struct ives_run_spec *spec = &p->specs[i];
-        const struct controller_gains *g =
-            spec->structure == PLANT_ASS_DVAS ? &p->gains[spec->case_no - 1] : NULL;
+        const struct sim_job *j = &p->jobs[i];
         struct ives_err err;
-        if (sim_run(p->s, p->road, spec, g, p->dir, &p->results[i], p->stats ? &p->stats[i] : NULL,
+        if (sim_run(p->s, j->road, j->spec, j->gains, p->dir, &p->results[i], p->stats ? &p->stats[i] : NULL,
                     &err) < 0) {
             pthread_mutex_lock(&p->lock);
             if (p->failed_run < 0) {
@@ -271,36 +267,53 @@ static void *sim_pool_worker(void *arg)
     }
 }
 
-int sim_run_all(const struct ives_scenario *s, const struct road_model *road,
-                const struct ives_run_spec *specs, const struct controller_gains *gains, const char *dir,
-                struct ives_run_result *results, struct sim_run_stats *stats, int n_runs, int jobs,
-                struct ives_err *err)
+int sim_run_jobs(const struct ives_scenario *s, const struct sim_job *jobs, const char *dir,
+                 struct ives_run_result *results, struct sim_run_stats *stats, int n_runs, int threads,
+                 struct ives_err *err)
 {
-    struct sim_pool p = {.s = s, .road = road, .specs = specs, .gains = gains, .dir = dir, .results = results,
-                         .stats = stats, .n_runs = n_runs, .next = 0, .failed_run = -1};
+    struct sim_pool p = {.s = s, .jobs = jobs, .dir = dir, .results = results, .stats = stats,
+                         .n_runs = n_runs, .next = 0, .failed_run = -1};
     if (pthread_mutex_init(&p.lock, NULL) != 0)
         return ives_err_set(err, "sim: pthread_mutex_init failed");
-    if (jobs > n_runs)
-        jobs = n_runs;
-    if (jobs > SIM_MAX_JOBS)
-        jobs = SIM_MAX_JOBS;
-    pthread_t threads[SIM_MAX_JOBS];
+    if (threads > n_runs)
+        threads = n_runs;
+    if (threads > SIM_MAX_JOBS)
+        threads = SIM_MAX_JOBS;
+    pthread_t th[SIM_MAX_JOBS];
     int started = 0;
-    for (int i = 1; i < jobs; i++) {
-        if (pthread_create(&threads[started], NULL, sim_pool_worker, &p) != 0)
+    for (int i = 1; i < threads; i++) {
+        if (pthread_create(&th[started], NULL, sim_pool_worker, &p) != 0)
             break; /* fewer threads: still correct, only slower */
         started++;
     }
     sim_pool_worker(&p);
     for (int i = 0; i < started; i++)
-        pthread_join(threads[i], NULL);
+        pthread_join(th[i], NULL);
     pthread_mutex_destroy(&p.lock);
     if (p.failed_run >= 0) {
-        const struct ives_run_spec *f = &specs[p.failed_run];
+        const struct ives_run_spec *f = jobs[p.failed_run].spec;
         for (int i = 0; i < n_runs; i++)
             ives_run_result_free(&results[i]);
         return ives_err_set(err, "run of case %d (tau %g ms, UEMF %s) failed: %s", f->case_no,
                             f->tau_ms, f->uemf ? "on" : "off", p.err.msg);
     }
     return 0;
+}
+
+int sim_run_all(const struct ives_scenario *s, const struct road_model *road,
+                const struct ives_run_spec *specs, const struct controller_gains *gains, const char *dir,
+                struct ives_run_result *results, struct sim_run_stats *stats, int n_runs, int jobs,
+                struct ives_err *err)
+{
+    struct sim_job *list = calloc(n_runs > 0 ? (size_t)n_runs : 1, sizeof *list);
+    if (!list)
+        return ives_err_set(err, "sim: out of memory");
+    for (int i = 0; i < n_runs; i++) {
+        list[i].road = road;
+        list[i].spec = &specs[i];
+        list[i].gains = specs[i].structure == PLANT_ASS_DVAS ? &gains[specs[i].case_no - 1] : NULL;
+    }
+    int rc = sim_run_jobs(s, list, dir, results, stats, n_runs, jobs, err);
+    free(list);
+    return rc;
 }

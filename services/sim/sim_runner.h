@@ -45,6 +45,20 @@ int sim_run_all(const struct ives_scenario *s, const struct road_model *road,
                 struct ives_run_result *results, struct sim_run_stats *stats, int n_runs, int jobs,
                 struct ives_err *err);
 
+/* One run of a list: its road (read only, may be shared), spec and gains
+ * (NULL unless ass_dvas). */
+struct sim_job {
+    const struct road_model *road;
+    const struct ives_run_spec *spec;
+    const struct controller_gains *gains;
+};
+
+/* Runs every job on `threads` threads (results[i] is jobs[i]'s), as
+ * sim_run_all does; the results do not depend on threads. */
+int sim_run_jobs(const struct ives_scenario *s, const struct sim_job *jobs, const char *dir,
+                 struct ives_run_result *results, struct sim_run_stats *stats, int n_runs, int threads,
+                 struct ives_err *err);
+
 /* The road model a scenario's runs need: built over the exchange's road range. */
 int sim_road_create(const struct ives_scenario *s, struct road_model **road, struct ives_err *err);
 

@@ -443,8 +443,8 @@ out_free_w:
     return -1;
 }
 
-int loop_analyse(const struct loop_system *s, double f_min_hz, double f_max_hz,
-                 struct loop_report *r, struct ives_err *err)
+static int loop_analyse_parts(const struct loop_system *s, double f_min_hz, double f_max_hz, bool hinf,
+                              struct loop_report *r, struct ives_err *err)
 {
     if (loop_check_system(s, err) < 0)
         return -1;
@@ -525,5 +525,21 @@ int loop_analyse(const struct loop_system *s, double f_min_hz, double f_max_hz,
     loop_delay_margin(s, w, count, r);
     free(w);
 
+    if (!hinf) {
+        r->hinf_norm = NAN;
+        return 0;
+    }
     return loop_hinf(s, acl, eig_re, eig_im, w_lo, w_hi, r, err);
+}
+
+int loop_analyse(const struct loop_system *s, double f_min_hz, double f_max_hz,
+                 struct loop_report *r, struct ives_err *err)
+{
+    return loop_analyse_parts(s, f_min_hz, f_max_hz, true, r, err);
+}
+
+int loop_analyse_margin(const struct loop_system *s, double f_min_hz, double f_max_hz,
+                        struct loop_report *r, struct ives_err *err)
+{
+    return loop_analyse_parts(s, f_min_hz, f_max_hz, false, r, err);
 }

@@ -56,4 +56,9 @@ int loop_gain(const struct loop_system *s, double w, double *re, double *im, str
 int loop_analyse(const struct loop_system *s, double f_min_hz, double f_max_hz,
                  struct loop_report *r, struct ives_err *err);
 
+/* The same without the H-infinity sweep (hinf_norm NaN, or +INF when unstable):
+ * stability and the delay margin, for a design that evaluates many gains. */
+int loop_analyse_margin(const struct loop_system *s, double f_min_hz, double f_max_hz,
+                        struct loop_report *r, struct ives_err *err);
+
 #endif

@@ -5,6 +5,12 @@
  *   ives-synth SCENARIO.ini [--set section.key=value ...] [--out DIR]
  *       solves eqs. 33-34 (K_c, gamma_c) and eqs. 31-32 over the eta search
  *       (K_t, gamma_t), and writes DIR/ours-kc.json and DIR/ours-kt.json;
+ *   ives-synth SCENARIO.ini --method direct --tau-ms T [--objective sma|sma_wk]
+ *              [--start GAINS.json ...] [--evals N] [--jobs N] [--out DIR]
+ *       the direct design with the exact delay T (synth_direct.h): on the
+ *       linear model from zero and each start, then refined on simulated runs
+ *       on road seeds 1-4, and reported on seeds 5-8; writes
+ *       DIR/direct-tauT.json (DIR/direct-wk-tauT.json for sma_wk);
  *   ives-synth --check GAINS.json [SCENARIO.ini] [--set ...] [--json FILE]
  *       reports, on eq. 23's design model and on the simulated plant
  *       linearised at the operating point: closed-loop eigenvalues, the exact
@@ -12,6 +18,7 @@
  *       along the scenario (a simulated run of case 4's structure).
  */
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,6 +35,7 @@
 #include "loop_analysis.h"
 #include "road_model.h"
 #include "sim_runner.h"
+#include "synth_direct.h"
 #include "synth_model.h"
 #define SYNTH_F_MIN_HZ 1e-3
 #define SYNTH_F_MAX_HZ 5e3
@@ -35,6 +43,8 @@
 static void synth_usage(FILE *f)
 {
     fprintf(f, "usage: ives-synth SCENARIO.ini [--set section.key=value ...] [--out DIR]\n"
+               "       ives-synth SCENARIO.ini --method direct --tau-ms T [--objective sma|sma_wk]\n"
+               "                  [--start GAINS.json ...] [--evals N] [--jobs N] [--set ...] [--out DIR]\n"
                "       ives-synth --check GAINS.json [SCENARIO.ini] [--set section.key=value ...] [--json FILE]\n");
 }
 
@@ -47,13 +57,16 @@ static int synth_write_gains(const char *path, const char *name, const char *sou
         return ives_err_set(err, "%s: out of memory", path);
     cJSON_AddStringToObject(root, "name", name);
     cJSON_AddItemToObject(root, "K", cJSON_CreateDoubleArray(g->k, SYNTH_N));
-    cJSON_AddNumberToObject(root, "gamma", g->gamma);
+    /* a direct design has no H-infinity bound and no CSDP solve */
+    if (!isnan(g->gamma))
+        cJSON_AddNumberToObject(root, "gamma", g->gamma);
     cJSON_AddNumberToObject(root, "tau_max_ms", g->tau_max_s * 1e3);
     if (!isnan(g->eta))
         cJSON_AddNumberToObject(root, "eta", g->eta);
-    cJSON_AddNumberToObject(root, "rho", g->rho);
+    if (!isnan(g->rho))
+        cJSON_AddNumberToObject(root, "rho", g->rho);
     cJSON_AddStringToObject(root, "plant_hash", hash);
-    cJSON *sol = cJSON_AddObjectToObject(root, "solver");
+    cJSON *sol = isnan(g->gamma) ? NULL : cJSON_AddObjectToObject(root, "solver");
     if (sol) {
         cJSON_AddStringToObject(sol, "name", "CSDP");
         cJSON_AddNumberToObject(sol, "status", g->solver.status);
@@ -179,22 +192,33 @@ static int write_one(const char *outdir, const char *name, const char *what, con
     return 0;
 }
 
-static int synth_run(const struct ives_scenario *s, const char *outdir, const char *scenario_path)
+/* What every design needs first: the output folder (if any), the design
+ * model and the plant's hash; 0, or 1 after printing why not. */
+static int synth_prepare(const struct ives_scenario *s, const char *outdir, struct synth_design *d,
+                         char hash[IVES_PLANT_HASH_LEN])
 {
     struct ives_err err;
-    struct synth_design d;
-    if (synth_design_model(s, &d, &err) < 0) {
-        fprintf(stderr, "ives-synth: %s\n", err.msg);
-        return 1;
-    }
-    char hash[IVES_PLANT_HASH_LEN];
-    ives_plant_hash(s, hash);
-    printf("synthesis model: eq. 23 with the contact linearised at %g m/s: k = %.5g N/m, c = %.5g N*s/m\n",
-           s->run.speed_mps, d.k_contact, d.c_contact);
     if (outdir && mkdir(outdir, 0777) != 0 && access(outdir, W_OK) != 0) {
         fprintf(stderr, "ives-synth: %s: cannot create or write\n", outdir);
         return 1;
     }
+    if (synth_design_model(s, d, &err) < 0) {
+        fprintf(stderr, "ives-synth: %s\n", err.msg);
+        return 1;
+    }
+    ives_plant_hash(s, hash);
+    return 0;
+}
+
+static int synth_run(const struct ives_scenario *s, const char *outdir, const char *scenario_path)
+{
+    struct ives_err err;
+    struct synth_design d;
+    char hash[IVES_PLANT_HASH_LEN];
+    if (synth_prepare(s, outdir, &d, hash) != 0)
+        return 1;
+    printf("synthesis model: eq. 23 with the contact linearised at %g m/s: k = %.5g N/m, c = %.5g N*s/m\n",
+           s->run.speed_mps, d.k_contact, d.c_contact);
     struct synth_trials *trials = malloc(sizeof *trials);
     if (!trials) {
         fprintf(stderr, "ives-synth: out of memory\n");
@@ -356,6 +380,10 @@ static int synth_check(const struct ives_scenario *s, const char *gains_path, co
            s->run.speed_mps, kc, cc);
     print_report("design", &rd);
     print_report("plant", &rp);
+    /* the loop's own delay in a run: one controller period and half of the hold */
+    double own_ms = 1.5 * s->controller.period_steps * s->run.exchange_us * 1e-3;
+    double beyond_ms = rp.delay_margin_s * 1e3 - own_ms;
+    printf("  plant delay margin beyond the loop's own %.2f ms (exchange and hold): %.4g ms\n", own_ms, beyond_ms);
     int z2ok = z2[0] <= 1.0 && z2[1] <= 1.0 && z2[2] <= 1.0;
     printf("  along the scenario (case 4 structure, tau = 0): max |RS|/z1_max %.3f, |TD|/z2_max %.3f, "
            "|u|/u_max %.3f: |z2| <= 1 %s\n", z2[0], z2[1], z2[2], z2ok ? "holds" : "does not hold");
@@ -366,6 +394,11 @@ static int synth_check(const struct ives_scenario *s, const char *gains_path, co
     cJSON_AddStringToObject(root, "gains", g.name);
     cJSON_AddItemToObject(models, "design", report_json(&rd));
     cJSON_AddItemToObject(models, "plant", report_json(&rp));
+    cJSON_AddNumberToObject(root, "own_delay_ms", own_ms);
+    if (isfinite(beyond_ms))
+        cJSON_AddNumberToObject(root, "delay_margin_beyond_own_ms", beyond_ms);
+    else
+        cJSON_AddNullToObject(root, "delay_margin_beyond_own_ms");
     cJSON *zo = cJSON_AddObjectToObject(root, "z2_along_scenario");
     cJSON_AddNumberToObject(zo, "rs_over_z1max", z2[0]);
     cJSON_AddNumberToObject(zo, "td_over_z2max", z2[1]);
@@ -385,18 +418,259 @@ static int synth_check(const struct ives_scenario *s, const char *gains_path, co
     return rc;
 }
 
+#define SYNTH_MAX_STARTS 8
+#define SYNTH_DIRECT_EVALS 40   /* simulated evaluations of the refinement */
+
+/* The road seeds the direct design is refined on, and those it is reported on. */
+static const int synth_design_seeds[] = {1, 2, 3, 4};
+static const int synth_report_seeds[] = {5, 6, 7, 8};
+#define SYNTH_NSEEDS 4
+
+struct synth_direct_opts {
+    double tau_ms;
+    const char *const *starts;
+    int n_starts;
+    int objective;
+    int evals;
+    int jobs;
+};
+
+static int synth_default_jobs(void)
+{
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n < 1 ? 1 : n > SIM_MAX_JOBS ? SIM_MAX_JOBS : (int)n;
+}
+
+static void print_direct_sim(const char *label, const struct synth_direct_sim *x, const struct synth_direct_sim *dvas,
+                             const struct ives_scenario *s)
+{
+    printf("  %-28s SMA %7.4f m/s^2 (%+6.1f %% vs case 2)  W_k %7.4f (%+6.1f %%)  TD %6.3f x case 2  "
+           "peak RS %5.3f z1_max  peak |u| %5.3f u_max  saturated %6.3f %%\n",
+           label, x->sma, 100.0 * (x->sma / dvas->sma - 1.0), x->sma_wk, 100.0 * (x->sma_wk / dvas->sma_wk - 1.0),
+           x->td / dvas->td, x->peak_rs / s->controller.z1_max_m, x->peak_u / s->controller.u_max_n,
+           100.0 * x->saturated);
+}
+
+static void print_direct_eval(const char *label, const struct synth_direct_params *p, const struct synth_direct_eval *e)
+{
+    double c[4];
+    synth_direct_constraints(p, e, c);
+    printf("  %-28s SMA %7.4f  W_k %7.4f m/s^2  3 u_rms %6.0f N  3 RS_rms %6.2f mm  TD_rms %5.3f x passive DVAS  "
+           "margin %s%.2f ms%s\n",
+           label, e->sma, e->sma_wk, 3.0 * e->u, 3.0 * e->rs * 1e3, e->td / p->td_passive_m,
+           isinf(e->margin_s) ? "infinite (" : "", isinf(e->margin_s) ? 0.0 : e->margin_s * 1e3,
+           isinf(e->margin_s) ? ")" : "");
+    printf("  %-28s constraints (<= 0 met): margin %.3f, u %.3f, RS %.3f, TD %.3f\n", "", c[0], c[1], c[2], c[3]);
+}
+
+/* The mean figures of gain k on a bench at tau_ms; k NULL: case 2. */
+static int direct_bench_run(const struct ives_scenario *s, const int *seeds, int jobs, const double *k,
+                            double tau_ms, struct synth_direct_sim *out, struct ives_err *err)
+{
+    struct synth_direct_bench b;
+    if (synth_direct_bench_init(&b, s, seeds, SYNTH_NSEEDS, jobs, err) < 0)
+        return -1;
+    int rc = synth_direct_simulate(&b, k, tau_ms, out, err);
+    synth_direct_bench_free(&b);
+    return rc;
+}
+
+/*
+ * The direct design (docs/controller.md, "Direct design"): the linear design
+ * from zero and every start, its refinement on the design seeds, and the
+ * report on the other seeds, at tau_d and at tau_d + 20 %.
+ */
+static int synth_direct_run(const struct ives_scenario *s, const struct synth_direct_opts *o, const char *outdir,
+                            const char *scenario_path)
+{
+    struct ives_err err;
+    double period_ms = (double)s->controller.period_steps * s->run.exchange_us * 1e-3;
+    double q = o->tau_ms / period_ms;
+    if (fabs(q - round(q)) > 1e-9 * fmax(1.0, q)) {
+        fprintf(stderr, "ives-synth: --tau-ms %g is not a whole multiple of the controller period %g ms\n",
+                o->tau_ms, period_ms);
+        return 2;
+    }
+    struct synth_design d;
+    char hash[IVES_PLANT_HASH_LEN];
+    if (synth_prepare(s, outdir, &d, hash) != 0)
+        return 1;
+    double starts[1 + SYNTH_MAX_STARTS][SYNTH_N];
+    char start_names[512] = "zero";
+    memset(starts[0], 0, sizeof starts[0]);
+    for (int i = 0; i < o->n_starts; i++) {
+        struct controller_gains g;
+        if (ives_gains_load(o->starts[i], &g, &err) < 0) {
+            fprintf(stderr, "ives-synth: --start: %s\n", err.msg);
+            return 1;
+        }
+        if (g.plant_hash[0] && strcmp(g.plant_hash, hash) != 0) {
+            fprintf(stderr, "ives-synth: --start %s was designed for the plant %s, but this scenario's plant is %s\n",
+                    o->starts[i], g.plant_hash, hash);
+            return 1;
+        }
+        memcpy(starts[1 + i], g.k, sizeof starts[0]);
+        size_t used = strlen(start_names);
+        snprintf(start_names + used, sizeof start_names - used, ", %s", g.name);
+    }
+    const char *obj_name = o->objective == SYNTH_OBJ_SMA_WK ? "sma_wk" : "sma";
+    double t0 = ives_clock_s();
+    struct synth_direct_params p;
+    if (synth_direct_params_init(&p, &d, s, o->tau_ms * 1e-3, o->objective, &err) < 0) {
+        fprintf(stderr, "ives-synth: %s\n", err.msg);
+        return 1;
+    }
+    printf("direct design at tau_d = %g ms, objective %s, on the plant linearised at %g m/s "
+           "(contact k = %.5g N/m, c = %.5g N*s/m)\n", o->tau_ms, obj_name, s->run.speed_mps, d.k_contact,
+           d.c_contact);
+    printf("  road: ISO 8608 class %c over %.3g-%.3g Hz; loop delay tau_d + %.2f ms of the exchange and hold; "
+           "required margin %.2f ms\n", "ABCDEFGH"[s->road.iso_class], p.f_lo_hz, p.f_hi_hz, p.own_delay_s * 1e3,
+           (p.tau_d_s + p.own_delay_s + p.margin_extra_s) * 1e3);
+    struct synth_direct_eval e0, e_lin, e_ref;
+    double zero[SYNTH_N] = {0}, k_lin[SYNTH_N], k_ref[SYNTH_N];
+    if (synth_direct_evaluate(&d, &p, zero, &e0, &err) < 0) {
+        fprintf(stderr, "ives-synth: %s\n", err.msg);
+        return 1;
+    }
+    printf("linear model (RMS over the road band):\n");
+    print_direct_eval("K = 0 (passive DVAS)", &p, &e0);
+    int evals_lin = 0;
+    int found = synth_direct_linear(&d, &p, (const double(*)[SYNTH_N])starts, 1 + o->n_starts, k_lin, &e_lin,
+                                    &evals_lin, &err);
+    if (found < 0) {
+        fprintf(stderr, "ives-synth: %s\n", err.msg);
+        return 1;
+    }
+    double t_lin = ives_clock_s() - t0;
+    print_direct_eval(found ? "linear design" : "linear design (infeasible)", &p, &e_lin);
+    printf("  from %s: %d evaluations, %.2f s\n", start_names, evals_lin, t_lin);
+
+    /* the refinement on the simulation, design seeds */
+    struct synth_direct_bench bench;
+    if (synth_direct_bench_init(&bench, s, synth_design_seeds, SYNTH_NSEEDS, o->jobs, &err) < 0) {
+        fprintf(stderr, "ives-synth: %s\n", err.msg);
+        return 1;
+    }
+    int rc = 1;
+    struct synth_direct_sim dvas_d, lin_d, ref_d, dvas_r, ref_r, ref_r12;
+    if (synth_direct_simulate(&bench, NULL, 0.0, &dvas_d, &err) < 0 ||
+        synth_direct_simulate(&bench, k_lin, o->tau_ms, &lin_d, &err) < 0)
+        goto out_fail;
+    int evals_ref = 0;
+    int feasible = o->evals > 0 ? synth_direct_refine(&d, &p, &bench, &dvas_d, k_lin, o->evals, k_ref, &ref_d,
+                                                      &evals_ref, &err)
+                                : 0;
+    if (feasible < 0)
+        goto out_fail;
+    if (o->evals == 0) {
+        memcpy(k_ref, k_lin, sizeof k_ref);
+        ref_d = lin_d;
+        double c1 = lin_d.peak_u / p.u_max_n - 0.999 + lin_d.saturated, c2 = lin_d.peak_rs / p.z1_max_m - 1.0,
+               c3 = lin_d.td / (p.td_factor * dvas_d.td) - 1.0;
+        feasible = c1 <= 0.0 && c2 <= 0.0 && c3 <= 0.0;
+    }
+    double t_ref = ives_clock_s() - t0 - t_lin;
+    if (synth_direct_evaluate(&d, &p, k_ref, &e_ref, &err) < 0)
+        goto out_fail;
+    printf("simulation, road seeds 1-4 (design), tau = %g ms, mean over the seeds:\n", o->tau_ms);
+    print_direct_sim("case 2 (passive DVAS)", &dvas_d, &dvas_d, s);
+    print_direct_sim("linear design", &lin_d, &dvas_d, s);
+    print_direct_sim(feasible ? "refined design" : "refined design (infeasible)", &ref_d, &dvas_d, s);
+    printf("  refinement: %d simulated evaluations of %d seeds, %.2f s\n", evals_ref, SYNTH_NSEEDS, t_ref);
+    print_direct_eval("refined design, linear model", &p, &e_ref);
+    /* the RMS integrals on a grid 8 times finer: a design that hid a narrow
+     * peak between the design grid's frequencies would show here */
+    struct synth_direct_params p_fine = p;
+    p_fine.n_freq = 8 * p.n_freq;
+    struct synth_direct_eval e_fine;
+    if (synth_direct_evaluate(&d, &p_fine, k_ref, &e_fine, &err) < 0)
+        goto out_fail;
+    printf("  %-28s SMA %7.4f  W_k %7.4f m/s^2 on %d frequencies (design grid: %d): %+.2f %%\n", "", e_fine.sma,
+           e_fine.sma_wk, p_fine.n_freq, p.n_freq, 100.0 * (e_fine.sma / e_ref.sma - 1.0));
+
+    /* the report, on seeds the design never saw */
+    double tau12 = round(1.2 * o->tau_ms / period_ms) * period_ms;
+    if (direct_bench_run(s, synth_report_seeds, o->jobs, NULL, 0.0, &dvas_r, &err) < 0 ||
+        direct_bench_run(s, synth_report_seeds, o->jobs, k_ref, o->tau_ms, &ref_r, &err) < 0 ||
+        direct_bench_run(s, synth_report_seeds, o->jobs, k_ref, tau12, &ref_r12, &err) < 0)
+        goto out_fail;
+    printf("simulation, road seeds 5-8 (report), mean over the seeds:\n");
+    print_direct_sim("case 2 (passive DVAS)", &dvas_r, &dvas_r, s);
+    char label[64];
+    snprintf(label, sizeof label, "design at tau = %g ms", o->tau_ms);
+    print_direct_sim(label, &ref_r, &dvas_r, s);
+    snprintf(label, sizeof label, "design at tau = %g ms (+20 %%)", tau12);
+    print_direct_sim(label, &ref_r12, &dvas_r, s);
+    printf("  K =");
+    for (int j = 0; j < SYNTH_N; j++)
+        printf(" %.6g", k_ref[j]);
+    printf("\n  wall time %.2f s on %d threads\n", ives_clock_s() - t0, o->jobs);
+    if (outdir) {
+        char name[CONTROLLER_NAME_MAX], path[CFG_PATH_MAX + 64], source[CFG_PATH_MAX + 1024];
+        snprintf(name, sizeof name, "direct%s-tau%g", o->objective == SYNTH_OBJ_SMA_WK ? "-wk" : "", o->tau_ms);
+        snprintf(path, sizeof path, "%s/%s.json", outdir, name);
+        double obj_d = o->objective == SYNTH_OBJ_SMA_WK ? ref_d.sma_wk : ref_d.sma;
+        double obj_r = o->objective == SYNTH_OBJ_SMA_WK ? ref_r.sma_wk : ref_r.sma;
+        double dv_d = o->objective == SYNTH_OBJ_SMA_WK ? dvas_d.sma_wk : dvas_d.sma;
+        double dv_r = o->objective == SYNTH_OBJ_SMA_WK ? dvas_r.sma_wk : dvas_r.sma;
+        char margin[48];
+        if (isinf(e_ref.margin_s))
+            snprintf(margin, sizeof margin, "infinite");
+        else
+            snprintf(margin, sizeof margin, "%.2f ms", e_ref.margin_s * 1e3);
+        snprintf(source, sizeof source,
+                 "ives-synth %s --method direct --tau-ms %g --objective %s: exact-delay design, linear COBYLA "
+                 "from %s, refined with %d simulated evaluations on road seeds 1-4%s; objective %s at tau = %g ms: "
+                 "%.4f m/s^2 on seeds 1-4 (case 2: %.4f), %.4f on seeds 5-8 (case 2: %.4f); plant delay "
+                 "margin %s",
+                 scenario_path ? scenario_path : "(defaults)", o->tau_ms, obj_name, start_names, evals_ref,
+                 feasible ? "" : " (no feasible point: constraints not met)", obj_name, o->tau_ms, obj_d, dv_d,
+                 obj_r, dv_r, margin);
+        struct synth_gains g;
+        memset(&g, 0, sizeof g);
+        memcpy(g.k, k_ref, sizeof g.k);
+        g.gamma = g.eta = g.rho = NAN;
+        g.tau_max_s = o->tau_ms * 1e-3;
+        if (synth_write_gains(path, name, source, &g, hash, &err) < 0)
+            goto out_fail;
+        printf("wrote %s\n", path);
+    }
+    rc = feasible ? 0 : 3;
+    synth_direct_bench_free(&bench);
+    return rc;
+out_fail:
+    fprintf(stderr, "ives-synth: %s\n", err.msg);
+    synth_direct_bench_free(&bench);
+    return 1;
+}
+
 struct synth_opts {
-    const char *check, *json, *outdir;
+    const char *check, *json, *outdir, *method, *tau_ms, *objective;
+    const char *starts[SYNTH_MAX_STARTS];
+    int n_starts;
+    long evals, jobs;
 };
 
 static int synth_parse_opt(void *user, int argc, char **argv, int *i, struct ives_err *err)
 {
     struct synth_opts *o = user;
     const char *a = argv[*i];
-    const char **dst = strcmp(a, "--check") == 0 ? &o->check
-                     : strcmp(a, "--json") == 0  ? &o->json
-                     : strcmp(a, "--out") == 0   ? &o->outdir
-                                                 : NULL;
+    if (strcmp(a, "--evals") == 0)
+        return ives_args_int(argc, argv, i, 0, 10000, &o->evals, err) < 0 ? -1 : 1;
+    if (strcmp(a, "--jobs") == 0)
+        return ives_args_int(argc, argv, i, 1, SIM_MAX_JOBS, &o->jobs, err) < 0 ? -1 : 1;
+    if (strcmp(a, "--start") == 0) {
+        if (o->n_starts >= SYNTH_MAX_STARTS)
+            return ives_err_set(err, "--start: at most %d start files", SYNTH_MAX_STARTS);
+        return ives_args_value(argc, argv, i, &o->starts[o->n_starts++], err) < 0 ? -1 : 1;
+    }
+    const char **dst = strcmp(a, "--check") == 0     ? &o->check
+                     : strcmp(a, "--json") == 0      ? &o->json
+                     : strcmp(a, "--out") == 0       ? &o->outdir
+                     : strcmp(a, "--method") == 0    ? &o->method
+                     : strcmp(a, "--tau-ms") == 0    ? &o->tau_ms
+                     : strcmp(a, "--objective") == 0 ? &o->objective
+                                                     : NULL;
     if (!dst)
         return 0;
     return ives_args_value(argc, argv, i, dst, err) < 0 ? -1 : 1;
@@ -404,14 +678,29 @@ static int synth_parse_opt(void *user, int argc, char **argv, int *i, struct ive
 
 int main(int argc, char **argv)
 {
-    struct synth_opts o = {0};
+    struct synth_opts o = {.evals = -1, .jobs = -1};
     struct ives_args args;
     int rc = ives_args_main(&args, argc, argv, "ives-synth", false, synth_parse_opt, &o, synth_usage);
     if (rc >= 0)
         return rc;
-    const char *bad = !o.check && !args.scenario ? "a synthesis needs SCENARIO.ini"
+    bool direct = o.method && strcmp(o.method, "direct") == 0;
+    double tau_ms = NAN;
+    char *end = NULL;
+    if (o.tau_ms)
+        tau_ms = strtod(o.tau_ms, &end);
+    bool direct_only = o.tau_ms || o.objective || o.n_starts || o.evals >= 0 || o.jobs >= 0;
+    const char *bad = o.method && !direct && strcmp(o.method, "lmi") != 0
+                          ? "--method is lmi (the paper's LMIs, the default) or direct"
+                    : !o.check && !args.scenario ? "a synthesis needs SCENARIO.ini"
                     : o.json && !o.check         ? "--json goes with --check"
                     : o.outdir && o.check        ? "--out goes with a synthesis, not with --check"
+                    : o.method && o.check        ? "--method goes with a synthesis, not with --check"
+                    : direct_only && !direct     ? "--tau-ms, --objective, --start, --evals and --jobs go with --method direct"
+                    : direct && !o.tau_ms        ? "--method direct needs --tau-ms T, the delay designed for"
+                    : direct && (end == o.tau_ms || *end || !(tau_ms >= 0.0 && tau_ms <= 1000.0))
+                          ? "--tau-ms: expected a delay in ms, 0 to 1000"
+                    : o.objective && strcmp(o.objective, "sma") != 0 && strcmp(o.objective, "sma_wk") != 0
+                          ? "--objective is sma (RMS body acceleration) or sma_wk (its ISO 2631-1 W_k RMS)"
                                                  : NULL;
     if (bad) {
         fprintf(stderr, "ives-synth: %s\n", bad);
@@ -426,7 +715,16 @@ int main(int argc, char **argv)
         fprintf(stderr, "ives-synth: %s\n", err.msg);
         return 1;
     }
-    rc = o.check ? synth_check(&s, o.check, o.json) : synth_run(&s, o.outdir, scenario);
+    if (direct) {
+        struct synth_direct_opts d = {.tau_ms = tau_ms, .starts = o.starts, .n_starts = o.n_starts,
+                                      .objective = o.objective && strcmp(o.objective, "sma_wk") == 0
+                                                       ? SYNTH_OBJ_SMA_WK : SYNTH_OBJ_SMA,
+                                      .evals = o.evals >= 0 ? (int)o.evals : SYNTH_DIRECT_EVALS,
+                                      .jobs = o.jobs > 0 ? (int)o.jobs : synth_default_jobs()};
+        rc = synth_direct_run(&s, &d, o.outdir, scenario);
+    } else {
+        rc = o.check ? synth_check(&s, o.check, o.json) : synth_run(&s, o.outdir, scenario);
+    }
     ives_scenario_free(&s);
     return rc;
 }

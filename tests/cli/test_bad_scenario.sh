@@ -85,6 +85,49 @@ printf '{"name": "x", "K": [1, 2, 3]}\n' >"$tmp/short.json"
 expect_error short_gains "'K'" "$paper" --set "case4.gains=$tmp/short.json" --set run.duration_s=0.1 \
     --set run.rms_start_s=0 --set run.rms_end_s=0.1
 
+# a line longer than the INI reader's buffer is refused, not split in two
+long=$(printf 'name = %0300d' 0)
+scenario "$tmp/long.ini" "[run]" "$long"
+expect_error long_line "$tmp/long.ini:2: line longer than" "$tmp/long.ini"
+# an indented line continues a list, and nothing else
+scenario "$tmp/cont.ini" "[run]" "duration_s = 1.0" "    2.0"
+expect_error continued_scalar "$tmp/cont.ini:3: key 'run.duration_s': an indented line continues the previous value, and only a list" "$tmp/cont.ini"
+scenario "$tmp/contlist.ini" "[tables]" "table3_tau_ms = 0, 15," "    30, 45.5"
+expect_error continued_list "$tmp/contlist.ini:2: key 'tables.table3_tau_ms': 45.5 ms is not a whole multiple" "$tmp/contlist.ini"
+scenario "$tmp/comma.ini" "[tables]" "table3_tau_ms = 0, 15," "[run]" "duration_s = 1.0"
+expect_error list_open "$tmp/comma.ini:2: key 'tables.table3_tau_ms': the list ends with a comma" "$tmp/comma.ini"
+
+# the delay schedule: its items, and its keys together
+sched="--set run.duration_s=0.1 --set run.rms_start_s=0 --set run.rms_end_s=0.1"
+# shellcheck disable=SC2086
+expect_error schedule_fixed "key 'controller.gains_schedule': is used only with controller.schedule = measured" \
+    "$paper" $sched --set "controller.gains_schedule=0:a.json, 15:b.json"
+# shellcheck disable=SC2086
+expect_error schedule_one "controller.schedule = measured needs at least two designs" \
+    "$paper" $sched --set controller.schedule=measured --set "controller.gains_schedule=0:a.json"
+# shellcheck disable=SC2086
+expect_error schedule_order "item '10:b.json': 10 is not above the previous item's 15 (the list is ascending)" \
+    "$paper" $sched --set controller.schedule=measured --set "controller.gains_schedule=15:a.json, 10:b.json"
+# shellcheck disable=SC2086
+expect_error schedule_item "item 'a.json' is not NUMBER:PATH" \
+    "$paper" $sched --set controller.schedule=measured --set "controller.gains_schedule=a.json, 10:b.json"
+# shellcheck disable=SC2086
+expect_error schedule_nan "item 'nan:a.json': 'nan' is not a finite number" \
+    "$paper" $sched --set controller.schedule=measured --set "controller.gains_schedule=nan:a.json, 10:b.json"
+# shellcheck disable=SC2086
+expect_error schedule_unused "key 'controller.schedule': no ass_dvas case that runs is without its own gains file" \
+    "$paper" $sched --set controller.schedule=measured --set "controller.gains_schedule=0:a.json, 10:b.json"
+# shellcheck disable=SC2086
+expect_error schedule_missing_file "controller.gains_schedule: $tmp/none.json" \
+    "$paper" $sched --set controller.schedule=measured --set "controller.gains_schedule=0:$tmp/none.json, 10:b.json" \
+    --set case4.gains=
+# shellcheck disable=SC2086
+expect_error case_without_gains "key 'case4.gains': an ass_dvas case needs a gains file (or controller.schedule = measured" \
+    "$paper" $sched --set case4.gains=
+# shellcheck disable=SC2086
+expect_error step_without_step "key 'latency.control_step_at_s': a step time without a step" \
+    "$paper" $sched --set run.mode=realtime --set latency.control_step_at_s=1
+
 # an output that cannot be written is refused before any run
 rm -f "$tmp/stdout"
 "$sim" "$paper" --json "$tmp/no/such/dir/r.json" >"$tmp/stdout" 2>"$tmp/stderr"

@@ -450,6 +450,131 @@ static void test_gains_optional_keys(void)
     unlink(path);
 }
 
+/* A schedule of three designs, K_i = (i + 1) * [1 .. 9], at 0, 10 and 30 ms. */
+static struct controller_gains schedule_gains(void)
+{
+    struct controller_gains g = simple_gains();
+    g.n_schedule = 3;
+    const double taus[3] = {0.0, 10.0, 30.0};
+    for (int j = 0; j < 3; j++) {
+        g.schedule_tau_ms[j] = taus[j];
+        for (int i = 0; i < IVES_NSTATE22; i++)
+            g.schedule_k[j][i] = (j + 1) * (i + 1);
+    }
+    return g;
+}
+
+static void test_schedule_interpolates(void)
+{
+    struct controller_gains g = schedule_gains();
+    double k[IVES_NSTATE22];
+    /* at a design point, exactly that design */
+    controller_schedule_gain(&g, 10.0, k);
+    CHECK(k[3] == 2.0 * 4.0, "at 10 ms: K[3] = %g, design 2 has 8", k[3]);
+    /* halfway between two designs, the mean; a quarter of the way, a quarter */
+    controller_schedule_gain(&g, 20.0, k);
+    CHECK_NEAR(k[0], 2.5, 1e-12, "at 20 ms, K[0] between 2 and 3");
+    controller_schedule_gain(&g, 2.5, k);
+    CHECK_NEAR(k[8], 9.0 * 1.25, 1e-12, "at 2.5 ms, K[8] a quarter from 9 to 18");
+    /* outside the designs, the end designs */
+    controller_schedule_gain(&g, -5.0, k);
+    CHECK(k[1] == 2.0, "below the first design: %g", k[1]);
+    controller_schedule_gain(&g, 500.0, k);
+    CHECK(k[1] == 6.0, "beyond the last design: %g", k[1]);
+    /* continuity at the design points */
+    double a[IVES_NSTATE22], b[IVES_NSTATE22];
+    controller_schedule_gain(&g, 10.0 - 1e-9, a);
+    controller_schedule_gain(&g, 10.0 + 1e-9, b);
+    CHECK(fabs(a[8] - b[8]) < 1e-6, "continuous at 10 ms: %g vs %g", a[8], b[8]);
+
+    /* a model built at tau = 20 ms uses the gain for 20 ms, and says so */
+    struct controller_model *m = NULL;
+    struct ives_err err;
+    int rc = controller_model_create(&m, &g, 0.02, 0.001, 1e9, &err);
+    CHECK(rc == 0, "a scheduled model: %s", rc == 0 ? "" : err.msg);
+    if (rc == 0) {
+        CHECK(controller_model_scheduled(m), "the model is scheduled");
+        struct ives_plant_state st;
+        memset(&st, 0, sizeof st);
+        st.x22[0] = 1.0;
+        struct ives_control out;
+        rc = controller_feedback(m, &st, 1000000, &out, &err);
+        CHECK(rc == 0 && fabs(out.u_raw_n - 2.5) < 1e-12, "u = K(20 ms) x: %g", out.u_raw_n);
+        CHECK(out.tau_sched_ms == 20.0, "the output names the delay scheduled: %g", out.tau_sched_ms);
+        controller_model_schedule(m, 30.0);
+        rc = controller_feedback(m, &st, 1000000, &out, &err);
+        CHECK(rc == 0 && out.u_raw_n == 3.0, "rescheduled to 30 ms: %g", out.u_raw_n);
+        controller_model_free(m);
+    }
+    /* a fixed gain is not scheduled, and says -1 */
+    struct controller_gains f = simple_gains();
+    rc = controller_model_create(&m, &f, 0.0, 0.001, 1e9, &err);
+    if (rc == 0) {
+        struct ives_plant_state st;
+        memset(&st, 0, sizeof st);
+        struct ives_control out;
+        controller_model_schedule(m, 30.0);
+        CHECK(!controller_model_scheduled(m), "a fixed gain is not scheduled");
+        CHECK(controller_feedback(m, &st, 1000000, &out, &err) == 0 && out.tau_sched_ms == -1.0,
+              "a fixed gain's output: tau_sched %g", out.tau_sched_ms);
+        controller_model_free(m);
+    }
+    /* a schedule that is not ascending is refused */
+    g.schedule_tau_ms[2] = 5.0;
+    rc = controller_model_create(&m, &g, 0.0, 0.001, 1e9, &err);
+    CHECK(rc < 0 && strstr(err.msg, "ascending"), "a descending schedule is refused: %s", rc < 0 ? err.msg : "");
+}
+
+static void test_estimate_hysteresis(void)
+{
+    struct controller_delay_estimate e;
+    const double dt = 0.001;
+    controller_estimate_init(&e, dt, 40.0);
+    /* before enough samples, the start value (the conservative design) */
+    double tau = 0.0;
+    for (int i = 0; i < CONTROLLER_ESTIMATE_MIN - 1; i++)
+        tau = controller_estimate_push(&e, 1.2, dt);
+    CHECK(tau == 40.0, "before %d samples it holds the start: %g", CONTROLLER_ESTIMATE_MIN, tau);
+    /* then it locks on at once: 1.2 ms of loop delay is 0.2 ms beyond one period */
+    tau = controller_estimate_push(&e, 1.2, dt);
+    CHECK_NEAR(tau, 0.2, 1e-9, "locked on");
+    /* it is the 95th percentile: 4 % of the samples at 20 ms do not move it */
+    for (int i = 0; i < CONTROLLER_ESTIMATE_WINDOW; i++)
+        tau = controller_estimate_push(&e, i % 25 == 0 ? 20.0 : 1.2, dt);
+    CHECK_NEAR(tau, 0.2, 1e-9, "4 %% outliers leave the p95");
+    /* a step to 31 ms: once 5 % of the window has it, it rises at once */
+    int steps = 0;
+    while (tau < 29.0 && steps < 1000) {
+        tau = controller_estimate_push(&e, 31.0, dt);
+        steps++;
+    }
+    CHECK(steps <= (int)(0.05 * CONTROLLER_ESTIMATE_WINDOW) + 2, "rose to 30 ms within %d periods", steps);
+    CHECK_NEAR(tau, 30.0, 1e-9, "and to the new delay minus one period");
+    /* an estimate 1.5 ms lower, within the hysteresis, does not move it */
+    for (int i = 0; i < 3 * CONTROLLER_ESTIMATE_WINDOW; i++)
+        tau = controller_estimate_push(&e, 29.5, dt);
+    CHECK_NEAR(tau, 30.0, 1e-9, "within the hysteresis it stays");
+    /* back to 1.2 ms: it falls no faster than its rate */
+    double before = tau;
+    int n = 2 * CONTROLLER_ESTIMATE_WINDOW;
+    for (int i = 0; i < n; i++) {
+        double prev = tau;
+        tau = controller_estimate_push(&e, 1.2, dt);
+        CHECK(prev - tau <= CONTROLLER_ESTIMATE_FALL_MS_PER_S * dt + 1e-12, "fell %g ms in one period", prev - tau);
+    }
+    CHECK(tau < before && tau >= before - CONTROLLER_ESTIMATE_FALL_MS_PER_S * n * dt - 1e-9,
+          "falls slowly: %g ms after %d periods", tau, n);
+    /* and settles within the hysteresis band above the estimate */
+    for (int i = 0; i < 5000; i++)
+        tau = controller_estimate_push(&e, 1.2, dt);
+    CHECK(tau >= 0.2 - 1e-9 && tau <= 0.2 + CONTROLLER_ESTIMATE_HYST_MS + 1e-9, "settled at %g ms", tau);
+    /* a non-finite or negative sample is not taken */
+    double p = controller_estimate_p95(&e);
+    controller_estimate_push(&e, NAN, dt);
+    controller_estimate_push(&e, -3.0, dt);
+    CHECK(controller_estimate_p95(&e) == p, "bad samples are not taken");
+}
+
 int main(void)
 {
     test_delay_line_shift();
@@ -460,6 +585,8 @@ int main(void)
     test_controller_step_rejects_bad_input();
     test_controller_create_checks();
     test_presets_are_the_paper_numbers();
+    test_schedule_interpolates();
+    test_estimate_hysteresis();
 
     if (!ives_test_mkdtemp(tmp_dir, sizeof tmp_dir, "ives-test-controller")) {
         CHECK(0, "mkdtemp failed");

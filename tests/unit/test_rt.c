@@ -117,13 +117,17 @@ static void test_latency(void)
     struct ives_rng r;
     ives_rng_seed(&r, 7);
     struct ives_link_latency fixed = {.delay_ms = 15.0, .jitter = IVES_JITTER_NONE};
-    CHECK(ives_latency_draw(&fixed, 0.0, &r) == 15000000, "a fixed 15 ms is 15 000 000 ns");
-    CHECK(ives_latency_draw(&fixed, 5.0, &r) == 20000000, "plus the run's extra delay");
+    CHECK(ives_latency_draw(&fixed, 0.0, 1, &r) == 15000000, "a fixed 15 ms is 15 000 000 ns");
+    CHECK(ives_latency_draw(&fixed, 5.0, 1, &r) == 20000000, "plus the run's extra delay");
+    struct ives_link_latency step = {.delay_ms = 1.0, .step_ms = 30.0, .step_at_ns = 1500000000};
+    CHECK(ives_latency_draw(&step, 0.0, 1499999999, &r) == 1000000, "before the step: 1 ms");
+    CHECK(ives_latency_draw(&step, 0.0, 1500000000, &r) == 31000000, "from the step on: 31 ms");
+    CHECK(ives_latency_active(&(struct ives_link_latency){.step_ms = 30.0}, 0.0), "a step alone injects");
     struct ives_link_latency uni = {.delay_ms = 2.0, .jitter = IVES_JITTER_UNIFORM, .jitter_ms = 1.0};
     double lo = 1e30, hi = 0, sum = 0;
     const int n = 20000;
     for (int i = 0; i < n; i++) {
-        double d = ives_latency_draw(&uni, 0.0, &r) * 1e-6;
+        double d = ives_latency_draw(&uni, 0.0, 1, &r) * 1e-6;
         lo = fmin(lo, d);
         hi = fmax(hi, d);
         sum += d;
@@ -133,17 +137,17 @@ static void test_latency(void)
     struct ives_link_latency ex = {.jitter = IVES_JITTER_EXP, .jitter_ms = 4.0};
     sum = 0;
     for (int i = 0; i < n; i++)
-        sum += ives_latency_draw(&ex, 0.0, &r) * 1e-6;
+        sum += ives_latency_draw(&ex, 0.0, 1, &r) * 1e-6;
     CHECK_NEAR(sum / n, 4.0, 5 * 4.0 / sqrt((double)n), "exp:4 has a mean of 4 ms");
     struct ives_link_latency nrm = {.delay_ms = 0.5, .jitter = IVES_JITTER_NORMAL, .jitter_ms = 2.0};
     int neg = 0;
     for (int i = 0; i < n; i++)
-        neg += ives_latency_draw(&nrm, 0.0, &r) < 0;
+        neg += ives_latency_draw(&nrm, 0.0, 1, &r) < 0;
     CHECK(neg == 0, "a normal jitter never gives a negative delay (clipped at 0)");
     struct ives_link_latency loss = {.loss_pct = 25.0};
     int dropped = 0;
     for (int i = 0; i < n; i++)
-        dropped += ives_latency_draw(&loss, 0.0, &r) < 0;
+        dropped += ives_latency_draw(&loss, 0.0, 1, &r) < 0;
     CHECK_NEAR(dropped / (double)n, 0.25, 5 * sqrt(0.25 * 0.75 / n), "25 %% loss drops a quarter");
     CHECK(!ives_latency_active(&(struct ives_link_latency){0}, 0.0) && ives_latency_active(&fixed, 0.0) &&
               ives_latency_active(&(struct ives_link_latency){0}, 1.0), "what injects");
@@ -154,7 +158,7 @@ static void test_latency(void)
     ives_rng_seed(&r2, ives_latency_seed(s, 4, 4, 0));
     int same = 1;
     for (int i = 0; i < 100; i++)
-        same &= ives_latency_draw(&uni, 0.0, &r1) == ives_latency_draw(&uni, 0.0, &r2);
+        same &= ives_latency_draw(&uni, 0.0, 1, &r1) == ives_latency_draw(&uni, 0.0, 1, &r2);
     CHECK(same, "reproducible from the scenario's seed");
     CHECK(ives_latency_seed(s, 4, 4, 0) != ives_latency_seed(s, 4, 4, 1) &&
               ives_latency_seed(s, 4, 4, 0) != ives_latency_seed(s, 0, 4, 0), "distinct streams per run and link");

@@ -1,0 +1,57 @@
+# The delay-scheduled controller (deploy/scenarios/scheduled.ini, case 5).
+# In lockstep the scenario's tau drives it: at a design's delay it is that
+# design, bit for bit, and between two designs it is neither. In real time
+# it follows the delay it measures: with the control link's delay stepping
+# from 0 to 30 ms mid-run, its scheduled delay goes from near 0 to about
+# 30 ms, the loop stays bounded (RMS SMA below the passive DVAS's, peak
+# suspension travel within z1_max) and the actuator saturates in less than
+# 5 % of the run.
+. "$IVES_SOURCE_DIR/tests/cli/lib.sh"
+sched="$IVES_SOURCE_DIR/deploy/scenarios/scheduled.ini"
+direct="$IVES_SOURCE_DIR/deploy/scenarios/direct.ini"
+one_s="--set run.duration_s=1.0 --set run.rms_start_s=0.3 --set run.rms_end_s=1.0 --set tables.table2_cases=2"
+
+# shellcheck disable=SC2086
+"$sim" "$sched" $one_s --set tables.table3_cases=5 --set tables.table3_tau_ms=15,20,30 --json "$tmp/s.json" \
+    >/dev/null 2>"$tmp/s.err"
+check "the scheduled controller runs in lockstep" $?
+# shellcheck disable=SC2086
+"$sim" "$direct" $one_s --set tables.table3_cases=4,5 --set tables.table3_tau_ms=15,20,30 --json "$tmp/d.json" \
+    >/dev/null 2>"$tmp/d.err"
+check "the direct designs run in lockstep" $?
+sma() { jq_num "$1" ".runs[] | select(.case == $2 and .tau_ms == $3) | .rms.sma"; }
+[ "$(sma "$tmp/s.json" 5 15)" = "$(sma "$tmp/d.json" 4 15)" ] && [ -n "$(sma "$tmp/s.json" 5 15)" ]
+check "at 15 ms it is direct-tau15, bit for bit ($(sma "$tmp/s.json" 5 15))" $?
+[ "$(sma "$tmp/s.json" 5 30)" = "$(sma "$tmp/d.json" 5 30)" ]
+check "at 30 ms it is direct-tau30, bit for bit ($(sma "$tmp/s.json" 5 30))" $?
+s20=$(sma "$tmp/s.json" 5 20)
+[ "$s20" != "$(sma "$tmp/d.json" 4 20)" ] && [ "$s20" != "$(sma "$tmp/d.json" 5 20)" ]
+check "at 20 ms it is neither design ($s20 against $(sma "$tmp/d.json" 4 20) and $(sma "$tmp/d.json" 5 20))" $?
+
+# real time: 0 ms, then 30 ms on the control link from 0.8 s of a 2 s run
+"$lab" run "$sched" --set run.mode=realtime --set run.duration_s=2.0 --set run.rms_start_s=0.5 \
+    --set run.rms_end_s=2.0 --set tables.table2_cases=2,5 --set tables.table3_cases= \
+    --set latency.control_step_ms=30 --set latency.control_step_at_s=0.8 --run-id rt-sched-$$ \
+    --json "$tmp/rt.json" >"$tmp/rt.txt" 2>"$tmp/rt.err"
+check "a real-time run with a 0 to 30 ms step on the control link exits 0" $?
+j="$tmp/rt.json"
+run5=".runs[] | select(.case == 5)"
+p50=$(jq_num "$j" "$run5 | .realtime.tau_sched_ms.p50")
+min=$(jq_num "$j" "$run5 | .realtime.tau_sched_ms.min")
+tau=$(jq_num "$j" "$run5 | .realtime.tau_ms.p50")
+echo "     scheduled delay: min $min ms, p50 $p50 ms; tau_real p50 $tau ms"
+within "$min" 0 5; check "before the step it schedules for the small delay it measures (min $min ms)" $?
+within "$p50" 25 36; check "after the step, 60 % of the run, it schedules for about 30 ms (p50 $p50 ms)" $?
+sma5=$(jq_num "$j" "$run5 | .rms.sma")
+sma2=$(jq_num "$j" '.runs[] | select(.case == 2) | .rms.sma')
+awk -v a="$sma5" -v b="$sma2" 'BEGIN { exit !(a > 0 && a < b) }'
+check "the loop stays bounded: RMS SMA $sma5 m/s^2, below the passive DVAS's $sma2" $?
+rs=$(jq_num "$j" "$run5 | .peak.rs")
+awk -v r="$rs" 'BEGIN { exit !(r > 0 && r <= 0.08) }'; check "peak suspension travel $rs m within z1_max" $?
+sat=$(jq_num "$j" "$run5 | .saturated")
+if timing_representative; then
+    within "$sat" 0 0.05; check "the actuator saturates in $sat of the run, under 5 %" $?
+else
+    echo "     saturated share $sat (not judged in a sanitizer build)"
+fi
+finish
