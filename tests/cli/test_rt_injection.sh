@@ -14,8 +14,10 @@ within "$p50" 14 16; check "control latency p50 $p50 ms is 15 ms within 1 ms" $?
 within "$(jq_num "$j" '.runs[0].realtime.injected_control_ms')" 15 15; check "the report names the 15 ms injected" $?
 p99=$(jq_num "$j" '.runs[0].realtime.topics.ives_control.latency_ms.p99')
 if timing_representative; then
-    within "$(awk -v a="$p99" -v b="$p50" 'BEGIN { print a - b }')" 0 1
-    check "with no jitter, its p99 ($p99 ms) is within 1 ms of its p50" $?
+    # the machine's own scheduling adds a tail (docs/performance.md: a p99
+    # of 3 ms on SCHED_OTHER); a jitter of the injection would add more
+    within "$(awk -v a="$p99" -v b="$p50" 'BEGIN { print a - b }')" 0 5
+    check "with no jitter, its p99 ($p99 ms) is within 5 ms of its p50" $?
 fi
 dds=$(jq_num "$j" '.runs[0].realtime.topics.ives_control.dds_latency_ms.p50')
 within "$dds" 0 5; check "its DDS part ($dds ms) is reported apart" $?

@@ -3,18 +3,24 @@
 # within 5 %: the real-time schedule reproduces the exchange rule (each
 # input from the previous slot), and only the timing noise differs. In a
 # sanitizer build the lab overloads the machine and misses deadlines; the
-# uncontrolled cases 1 and 2 must still agree, while the controlled ones,
-# whose published gains lose their benefit within 2-3 ms of extra delay,
-# are printed and not judged.
+# uncontrolled cases 1 and 2 must still agree, while the controlled ones
+# are printed and not judged. Cases 3 and 4 run the direct designs for 40
+# and 15 ms, not the paper's K_c and K_t: their margins of 8.8 and 9.6 ms
+# make a real-time result hang on the scheduling's tail (K_c: 7.5 % between
+# repeats in docs/results.md's sweep; K_t: 28 % on a machine busy with a
+# build), which is luck, not the exchange rule.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
 sets="--set run.duration_s=2.0 --set run.rms_start_s=1.0 --set run.rms_end_s=2.0 --set tables.table3_cases= \
---set tables.fig9_case=0"
+--set tables.fig9_case=0 --set case3.gains=$IVES_SOURCE_DIR/deploy/gains/direct-tau40.json \
+--set case4.gains=$IVES_SOURCE_DIR/deploy/gains/direct-tau15.json"
 "$sim" "$paper" $sets --json "$tmp/ls.json" >/dev/null 2>&1
 check "the lockstep reference" $?
 "$lab" run "$paper" $sets --set run.mode=realtime --run-id rt-ls-$$ --json "$tmp/rt.json" \
     >"$tmp/rt.txt" 2>"$tmp/rt.err"
-check "the real-time run of cases 1-4 exits 0" $?
+rc=$?
+[ $rc -eq 0 ] || sed 's/^/     /' "$tmp/rt.err"
+check "the real-time run of cases 1-4 exits 0" $rc
 for c in 1 2 3 4; do
     a=$(jq_num "$tmp/ls.json" ".runs[] | select(.case == $c) | .rms.sma")
     b=$(jq_num "$tmp/rt.json" ".runs[] | select(.case == $c) | .rms.sma")
