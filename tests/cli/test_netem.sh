@@ -17,7 +17,12 @@ else
     check "the namespace set-up runs the lab across two namespaces" $st
     [ "$(grep -c -E '^(kernel|user space) ' "$tmp/ns.txt")" = 2 ]; check "both rows printed" $?
     k=$(awk '$1 == "kernel" { print $3 }' "$tmp/ns.txt")
-    within "$k" 0.001 5; check "the control link across the veth measures $k ms at p99 with no delay" $?
+    if timing_representative; then
+        # generous: the machine's own scheduling gives a p99 of a few ms (docs/performance.md)
+        within "$k" 0.001 10; check "the control link across the veth measures $k ms at p99 with no delay" $?
+    else
+        within "$k" 0.001 1000; check "the control link across the veth is measured ($k ms at p99; not judged in a sanitizer build)" $?
+    fi
     ran=1
 fi
 
