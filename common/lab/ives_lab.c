@@ -369,10 +369,8 @@ static void lab_free_memory(struct ives_lab *l)
         struct lab_input *in = &l->in[t];
         for (size_t i = 0; i < in->q_len; i++)
             free(in->q[i].mem);
-        for (size_t i = 0; i < in->pool_len; i++)
-            free(in->pool[i]);
+        lab_pool_free(&in->pool);
         free(in->q);
-        free(in->pool);
         free(l->out[t].idl);
         free(l->out[t].scratch);
     }
@@ -576,22 +574,30 @@ static int key_cmp(uint32_t ra, int64_t ta, uint32_t rb, int64_t tb)
     return ta < tb ? -1 : ta > tb ? 1 : 0;
 }
 
-static void *lab_pool_get(struct lab_input *in, size_t size)
+void *lab_pool_get(struct lab_pool *p, size_t size)
 {
-    if (in->pool_len > 0)
-        return in->pool[--in->pool_len];
-    return malloc(size);
+    return p->len > 0 ? p->free[--p->len] : malloc(size);
 }
 
-static void lab_pool_put(struct lab_input *in, void *mem)
+void lab_pool_put(struct lab_pool *p, void *mem)
 {
-    void **p = ives_array_reserve(in->pool, &in->pool_cap, in->pool_len + 1, sizeof *p, 8);
-    if (!p) {
+    if (!mem)
+        return;
+    void **f = ives_array_reserve(p->free, &p->cap, p->len + 1, sizeof *f, 16);
+    if (!f) {
         free(mem);
         return;
     }
-    in->pool = p;
-    in->pool[in->pool_len++] = mem;
+    p->free = f;
+    p->free[p->len++] = mem;
+}
+
+void lab_pool_free(struct lab_pool *p)
+{
+    for (size_t i = 0; i < p->len; i++)
+        free(p->free[i]);
+    free(p->free);
+    memset(p, 0, sizeof *p);
 }
 
 /* Takes one arrived sample into the queue. Returns 1 if one was taken, 0 if
@@ -600,69 +606,39 @@ static int lab_take_one(struct ives_lab *l, enum ives_topic t, struct ives_err *
 {
     const struct ives_topic_info *ti = &ives_topic_table[t];
     struct lab_input *in = &l->in[t];
-    void *ptrs[1] = {NULL};
-    dds_sample_info_t info;
-    dds_return_t n = dds_take(in->reader, ptrs, &info, 1, 1);
-    if (n < 0)
-        return ives_err_set(err, "taking %s: %s", ti->name, dds_strretcode(n));
-    if (n == 0)
-        return 0;
-    int rc = 1;
-    const char *idl = ptrs[0];
-    if (!info.valid_data)
-        goto out_return_loan;
-    uint32_t run_index;
-    int64_t t_ns;
-    uint64_t seq, hash;
-    struct ives_lab_meta meta;
-    lab_read_header(t, idl, &run_index, &t_ns, &seq, &hash, &meta);
-    meta.arrival_ns = meta.release_ns = ives_mono_ns();
-    if (strncmp(idl + ti->off_run_id, l->o.run_id, IVES_RUN_ID_MAX) != 0)
-        goto out_return_loan; /* another run sharing the partition name: not ours */
-    if (hash != l->hash) {
-        rc = ives_err_set(err, "%s sample of run %u at t = %.6f s comes from a %s with another "
-                          "scenario (hash %016" PRIx64 ", ours %016" PRIx64 ")", ti->name,
-                          (unsigned)run_index, t_ns * 1e-9, lab_services[ti->publisher].name, hash, l->hash);
-        goto out_return_loan;
-    }
-    in->counts.received++;
-    if (in->seq_seen && seq <= in->last_seq) {
-        in->counts.late++;
-    } else {
-        if (in->seq_seen)
-            in->counts.lost += seq - in->last_seq - 1;
-        else
-            in->counts.lost += seq;
-        in->seq_seen = true;
-        in->last_seq = seq;
-    }
-    void *mem = lab_pool_get(in, ti->mem_size);
+    void *idl = NULL;
+    struct lab_header h;
+    int rc = lab_take(l, in->reader, t, &idl, &h, err);
+    if (rc <= 0)
+        return rc;
+    lab_count_seq(in, h.seq);
+    void *mem = lab_pool_get(&in->pool, ti->mem_size);
     if (!mem) {
         rc = ives_err_set(err, "out of memory");
         goto out_return_loan;
     }
     if (ti->to_mem(idl, mem, err) < 0) {
-        lab_pool_put(in, mem);
+        lab_pool_put(&in->pool, mem);
         rc = ives_err_prefix(err, "%s sample of run %u at t = %.6f s from the %s: ", ti->name,
-                             (unsigned)run_index, t_ns * 1e-9, lab_services[ti->publisher].name);
+                             (unsigned)h.run_index, h.t_ns * 1e-9, lab_services[ti->publisher].name);
         goto out_return_loan;
     }
-    if (ti->mem_t_ns(mem) != t_ns) {
-        lab_pool_put(in, mem);
+    if (ti->mem_t_ns(mem) != h.t_ns) {
+        lab_pool_put(&in->pool, mem);
         rc = ives_err_set(err, "%s: inconsistent time stamp", ti->name);
         goto out_return_loan;
     }
     struct lab_item *q = ives_array_reserve(in->q, &in->q_cap, in->q_len + 1, sizeof *q, 16);
     if (!q) {
-        lab_pool_put(in, mem);
+        lab_pool_put(&in->pool, mem);
         rc = ives_err_set(err, "out of memory");
         goto out_return_loan;
     }
     in->q = q;
-    in->q[in->q_len++] = (struct lab_item){.run_index = run_index, .t_ns = t_ns, .meta = meta, .mem = mem};
+    in->q[in->q_len++] = (struct lab_item){.run_index = h.run_index, .t_ns = h.t_ns, .meta = h.meta, .mem = mem};
 
 out_return_loan:
-    dds_return_loan(in->reader, ptrs, n);
+    dds_return_loan(in->reader, &idl, 1);
     return rc;
 }
 
@@ -696,7 +672,7 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
          * a sample after it (one was lost), or nothing yet. */
         size_t drop = 0;
         while (drop < in->q_len && key_cmp(in->q[drop].run_index, in->q[drop].t_ns, run_index, t_ns) < 0)
-            lab_pool_put(in, in->q[drop++].mem);
+            lab_pool_put(&in->pool, in->q[drop++].mem);
         if (drop) {
             memmove(in->q, in->q + drop, (size_t)(in->q_len - drop) * sizeof in->q[0]);
             in->q_len -= drop;
@@ -762,15 +738,15 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
     }
 }
 
-void lab_read_header(enum ives_topic t, const void *idl_in, uint32_t *run_index, int64_t *t_ns, uint64_t *seq,
-                     uint64_t *hash, struct ives_lab_meta *meta)
+static void lab_read_header(enum ives_topic t, const void *idl_in, struct lab_header *h, uint64_t *hash)
 {
     const struct ives_topic_info *ti = &ives_topic_table[t];
     const char *idl = idl_in;
-    memcpy(run_index, idl + ti->off_run_index, sizeof *run_index);
-    memcpy(t_ns, idl + ti->off_t_ns, sizeof *t_ns);
-    memcpy(seq, idl + ti->off_seq, sizeof *seq);
+    memcpy(&h->run_index, idl + ti->off_run_index, sizeof h->run_index);
+    memcpy(&h->t_ns, idl + ti->off_t_ns, sizeof h->t_ns);
+    memcpy(&h->seq, idl + ti->off_seq, sizeof h->seq);
     memcpy(hash, idl + ti->off_hash, sizeof *hash);
+    struct ives_lab_meta *meta = &h->meta;
     memset(meta, 0, sizeof *meta);
     memcpy(&meta->wall_ns, idl + ti->off_wall_ns, sizeof meta->wall_ns);
     meta->ref_wall_ns = meta->ref_t_ns = meta->tau_real_ns = meta->act_latency_ns = -1;
@@ -782,6 +758,67 @@ void lab_read_header(enum ives_topic t, const void *idl_in, uint32_t *run_index,
         memcpy(&meta->tau_real_ns, idl + ti->off_tau_real_ns, sizeof meta->tau_real_ns);
         memcpy(&meta->act_latency_ns, idl + ti->off_act_latency_ns, sizeof meta->act_latency_ns);
     }
+}
+
+int lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **loan, struct lab_header *h,
+             struct ives_err *err)
+{
+    for (;;) {
+        void *ptrs[1] = {NULL};
+        dds_sample_info_t info;
+        dds_return_t n = dds_take(reader, ptrs, &info, 1, 1);
+        if (n < 0)
+            return ives_err_set(err, "taking %s: %s", t < IVES_NTOPICS ? ives_topic_table[t].name : "ives_run_stats",
+                                dds_strretcode(n));
+        if (n == 0)
+            return 0;
+        int64_t now = ives_mono_ns();
+        const char *run_id = NULL;
+        uint64_t hash = 0;
+        if (info.valid_data && t < IVES_NTOPICS) {
+            run_id = (const char *)ptrs[0] + ives_topic_table[t].off_run_id;
+            lab_read_header(t, ptrs[0], h, &hash);
+        } else if (info.valid_data) {
+            const ives_RunStats *st = ptrs[0];
+            run_id = st->run_id;
+            memset(h, 0, sizeof *h);
+            h->run_index = st->run_index;
+            h->t_ns = st->t_ns;
+            h->seq = st->seq;
+            h->meta.wall_ns = st->wall_ns;
+            hash = st->scenario_hash;
+        }
+        /* another run sharing the partition name: not ours */
+        if (!run_id || strncmp(run_id, l->o.run_id, IVES_RUN_ID_MAX) != 0) {
+            dds_return_loan(reader, ptrs, n);
+            continue;
+        }
+        h->meta.arrival_ns = h->meta.release_ns = now;
+        if (hash != l->hash) {
+            const char *from = t < IVES_NTOPICS ? lab_service_name(ives_topic_table[t].publisher)
+                                                : ((const ives_RunStats *)ptrs[0])->service;
+            ives_err_set(err, "%s sample of run %u at t = %.6f s comes from a %.15s with another scenario "
+                         "(hash %016" PRIx64 ", ours %016" PRIx64 ")",
+                         t < IVES_NTOPICS ? ives_topic_table[t].name : "ives_run_stats", (unsigned)h->run_index,
+                         h->t_ns * 1e-9, from, hash, l->hash);
+            dds_return_loan(reader, ptrs, n);
+            return -1;
+        }
+        *loan = ptrs[0];
+        return 1;
+    }
+}
+
+void lab_count_seq(struct lab_input *in, uint64_t seq)
+{
+    in->counts.received++;
+    if (in->seq_seen && seq <= in->last_seq) {
+        in->counts.late++;
+        return;
+    }
+    in->counts.lost += in->seq_seen ? seq - in->last_seq - 1 : seq;
+    in->seq_seen = true;
+    in->last_seq = seq;
 }
 
 int ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, const void *sample,

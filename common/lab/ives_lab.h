@@ -174,7 +174,8 @@ int ives_lab_rt_run_begin(struct ives_lab *l, uint32_t run, double extra_control
 int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const void **sample,
                       struct ives_lab_meta *meta, struct ives_err *err);
 /* The newest sample of topic t in run handed over so far (valid until the
- * next call for t), or IVES_LAB_NONE. *stale (may be NULL) tells whether it
+ * next call for t; once the next run's samples arrive, the last one of run),
+ * or IVES_LAB_NONE when none of run has come. *stale (may be NULL) tells whether it
  * is older, at simulation time t_now_ns, than the staleness bound of its
  * link; a stale use is counted, and logged once per episode. */
 int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,

@@ -51,12 +51,22 @@ struct lab_item {
     void *mem;
 };
 
+/* Free in-memory samples of one topic, for reuse. */
+struct lab_pool {
+    void **free;
+    size_t len, cap;
+};
+/* A sample of size bytes: a free one, or a new one (NULL when out of memory). */
+void *lab_pool_get(struct lab_pool *p, size_t size);
+/* Gives mem back (freed at once when the pool cannot grow); NULL is ignored. */
+void lab_pool_put(struct lab_pool *p, void *mem);
+void lab_pool_free(struct lab_pool *p);
+
 struct lab_input {
     dds_entity_t reader, readcond, waitset;
     struct lab_item *q;    /* lockstep: samples not yet asked for, in arrival order */
     size_t q_len, q_cap;
-    void **pool;           /* free in-memory samples */
-    size_t pool_len, pool_cap;
+    struct lab_pool pool;
     bool seq_seen;
     uint64_t last_seq;
     struct ives_lab_counts counts;
@@ -109,9 +119,24 @@ int lab_status_put(struct ives_lab *l, ives_ServiceState state, int64_t start_ns
 int lab_poll_status(struct ives_lab *l, struct ives_err *err);
 /* Whether topic t's writer is still matched, and whether it is alive. */
 int lab_writer_state(struct ives_lab *l, enum ives_topic t, bool *matched, bool *alive, struct ives_err *err);
-/* Fills the lab's header fields of an arrived sample (run, stamp, seq, hash, wall stamps). */
-void lab_read_header(enum ives_topic t, const void *idl, uint32_t *run_index, int64_t *t_ns, uint64_t *seq,
-                     uint64_t *hash, struct ives_lab_meta *meta);
+/* The lab's header of an arrived sample. */
+struct lab_header {
+    uint32_t run_index;
+    int64_t t_ns;
+    uint64_t seq;
+    struct ives_lab_meta meta;   /* wall stamps; arrival_ns and release_ns: when it was taken */
+};
+/* Takes the next sample of this lab's run from reader (topic t's, or its
+ * run statistics' with t = IVES_NTOPICS): 1 with the loan in *loan, to be
+ * given back with dds_return_loan(reader, loan, 1), and its header; 0 when
+ * none is waiting. Invalid samples and samples of another run sharing the
+ * partition are given back and skipped; one of another scenario is an
+ * error naming its publisher. */
+int lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **loan, struct lab_header *h,
+             struct ives_err *err);
+/* Counts a sample's sequence number on its input: received, and late
+ * (not after the last seen) or the gap before it as lost. */
+void lab_count_seq(struct lab_input *in, uint64_t seq);
 
 /* Real-time reception, ives_rt.c: stops the receive thread (before the
  * participant goes), and frees what it held. */

@@ -53,6 +53,7 @@
 
 struct rt_held {
     int64_t release_ns;
+    int64_t inject_ns;               /* the delay injected on it */
     uint32_t run_index;
     int64_t t_ns;
     uint64_t seq;
@@ -65,13 +66,11 @@ struct rt_input {
     struct ives_link_latency lat;    /* injected on this link */
     double extra_ms;                 /* the run's tau, on the control link */
     int64_t period_bound_ns;         /* realtime.stale_periods of the producer's period */
-    int64_t bound_ns;                /* staleness bound: that plus the injected delay */
     struct ives_rng rng;
     /* the receive thread's own */
     struct rt_held *held;            /* sorted by release time */
     size_t n_held, cap_held;
-    void **pool;
-    size_t n_pool, cap_pool;
+    struct lab_pool pool;
     bool seq_seen;
     uint64_t last_seq;
     /* shared under lab_rt.lock */
@@ -86,6 +85,7 @@ struct rt_input {
     bool copy_valid;
     struct ives_lab_meta copy_meta;
     int64_t copy_t_ns;
+    int64_t copy_inject_ns;
 };
 
 struct lab_rt {
@@ -112,24 +112,6 @@ struct lab_rt {
 
 /* Receive thread -------------------------------------------------------- */
 
-static void *rt_pool_get(struct rt_input *in, size_t size)
-{
-    return in->n_pool > 0 ? in->pool[--in->n_pool] : malloc(size);
-}
-
-static void rt_pool_put(struct rt_input *in, void *mem)
-{
-    if (!mem)
-        return;
-    void **p = ives_array_reserve(in->pool, &in->cap_pool, in->n_pool + 1, sizeof *p, 16);
-    if (!p) {
-        free(mem);
-        return;
-    }
-    in->pool = p;
-    in->pool[in->n_pool++] = mem;
-}
-
 static void rt_fail(struct lab_rt *rt, const struct ives_err *err)
 {
     pthread_mutex_lock(&rt->lock);
@@ -152,11 +134,11 @@ static void rt_hand_over(struct lab_rt *rt, struct rt_input *in, struct rt_held 
     if (!newer) {
         if (h->run_index == rt->run)
             in->reordered++;
-        rt_pool_put(in, h->mem);
+        lab_pool_put(&in->pool, h->mem);
         return;
     }
     if (in->have)
-        rt_pool_put(in, in->newest.mem);
+        lab_pool_put(&in->pool, in->newest.mem);
     in->newest = *h;
     in->have = true;
     pthread_cond_broadcast(&rt->handed);
@@ -188,34 +170,20 @@ static int rt_take_topic(struct ives_lab *l, enum ives_topic t, struct ives_err 
     struct rt_input *in = &rt->in[t];
     const struct ives_topic_info *ti = &ives_topic_table[t];
     for (;;) {
-        void *ptrs[1] = {NULL};
-        dds_sample_info_t info;
-        dds_return_t n = dds_take(l->in[t].reader, ptrs, &info, 1, 1);
-        if (n < 0)
-            return ives_err_set(err, "taking %s: %s", ti->name, dds_strretcode(n));
-        if (n == 0)
-            return 0;
-        int64_t arrival = ives_mono_ns();
-        int rc = 0;
-        if (!info.valid_data || strncmp((const char *)ptrs[0] + ti->off_run_id, l->o.run_id, IVES_RUN_ID_MAX) != 0)
-            goto out_return_loan;
-        struct rt_held h;
-        uint64_t hash;
-        lab_read_header(t, ptrs[0], &h.run_index, &h.t_ns, &h.seq, &hash, &h.meta);
-        h.meta.arrival_ns = arrival;
-        if (hash != l->hash) {
-            rc = ives_err_set(err, "%s sample of run %u at t = %.6f s comes from a %s with another scenario "
-                              "(hash %016" PRIx64 ", ours %016" PRIx64 ")", ti->name, (unsigned)h.run_index,
-                              h.t_ns * 1e-9, lab_service_name(ti->publisher), hash, l->hash);
-            goto out_return_loan;
-        }
-        h.mem = rt_pool_get(in, ti->mem_size);
+        void *idl = NULL;
+        struct lab_header hd;
+        int rc = lab_take(l, l->in[t].reader, t, &idl, &hd, err);
+        if (rc <= 0)
+            return rc;
+        int64_t arrival = hd.meta.arrival_ns;
+        struct rt_held h = {.run_index = hd.run_index, .t_ns = hd.t_ns, .seq = hd.seq, .meta = hd.meta};
+        h.mem = lab_pool_get(&in->pool, ti->mem_size);
         if (!h.mem) {
             rc = ives_err_set(err, "out of memory");
             goto out_return_loan;
         }
-        if (ti->to_mem(ptrs[0], h.mem, err) < 0) {
-            rt_pool_put(in, h.mem);
+        if (ti->to_mem(idl, h.mem, err) < 0) {
+            lab_pool_put(&in->pool, h.mem);
             rc = ives_err_prefix(err, "%s sample of run %u at t = %.6f s from the %s: ", ti->name,
                                  (unsigned)h.run_index, h.t_ns * 1e-9, lab_service_name(ti->publisher));
             goto out_return_loan;
@@ -233,27 +201,28 @@ static int rt_take_topic(struct ives_lab *l, enum ives_topic t, struct ives_err 
             ives_hist_add(&in->arrival, arrival - h.meta.wall_ns);
         }
         if (h.run_index < rt->run) {
-            rt_pool_put(in, h.mem); /* a straggler of a run that is over */
+            lab_pool_put(&in->pool, h.mem); /* a straggler of a run that is over */
         } else if (h.t_ns == 0) {
             rt_hand_over(rt, in, &h, arrival); /* the start of a run: as in lockstep */
         } else {
             int64_t d = ives_latency_draw(&in->lat, in->extra_ms, h.t_ns, &in->rng);
             if (d < 0) {
                 in->injected_lost++;
-                rt_pool_put(in, h.mem);
+                lab_pool_put(&in->pool, h.mem);
             } else {
+                h.inject_ns = d;
                 h.release_ns = h.meta.wall_ns + d;
                 if (h.release_ns <= arrival) {
                     rt_hand_over(rt, in, &h, arrival);
                 } else if (rt_hold(in, &h) < 0) {
                     in->lost++;
-                    rt_pool_put(in, h.mem);
+                    lab_pool_put(&in->pool, h.mem);
                 }
             }
         }
         pthread_mutex_unlock(&rt->lock);
     out_return_loan:
-        dds_return_loan(l->in[t].reader, ptrs, n);
+        dds_return_loan(l->in[t].reader, &idl, 1);
         if (rc < 0)
             return -1;
     }
@@ -405,12 +374,10 @@ void lab_rt_free(struct ives_lab *l)
         struct rt_input *in = &rt->in[t];
         for (size_t i = 0; i < in->n_held; i++)
             free(in->held[i].mem);
-        for (size_t i = 0; i < in->n_pool; i++)
-            free(in->pool[i]);
+        lab_pool_free(&in->pool);
         if (in->have)
             free(in->newest.mem);
         free(in->held);
-        free(in->pool);
         free(in->copy);
         free(rt->mem[t]);
     }
@@ -438,11 +405,6 @@ int ives_lab_rt_run_begin(struct ives_lab *l, uint32_t run, double extra_control
         in->copy_valid = false;
         in->extra_ms = t == IVES_T_CONTROL ? extra_control_ms : 0.0;
         ives_rng_seed(&in->rng, ives_latency_seed(rt->s, t, (int)l->self, run));
-        double inject_ms = in->lat.delay_ms + in->extra_ms +
-                           (in->lat.jitter == IVES_JITTER_UNIFORM ? in->lat.jitter_ms
-                            : in->lat.jitter != IVES_JITTER_NONE  ? 3.0 * in->lat.jitter_ms
-                                                                  : 0.0);
-        in->bound_ns = in->period_bound_ns + (int64_t)llround(inject_ms * 1e6);
     }
     for (int t = 0; t < IVES_NTOPICS; t++)
         rt->published_at_begin[t] = l->out[t].seq;
@@ -522,22 +484,26 @@ int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int6
     bool begins = false, old = false;
     int64_t age = 0;
     pthread_mutex_lock(&rt->lock);
-    if (!in->have || in->newest.run_index != run) {
+    /* a reader late in its run (the plant catching up at a run's end) may
+     * already see the next run's first samples: it keeps the last sample of
+     * its own run, held as any other */
+    bool next_run = in->have && in->newest.run_index > run && in->copy_valid;
+    if (!next_run && (!in->have || in->newest.run_index != run)) {
         pthread_mutex_unlock(&rt->lock);
         return IVES_LAB_NONE;
     }
-    if (!in->copy_valid || in->copy_seq != in->newest.seq) {
+    if (!next_run && (!in->copy_valid || in->copy_seq != in->newest.seq)) {
         memcpy(in->copy, in->newest.mem, ti->mem_size);
         in->copy_seq = in->newest.seq;
         in->copy_valid = true;
         in->copy_meta = in->newest.meta;
         in->copy_t_ns = in->newest.t_ns;
+        in->copy_inject_ns = in->newest.inject_ns;
     }
     age = t_now_ns - in->copy_t_ns;
-    /* from a step in the injected delay on, the bound has the step too */
-    int64_t bound = in->bound_ns;
-    if (in->lat.step_ms > 0.0 && t_now_ns >= in->lat.step_at_ns)
-        bound += (int64_t)llround(in->lat.step_ms * 1e6);
+    /* the bound is the producer's periods beyond the delay injected on this
+     * very sample: a jitter draw or a step in the delay is not staleness */
+    int64_t bound = in->period_bound_ns + in->copy_inject_ns;
     old = age > bound;
     if (old) {
         in->stale++;
@@ -576,9 +542,11 @@ int ives_lab_rt_check(struct ives_lab *l, struct ives_err *err)
     if (lab_poll_status(l, err) < 0)
         return lab_signal_follows() ? IVES_LAB_STOPPED : -1;
     /* a producer that was killed sends no status: its writer's liveliness
-     * tells, after the lease and the same grace as in lockstep */
+     * tells, after the lease and the same grace as in lockstep. One that
+     * said DONE has finished every run and may be gone: a reader still
+     * behind it (the recorder on a loaded machine) has what it sent. */
     for (int t = 0; t < IVES_NTOPICS; t++) {
-        if (l->in[t].reader <= 0)
+        if (l->in[t].reader <= 0 || l->peer_state[ives_topic_table[t].publisher] == ives_SERVICE_DONE)
             continue;
         bool matched = false, alive = false;
         if (lab_writer_state(l, (enum ives_topic)t, &matched, &alive, err) < 0)
@@ -817,76 +785,45 @@ static int rt_pump_once(struct ives_lab *l, struct ives_lab_event *ev, struct iv
         if (l->in[t].reader <= 0)
             continue;
         const struct ives_topic_info *ti = &ives_topic_table[t];
-        void *ptrs[1] = {NULL};
-        dds_sample_info_t info;
-        dds_return_t n = dds_take(l->in[t].reader, ptrs, &info, 1, 1);
-        if (n < 0)
-            return ives_err_set(err, "taking %s: %s", ti->name, dds_strretcode(n));
-        if (n == 0)
+        void *idl = NULL;
+        struct lab_header h;
+        int rc = lab_take(l, l->in[t].reader, (enum ives_topic)t, &idl, &h, err);
+        if (rc < 0)
+            return -1;
+        if (rc == 0)
             continue;
-        int rc = 0;
-        int64_t arrival = ives_mono_ns();
-        if (!info.valid_data || strncmp((const char *)ptrs[0] + ti->off_run_id, l->o.run_id, IVES_RUN_ID_MAX) != 0)
-            goto out_return_loan;
-        uint64_t hash;
         memset(ev, 0, sizeof *ev);
         ev->kind = IVES_LAB_EV_SAMPLE;
         ev->topic = (enum ives_topic)t;
-        lab_read_header((enum ives_topic)t, ptrs[0], &ev->run_index, &ev->t_ns, &ev->seq, &hash, &ev->meta);
-        ev->meta.arrival_ns = ev->meta.release_ns = arrival;
-        if (hash != l->hash) {
-            rc = ives_err_set(err, "%s sample of run %u comes from a %s with another scenario (hash %016" PRIx64
-                              ", ours %016" PRIx64 ")", ti->name, (unsigned)ev->run_index,
-                              lab_service_name(ti->publisher), hash, l->hash);
-            goto out_return_loan;
-        }
-        if (ti->to_mem(ptrs[0], rt->mem[t], err) < 0) {
+        ev->run_index = h.run_index;
+        ev->t_ns = h.t_ns;
+        ev->seq = h.seq;
+        ev->meta = h.meta;
+        if (ti->to_mem(idl, rt->mem[t], err) < 0)
             rc = ives_err_prefix(err, "%s sample of run %u at t = %.6f s from the %s: ", ti->name,
                                  (unsigned)ev->run_index, ev->t_ns * 1e-9, lab_service_name(ti->publisher));
-            goto out_return_loan;
-        }
+        else
+            lab_count_seq(&l->in[t], ev->seq);
         ev->sample = rt->mem[t];
-        struct lab_input *in = &l->in[t];
-        in->counts.received++;
-        if (in->seq_seen && ev->seq <= in->last_seq) {
-            in->counts.late++;
-        } else {
-            in->counts.lost += in->seq_seen ? ev->seq - in->last_seq - 1 : ev->seq;
-            in->seq_seen = true;
-            in->last_seq = ev->seq;
-        }
-        rc = 1;
-    out_return_loan:
-        dds_return_loan(l->in[t].reader, ptrs, n);
-        if (rc != 0)
-            return rc;
+        dds_return_loan(l->in[t].reader, &idl, 1);
+        return rc;
     }
     if (l->stats_reader > 0) {
-        void *ptrs[1] = {NULL};
-        dds_sample_info_t info;
-        dds_return_t n = dds_take(l->stats_reader, ptrs, &info, 1, 1);
-        if (n < 0)
-            return ives_err_set(err, "taking ives_run_stats: %s", dds_strretcode(n));
-        if (n > 0) {
-            const ives_RunStats *st = ptrs[0];
-            int rc = 0;
-            if (info.valid_data && strcmp(st->run_id, l->o.run_id) == 0) {
-                if (st->scenario_hash != l->hash)
-                    rc = ives_err_set(err, "run statistics from a %.15s with another scenario", st->service);
-                else if (rt_decode_stats(rt, st, err) < 0)
-                    rc = -1;
-                else {
-                    memset(ev, 0, sizeof *ev);
-                    ev->kind = IVES_LAB_EV_STATS;
-                    ev->run_index = st->run_index;
-                    ev->stats = &rt->stats;
-                    rc = 1;
-                }
-            }
-            dds_return_loan(l->stats_reader, ptrs, n);
-            if (rc != 0)
-                return rc;
+        void *loan = NULL;
+        struct lab_header h;
+        int rc = lab_take(l, l->stats_reader, IVES_NTOPICS, &loan, &h, err);
+        if (rc <= 0)
+            return rc;
+        if (rt_decode_stats(rt, loan, err) < 0) {
+            rc = -1;
+        } else {
+            memset(ev, 0, sizeof *ev);
+            ev->kind = IVES_LAB_EV_STATS;
+            ev->run_index = h.run_index;
+            ev->stats = &rt->stats;
         }
+        dds_return_loan(l->stats_reader, &loan, 1);
+        return rc;
     }
     return 0;
 }

@@ -241,7 +241,11 @@ int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
         fprintf(stderr, "%s: stopped by a signal\n", prog);
         ives_lab_close(c->lab, IVES_LAB_END_STOPPED, NULL);
         rc = 0;
-    } else if (got < 0) {
+    } else if (got != 0) {
+        /* only 0 is a finished run: any other code that came up this far
+         * means the runs were left, and must not read as done */
+        if (got > 0)
+            ives_err_set(&err, "internal error: the runs ended with code %d, not done", got);
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         ives_lab_close(c->lab, IVES_LAB_END_FAILED, err.msg);
     } else {

@@ -305,10 +305,33 @@ void controller_estimate_init(struct controller_delay_estimate *e, double period
     e->tau_ms = start_ms;
 }
 
-static int estimate_cmp(const void *a, const void *b)
+/* The k-th smallest of v[0..n) (0-based), by quickselect: the estimate runs
+ * every controller period, so no full sort. v is reordered. */
+static double estimate_select(double *v, int n, int k)
 {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
+    int lo = 0, hi = n - 1;
+    while (lo < hi) {
+        double pivot = v[lo + (hi - lo) / 2];
+        int i = lo, j = hi;
+        while (i <= j) {
+            while (v[i] < pivot)
+                i++;
+            while (v[j] > pivot)
+                j--;
+            if (i <= j) {
+                double t = v[i];
+                v[i++] = v[j];
+                v[j--] = t;
+            }
+        }
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            break;
+    }
+    return v[k];
 }
 
 double controller_estimate_p95(const struct controller_delay_estimate *e)
@@ -317,10 +340,9 @@ double controller_estimate_p95(const struct controller_delay_estimate *e)
         return NAN;
     double v[CONTROLLER_ESTIMATE_WINDOW];
     memcpy(v, e->sample_ms, sizeof(double) * (size_t)e->n);
-    qsort(v, (size_t)e->n, sizeof v[0], estimate_cmp);
-    /* the nearest-rank 95th percentile: ceil(0.95 n)-th of n */
+    /* the nearest-rank 95th percentile: the ceil(0.95 n)-th of n */
     int r = (int)ceil(0.95 * e->n) - 1;
-    return v[r < 0 ? 0 : r];
+    return estimate_select(v, e->n, r < 0 ? 0 : r);
 }
 
 double controller_estimate_push(struct controller_delay_estimate *e, double loop_ms, double dt_s)

@@ -18,8 +18,7 @@
 struct controller_service {
     struct controller_gains gains[IVES_NCASES];
     struct controller_model *m;
-    bool estimate;                         /* real time, a scheduled gain: driven by the estimate */
-    struct controller_delay_estimate est;
+    struct controller_delay_estimate est;  /* real time, a scheduled gain: what drives it */
 };
 
 static struct controller_service controller_service;
@@ -41,8 +40,7 @@ static int controller_run_begin(struct ives_service_ctx *c, uint32_t run, struct
         return ives_err_prefix(err, "case %d: ", spec->case_no);
     /* in real time a schedule follows the measured loop delay; it starts
      * from its most conservative design until it has measured enough */
-    controller_service.estimate = c->realtime && controller_model_scheduled(controller_service.m);
-    if (controller_service.estimate) {
+    if (c->realtime && controller_model_scheduled(controller_service.m)) {
         controller_estimate_init(&controller_service.est, c->period_ns * 1e-9, g->schedule_tau_ms[g->n_schedule - 1]);
         controller_model_schedule(controller_service.m, controller_service.est.tau_ms);
     }
@@ -67,7 +65,7 @@ static int controller_boundary(struct ives_service_ctx *c, uint32_t run, int64_t
     int rc = ives_service_input(c, IVES_T_PLANT_STATE, run, t_ns, (const void **)&ps, &in, err);
     if (rc != 0)
         return rc == IVES_LAB_NONE ? 0 : rc;
-    if (controller_service.estimate) {
+    if (c->realtime && controller_model_scheduled(m)) {
         /* the loop delay of this period: the state's age now, plus the
          * actuation latency the plant reported with it (-1: none yet) */
         double loop_ms = in.act_latency_ns >= 0 ? (double)(ives_mono_ns() - in.wall_ns + in.act_latency_ns) * 1e-6 : NAN;

@@ -64,18 +64,24 @@ static int plant_publish(struct ives_service_ctx *c, uint32_t run, struct ives_e
     return rc;
 }
 
-/* The inputs visible at the plant's time; *u NULL in runs without control. */
-static int plant_inputs(struct ives_service_ctx *c, uint32_t run, const struct ives_srm_block **srm,
-                        const struct ives_tire_block **tire, const struct ives_control **u,
-                        struct ives_lab_meta *um, struct ives_err *err)
+/* What the plant takes in a step: u NULL in runs without control. */
+struct plant_inputs {
+    const struct ives_srm_block *srm;
+    const struct ives_tire_block *tire;
+    const struct ives_control *u;
+    struct ives_lab_meta um;     /* the command's stamps */
+};
+
+/* The inputs visible at the plant's time. */
+static int plant_inputs(struct ives_service_ctx *c, uint32_t run, struct plant_inputs *in, struct ives_err *err)
 {
     int64_t t = plant_output_time(plant_service.m);
-    *u = NULL;
-    int rc = ives_service_input(c, IVES_T_SRM_BLOCK, run, t, (const void **)srm, NULL, err);
+    in->u = NULL;
+    int rc = ives_service_input(c, IVES_T_SRM_BLOCK, run, t, (const void **)&in->srm, NULL, err);
     if (rc == 0)
-        rc = ives_service_input(c, IVES_T_TIRE_BLOCK, run, t, (const void **)tire, NULL, err);
+        rc = ives_service_input(c, IVES_T_TIRE_BLOCK, run, t, (const void **)&in->tire, NULL, err);
     if (rc == 0 && plant_service.controlled)
-        rc = ives_service_input(c, IVES_T_CONTROL, run, t, (const void **)u, um, err);
+        rc = ives_service_input(c, IVES_T_CONTROL, run, t, (const void **)&in->u, &in->um, err);
     return rc;
 }
 
@@ -88,11 +94,8 @@ static int plant_prologue(struct ives_service_ctx *c, uint32_t run, struct ives_
     /* in real time the run starts only once its first inputs are here, and
      * the state stamped 0 is sampled again at the start, so that its wall
      * stamp is the start's, not the barrier's */
-    const struct ives_srm_block *srm;
-    const struct ives_tire_block *tire;
-    const struct ives_control *u;
-    struct ives_lab_meta um;
-    rc = plant_inputs(c, run, &srm, &tire, &u, &um, err);
+    struct plant_inputs in;
+    rc = plant_inputs(c, run, &in, err);
     plant_service.published_ns = -1;
     return rc;
 }
@@ -106,24 +109,21 @@ static int plant_one_step(struct ives_service_ctx *c, uint32_t run, struct ives_
     int rc = 0;
     if (v->published_ns != t && (rc = plant_publish(c, run, err)) != 0)
         return rc;
-    const struct ives_srm_block *srm;
-    const struct ives_tire_block *tire;
-    const struct ives_control *u;
-    struct ives_lab_meta um;
-    rc = plant_inputs(c, run, &srm, &tire, &u, &um, err);
+    struct plant_inputs in;
+    rc = plant_inputs(c, run, &in, err);
     if (rc != 0)
         return rc;
     v->tau_ns = v->act_ns = -1;
     /* a command computed from the state exchanged at the start barrier
      * (sampled before the common start) has the barrier's age, not the
      * loop's: it is not counted */
-    if (c->realtime && u && um.ref_wall_ns >= c->t0_ns) {
+    if (c->realtime && in.u && in.um.ref_wall_ns >= c->t0_ns) {
         int64_t now = ives_mono_ns();
-        v->tau_ns = now - um.ref_wall_ns;
-        v->act_ns = now - um.wall_ns;
+        v->tau_ns = now - in.um.ref_wall_ns;
+        v->act_ns = now - in.um.wall_ns;
         ives_hist_add(&c->tau, v->tau_ns);
     }
-    if (plant_step(v->m, srm, tire, u, t + c->x.h_ns, c->x.substep_s, plant_collect, &v->msg, err) < 0)
+    if (plant_step(v->m, in.srm, in.tire, in.u, t + c->x.h_ns, c->x.substep_s, plant_collect, &v->msg, err) < 0)
         return ives_err_prefix(err, "plant at t = %.6f s: ", t * 1e-9);
     return 0;
 }

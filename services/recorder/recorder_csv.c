@@ -16,7 +16,7 @@ static const char *const recorder_csv_header[IVES_NTOPICS] = {
     [IVES_T_TIRE_BLOCK] = "run_index,t_s,sample_t_s,fz_n,dfz_dz_npm,dfz_dzdot_nspm,z_ref_m,"
                           "zdot_ref_mps,zr_m,mu_x,dmu_domega_sprad,dmu_dv_spm,omega_ref_radps,v_ref_mps,"
                           "wall_ns,arrival_ns",
-    [IVES_T_CONTROL] = "run_index,t_s,u_n,u_raw_n,wall_ns,arrival_ns,state_wall_ns,state_t_s",
+    [IVES_T_CONTROL] = "run_index,t_s,u_n,u_raw_n,tau_sched_ms,wall_ns,arrival_ns,state_wall_ns,state_t_s",
 };
 
 int recorder_csv_open(struct recorder_csv *c, const char *dir, struct ives_err *err)
@@ -79,8 +79,8 @@ int recorder_csv_write(struct recorder_csv *c, enum ives_topic t, uint32_t run_i
     }
     case IVES_T_CONTROL: {
         const struct ives_control *u = sample;
-        fprintf(fp, "%u,%.9f,%.9g,%.9g%s,%lld,%.9f\n", (unsigned)run_index, u->t_ns * 1e-9, u->u_n, u->u_raw_n,
-                stamps, (long long)meta->ref_wall_ns, meta->ref_t_ns * 1e-9);
+        fprintf(fp, "%u,%.9f,%.9g,%.9g,%.9g%s,%lld,%.9f\n", (unsigned)run_index, u->t_ns * 1e-9, u->u_n,
+                u->u_raw_n, u->tau_sched_ms, stamps, (long long)meta->ref_wall_ns, meta->ref_t_ns * 1e-9);
         break;
     }
     case IVES_NTOPICS:

@@ -336,6 +336,8 @@ struct refine_problem {
     double best_k[SYNTH_N];
     struct synth_direct_sim best_sim;
     bool have_best;
+    struct synth_direct_sim start_sim;   /* k_lin's own, the first evaluation */
+    bool start_simulated;
     int evals, max_evals;
     struct ives_err err;
     bool failed;
@@ -353,8 +355,9 @@ static int refine_at(struct refine_problem *q, const double *x)
     struct synth_direct_eval e;
     if (synth_direct_evaluate(q->d, q->p, k, &e, &q->err) < 0)
         goto fail;
-    double need = q->p->tau_d_s + q->p->own_delay_s + q->p->margin_extra_s;
-    q->c[0] = isinf(e.margin_s) ? -1.0 : (need - e.margin_s) / need;
+    double c_lin[4];
+    synth_direct_constraints(q->p, &e, c_lin);
+    q->c[0] = c_lin[0];
     if (q->c[0] > 0.0) {
         /* the simulation of a loop the delay destabilises is not run: its
          * figures mean nothing, and it may not finish */
@@ -366,11 +369,11 @@ static int refine_at(struct refine_problem *q, const double *x)
         double obj = q->p->objective == SYNTH_OBJ_SMA_WK ? q->sim.sma_wk : q->sim.sma;
         double ref = q->p->objective == SYNTH_OBJ_SMA_WK ? q->dvas->sma_wk : q->dvas->sma;
         q->obj = obj / ref;
-        /* no saturation: peak |u| below the limit, and no record at it */
-        q->c[1] = q->sim.peak_u / q->p->u_max_n - 0.999 + q->sim.saturated;
-        q->c[2] = q->sim.peak_rs / q->p->z1_max_m - 1.0;
-        q->c[3] = q->sim.td / (q->p->td_factor * q->dvas->td) - 1.0;
-        bool feasible = q->c[1] <= 0.0 && q->c[2] <= 0.0 && q->c[3] <= 0.0;
+        bool feasible = synth_direct_sim_constraints(q->p, &q->sim, q->dvas, q->c + 1);
+        if (q->evals == 0) {
+            q->start_sim = q->sim;
+            q->start_simulated = true;
+        }
         if (feasible && (!q->have_best || q->obj < q->best_obj)) {
             q->have_best = true;
             q->best_obj = q->obj;
@@ -412,10 +415,21 @@ static void refine_constraints(unsigned m, double *result, unsigned n, const dou
     memcpy(result, q->c, sizeof q->c);
 }
 
+bool synth_direct_sim_constraints(const struct synth_direct_params *p, const struct synth_direct_sim *x,
+                                  const struct synth_direct_sim *dvas, double c[3])
+{
+    /* no saturation: peak |u| below the limit, and no record at it */
+    c[0] = x->peak_u / p->u_max_n - 0.999 + x->saturated;
+    c[1] = x->peak_rs / p->z1_max_m - 1.0;
+    c[2] = x->td / (p->td_factor * dvas->td) - 1.0;
+    return c[0] <= 0.0 && c[1] <= 0.0 && c[2] <= 0.0;
+}
+
 int synth_direct_refine(const struct synth_design *d, const struct synth_direct_params *p,
                         const struct synth_direct_bench *b, const struct synth_direct_sim *dvas,
                         const double k_lin[SYNTH_N], int max_evals, double k_out[SYNTH_N],
-                        struct synth_direct_sim *sim_out, int *evals, struct ives_err *err)
+                        struct synth_direct_sim *sim_out, struct synth_direct_sim *start_sim, int *evals,
+                        struct ives_err *err)
 {
     struct refine_problem q = {.d = d, .p = p, .b = b, .dvas = dvas, .max_evals = max_evals};
     memcpy(q.k_lin, k_lin, sizeof q.k_lin);
@@ -431,18 +445,26 @@ int synth_direct_refine(const struct synth_design *d, const struct synth_direct_
         *err = q.err;
         return -1;
     }
-    nlopt_opt opt = nlopt_create(NLOPT_LN_COBYLA, SYNTH_N);
-    if (!opt)
-        return ives_err_set(err, "direct design: nlopt_create failed");
-    const double tol[4] = {1e-6, 1e-6, 1e-6, 1e-6};
-    nlopt_set_min_objective(opt, refine_objective, &q);
-    nlopt_add_inequality_mconstraint(opt, 4, refine_constraints, &q, tol);
-    nlopt_set_xtol_rel(opt, 1e-3);
-    nlopt_set_maxeval(opt, max_evals);
-    nlopt_set_initial_step1(opt, 0.1);
-    nlopt_result res = nlopt_optimize(opt, x, &fx);
-    nlopt_destroy(opt);
-    (void)res; /* a stop on maxeval is the normal end; the best point seen is kept */
+    /* a loop the delay destabilises was not simulated: its figures are run
+     * here only to be shown */
+    if (!q.start_simulated && synth_direct_simulate(b, k_lin, p->tau_d_s * 1e3, &q.start_sim, err) < 0)
+        return -1;
+    *start_sim = q.start_sim;
+    /* NLopt takes maxeval 0 for "no limit" */
+    if (max_evals > 0) {
+        nlopt_opt opt = nlopt_create(NLOPT_LN_COBYLA, SYNTH_N);
+        if (!opt)
+            return ives_err_set(err, "direct design: nlopt_create failed");
+        const double tol[4] = {1e-6, 1e-6, 1e-6, 1e-6};
+        nlopt_set_min_objective(opt, refine_objective, &q);
+        nlopt_add_inequality_mconstraint(opt, 4, refine_constraints, &q, tol);
+        nlopt_set_xtol_rel(opt, 1e-3);
+        nlopt_set_maxeval(opt, max_evals);
+        nlopt_set_initial_step1(opt, 0.1);
+        nlopt_result res = nlopt_optimize(opt, x, &fx);
+        nlopt_destroy(opt);
+        (void)res; /* a stop on maxeval is the normal end; the best point seen is kept */
+    }
     *evals = q.evals;
     if (q.failed) {
         *err = q.err;
@@ -454,7 +476,6 @@ int synth_direct_refine(const struct synth_design *d, const struct synth_direct_
         return 1;
     }
     memcpy(k_out, k_lin, sizeof q.k_lin);
-    if (synth_direct_simulate(b, k_lin, p->tau_d_s * 1e3, sim_out, err) < 0)
-        return -1;
+    *sim_out = q.start_sim;
     return 0;
 }

@@ -110,16 +110,23 @@ void synth_direct_bench_free(struct synth_direct_bench *b);
 int synth_direct_simulate(const struct synth_direct_bench *b, const double *k, double tau_ms,
                           struct synth_direct_sim *out, struct ives_err *err);
 
+/* The simulated constraints of a design, each <= 0 when met: no saturation
+ * (peak |u| below 0.999 u_max and no record at the limit), peak |RS| <=
+ * z1_max, mean TD_rms <= td_factor times dvas's; whether all are met. */
+bool synth_direct_sim_constraints(const struct synth_direct_params *p, const struct synth_direct_sim *x,
+                                  const struct synth_direct_sim *dvas, double c[3]);
+
 /* The refinement on the simulation: COBYLA (NLopt) from k_lin over at most
- * max_evals evaluations of the bench at tau_d, minimising the mean objective
- * (SMA or its W_k RMS) subject to the linear model's delay margin (as in
- * synth_direct_linear), no saturation (peak |u| below u_max), peak |RS| <=
- * z1_max and mean TD_rms <= td_factor times dvas's. k_out is the best
- * feasible point seen (k_lin itself if none beat it); 1 when it is feasible,
- * 0 when not, -1 on error. */
+ * max_evals evaluations of the bench at tau_d (0: k_lin alone), minimising
+ * the mean objective (SMA or its W_k RMS) subject to the linear model's
+ * delay margin (as in synth_direct_linear) and synth_direct_sim_constraints.
+ * k_out is the best feasible point seen (k_lin itself if none), sim_out its
+ * figures, start_sim k_lin's; 1 when k_out is feasible, 0 when not, -1 on
+ * error. */
 int synth_direct_refine(const struct synth_design *d, const struct synth_direct_params *p,
                         const struct synth_direct_bench *b, const struct synth_direct_sim *dvas,
                         const double k_lin[SYNTH_N], int max_evals, double k_out[SYNTH_N],
-                        struct synth_direct_sim *sim_out, int *evals, struct ives_err *err);
+                        struct synth_direct_sim *sim_out, struct synth_direct_sim *start_sim, int *evals,
+                        struct ives_err *err);
 
 #endif

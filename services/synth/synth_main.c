@@ -463,18 +463,6 @@ static void print_direct_eval(const char *label, const struct synth_direct_param
     printf("  %-28s constraints (<= 0 met): margin %.3f, u %.3f, RS %.3f, TD %.3f\n", "", c[0], c[1], c[2], c[3]);
 }
 
-/* The mean figures of gain k on a bench at tau_ms; k NULL: case 2. */
-static int direct_bench_run(const struct ives_scenario *s, const int *seeds, int jobs, const double *k,
-                            double tau_ms, struct synth_direct_sim *out, struct ives_err *err)
-{
-    struct synth_direct_bench b;
-    if (synth_direct_bench_init(&b, s, seeds, SYNTH_NSEEDS, jobs, err) < 0)
-        return -1;
-    int rc = synth_direct_simulate(&b, k, tau_ms, out, err);
-    synth_direct_bench_free(&b);
-    return rc;
-}
-
 /*
  * The direct design (docs/controller.md, "Direct design"): the linear design
  * from zero and every start, its refinement on the design seeds, and the
@@ -553,22 +541,13 @@ static int synth_direct_run(const struct ives_scenario *s, const struct synth_di
     }
     int rc = 1;
     struct synth_direct_sim dvas_d, lin_d, ref_d, dvas_r, ref_r, ref_r12;
-    if (synth_direct_simulate(&bench, NULL, 0.0, &dvas_d, &err) < 0 ||
-        synth_direct_simulate(&bench, k_lin, o->tau_ms, &lin_d, &err) < 0)
+    if (synth_direct_simulate(&bench, NULL, 0.0, &dvas_d, &err) < 0)
         goto out_fail;
     int evals_ref = 0;
-    int feasible = o->evals > 0 ? synth_direct_refine(&d, &p, &bench, &dvas_d, k_lin, o->evals, k_ref, &ref_d,
-                                                      &evals_ref, &err)
-                                : 0;
+    int feasible =
+        synth_direct_refine(&d, &p, &bench, &dvas_d, k_lin, o->evals, k_ref, &ref_d, &lin_d, &evals_ref, &err);
     if (feasible < 0)
         goto out_fail;
-    if (o->evals == 0) {
-        memcpy(k_ref, k_lin, sizeof k_ref);
-        ref_d = lin_d;
-        double c1 = lin_d.peak_u / p.u_max_n - 0.999 + lin_d.saturated, c2 = lin_d.peak_rs / p.z1_max_m - 1.0,
-               c3 = lin_d.td / (p.td_factor * dvas_d.td) - 1.0;
-        feasible = c1 <= 0.0 && c2 <= 0.0 && c3 <= 0.0;
-    }
     double t_ref = ives_clock_s() - t0 - t_lin;
     if (synth_direct_evaluate(&d, &p, k_ref, &e_ref, &err) < 0)
         goto out_fail;
@@ -590,9 +569,11 @@ static int synth_direct_run(const struct ives_scenario *s, const struct synth_di
 
     /* the report, on seeds the design never saw */
     double tau12 = round(1.2 * o->tau_ms / period_ms) * period_ms;
-    if (direct_bench_run(s, synth_report_seeds, o->jobs, NULL, 0.0, &dvas_r, &err) < 0 ||
-        direct_bench_run(s, synth_report_seeds, o->jobs, k_ref, o->tau_ms, &ref_r, &err) < 0 ||
-        direct_bench_run(s, synth_report_seeds, o->jobs, k_ref, tau12, &ref_r12, &err) < 0)
+    synth_direct_bench_free(&bench);
+    if (synth_direct_bench_init(&bench, s, synth_report_seeds, SYNTH_NSEEDS, o->jobs, &err) < 0 ||
+        synth_direct_simulate(&bench, NULL, 0.0, &dvas_r, &err) < 0 ||
+        synth_direct_simulate(&bench, k_ref, o->tau_ms, &ref_r, &err) < 0 ||
+        synth_direct_simulate(&bench, k_ref, tau12, &ref_r12, &err) < 0)
         goto out_fail;
     printf("simulation, road seeds 5-8 (report), mean over the seeds:\n");
     print_direct_sim("case 2 (passive DVAS)", &dvas_r, &dvas_r, s);

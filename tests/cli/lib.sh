@@ -12,6 +12,13 @@ check() {
     if [ "$2" -eq 0 ]; then echo "ok   $1"; passes=$((passes + 1)); else echo "FAIL $1"; fails=$((fails + 1)); fi
 }
 
+# check_run NAME STATUS ERRFILE: check of a run's exit status that, when the
+# run failed, shows the end of its stderr (what a CI log needs to explain it)
+check_run() {
+    check "$1" "$2"
+    [ "$2" -eq 0 ] || tail -n 30 "$3" | sed 's/^/     /'
+}
+
 # finish: the summary line CTest reads, and the exit status
 finish() {
     echo "$passes passed, $fails failed"
@@ -66,6 +73,12 @@ lab_wait_running() {
 # The short scenario in real time: 1 s runs, RMS over 0.3-1 s.
 rt_sets="--set run.mode=realtime --set run.duration_s=1.0 --set run.rms_start_s=0.3 --set run.rms_end_s=1.0 \
 --set tables.table3_cases= --set tables.fig9_case=0"
+
+# Case 4 with the direct design for 15 ms (330 ms of margin beyond its own
+# delay) rather than the paper's K_t (9.6 ms): the tests of the real-time
+# plumbing must not hang on the scheduling's tail, which in a sanitizer
+# build skips most periods and can drive K_t's loop unstable.
+rt_case4="--set case4.gains=$IVES_SOURCE_DIR/deploy/gains/direct-tau15.json"
 
 # jq_num FILE FILTER: a number of a JSON file (jq), or "null"
 jq_num() {

@@ -12,7 +12,7 @@ check "the reference has case 4 at 15 ms and a UEMF-off run" $?
 
 "$lab" run "$paper" $short_sets --run-id lockstep-$$ --json "$tmp/lab.json" --out "$tmp/out" \
     >"$tmp/lab.txt" 2>"$tmp/lab.err"
-check "ives-lab run exits 0" $?
+check_run "ives-lab run exits 0" $? "$tmp/lab.err"
 cmp "$tmp/sim.json" "$tmp/lab.json"
 check "lab JSON == ives-sim JSON" $?
 # the same tables, then the recorder's topic counts

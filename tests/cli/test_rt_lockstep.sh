@@ -2,9 +2,10 @@
 # (ives-sim, which the lockstep lab equals byte for byte) on the RMS SMA
 # within 5 %: the real-time schedule reproduces the exchange rule (each
 # input from the previous slot), and only the timing noise differs. In a
-# sanitizer build the lab overloads the machine and misses deadlines; the
-# uncontrolled cases 1 and 2 must still agree, while the controlled ones
-# are printed and not judged. Cases 3 and 4 run the direct designs for 40
+# sanitizer build the lab overloads the machine and misses deadlines by the
+# thousand; the uncontrolled cases 1 and 2 must still agree within 15 %
+# (5.7 % seen at worst in 14 repeats), while the controlled ones are
+# printed and not judged. Cases 3 and 4 run the direct designs for 40
 # and 15 ms, not the paper's K_c and K_t: their margins of 8.8 and 9.6 ms
 # make a real-time result hang on the scheduling's tail (K_c: 7.5 % between
 # repeats in docs/results.md's sweep; K_t: 28 % on a machine busy with a
@@ -21,15 +22,17 @@ check "the lockstep reference" $?
 rc=$?
 [ $rc -eq 0 ] || sed 's/^/     /' "$tmp/rt.err"
 check "the real-time run of cases 1-4 exits 0" $rc
+bound=0.05
+timing_representative || bound=0.15
 for c in 1 2 3 4; do
     a=$(jq_num "$tmp/ls.json" ".runs[] | select(.case == $c) | .rms.sma")
     b=$(jq_num "$tmp/rt.json" ".runs[] | select(.case == $c) | .rms.sma")
-    awk -v a="$a" -v b="$b" 'BEGIN { d = (b - a) / a; if (d < 0) d = -d; printf "  case %s: SMA lockstep %.4f, real time %.4f (%.2f %%)\n", "'$c'", a, b, 100 * d; exit !(d <= 0.05) }'
+    awk -v a="$a" -v b="$b" 'BEGIN { d = (b - a) / a; if (d < 0) d = -d; printf "  case %s: SMA lockstep %.4f, real time %.4f (%.2f %%)\n", "'$c'", a, b, 100 * d; exit !(d <= '"$bound"') }'
     r=$?
     if [ $c -ge 3 ] && ! timing_representative; then
         echo "  case $c not judged: sanitizer build (misses: $(jq_num "$tmp/rt.json" "[.runs[] | select(.case == $c) | .realtime.services[].deadline_misses] | add"))"
         continue
     fi
-    check "case $c: real-time RMS SMA within 5 % of lockstep" $r
+    check "case $c: real-time RMS SMA within $(awk -v b=$bound 'BEGIN { print 100 * b }') % of lockstep" $r
 done
 finish

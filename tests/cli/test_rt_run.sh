@@ -1,4 +1,4 @@
-# A real-time run of case 4 (2 s) completes through the launcher, and reports
+# A real-time run of case 4 (2 s, the direct design for 15 ms) completes through the launcher, and reports
 # for every topic its rate and latency (p50, p90, p99, max, from the wall
 # stamps), the services' pacing, and the distribution of tau_real; --out
 # holds the tau_real histogram and the topic CSVs carry the wall stamps.
@@ -6,9 +6,9 @@
 # expected.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
-"$lab" run "$paper" $rt_sets --set run.duration_s=2 --set tables.table2_cases=4 --run-id rt-run-$$ \
+"$lab" run "$paper" $rt_sets $rt_case4 --set run.duration_s=2 --set tables.table2_cases=4 --run-id rt-run-$$ \
     --json "$tmp/rt.json" --out "$tmp/out" >"$tmp/rt.txt" 2>"$tmp/rt.err"
-check "a 2-s real-time run of case 4 exits 0" $?
+check_run "a 2-s real-time run of case 4 exits 0" $? "$tmp/rt.err"
 j="$tmp/rt.json"
 [ "$(jq_num "$j" '.runs | length')" = 1 ]; check "one run in the JSON" $?
 for t in ives_plant_state ives_road_window ives_srm_block ives_tire_block ives_control; do
@@ -47,7 +47,7 @@ lock="--set realtime.lock_memory=true"
 timing_representative || lock=""
 "$lab" run "$paper" $rt_sets --set tables.table2_cases=2 --set realtime.sched_fifo=10 $lock \
     --run-id rt-fifo-$$ --json "$tmp/fifo.json" >"$tmp/fifo.txt" 2>"$tmp/fifo.err"
-check "a real-time run asking for SCHED_FIFO 10 exits 0" $?
+check_run "a real-time run asking for SCHED_FIFO 10 exits 0" $? "$tmp/fifo.err"
 sched=$(jq_num "$tmp/fifo.json" '.runs[0].realtime.services.plant.scheduling')
 echo "  the plant's scheduling: $sched"
 case $sched in "SCHED_FIFO 10"* | "SCHED_OTHER (SCHED_FIFO 10 refused:"*) r=0 ;; *) r=1 ;; esac

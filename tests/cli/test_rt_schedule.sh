@@ -33,15 +33,18 @@ check "at 20 ms it is neither design ($s20 against $(sma "$tmp/d.json" 4 20) and
     --set run.rms_end_s=2.0 --set tables.table2_cases=2,5 --set tables.table3_cases= \
     --set latency.control_step_ms=30 --set latency.control_step_at_s=0.8 --run-id rt-sched-$$ \
     --json "$tmp/rt.json" >"$tmp/rt.txt" 2>"$tmp/rt.err"
-check "a real-time run with a 0 to 30 ms step on the control link exits 0" $?
+check_run "a real-time run with a 0 to 30 ms step on the control link exits 0" $? "$tmp/rt.err"
 j="$tmp/rt.json"
 run5=".runs[] | select(.case == 5)"
 p50=$(jq_num "$j" "$run5 | .realtime.tau_sched_ms.p50")
 min=$(jq_num "$j" "$run5 | .realtime.tau_sched_ms.min")
 tau=$(jq_num "$j" "$run5 | .realtime.tau_ms.p50")
 echo "     scheduled delay: min $min ms, p50 $p50 ms; tau_real p50 $tau ms"
-within "$min" 0 5; check "before the step it schedules for the small delay it measures (min $min ms)" $?
-within "$p50" 25 36; check "after the step, 60 % of the run, it schedules for about 30 ms (p50 $p50 ms)" $?
+# a sanitizer build's overload adds some milliseconds of its own to what it measures
+pre=5 post=36
+timing_representative || { pre=15 post=45; }
+within "$min" 0 $pre; check "before the step it schedules for the small delay it measures (min $min ms, up to $pre)" $?
+within "$p50" 25 $post; check "after the step, 60 % of the run, it schedules for about 30 ms (p50 $p50 ms, 25 to $post)" $?
 sma5=$(jq_num "$j" "$run5 | .rms.sma")
 sma2=$(jq_num "$j" '.runs[] | select(.case == 2) | .rms.sma')
 awk -v a="$sma5" -v b="$sma2" 'BEGIN { exit !(a > 0 && a < b) }'

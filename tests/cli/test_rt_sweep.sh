@@ -4,7 +4,7 @@
 
 "$lab" sweep "$paper" --delays 0,15 --repeat 1 --cases 4 --set run.duration_s=1.0 --set run.rms_start_s=0.3 \
     --set run.rms_end_s=1.0 --json "$tmp/sweep.json" --out "$tmp/sweep" >"$tmp/sweep.txt" 2>"$tmp/sweep.err"
-check "ives-lab sweep exits 0" $?
+check_run "ives-lab sweep exits 0" $? "$tmp/sweep.err"
 [ "$(jq_num "$tmp/sweep.json" '.sweep.points | length')" = 2 ]; check "two points in the JSON" $?
 within "$(jq_num "$tmp/sweep.json" '.sweep.points[1].tau_real_ms.p50')" 15 25
 check "the 15 ms point measured tau_real above 15 ms" $?

@@ -568,6 +568,25 @@ static void test_estimate_hysteresis(void)
     for (int i = 0; i < 5000; i++)
         tau = controller_estimate_push(&e, 1.2, dt);
     CHECK(tau >= 0.2 - 1e-9 && tau <= 0.2 + CONTROLLER_ESTIMATE_HYST_MS + 1e-9, "settled at %g ms", tau);
+    /* the percentile is the nearest-rank one, also for samples in any order */
+    struct controller_delay_estimate r;
+    controller_estimate_init(&r, dt, 0.0);
+    double sorted[CONTROLLER_ESTIMATE_WINDOW];
+    unsigned x = 12345u;
+    for (int i = 0; i < CONTROLLER_ESTIMATE_WINDOW; i++) {
+        x = x * 1103515245u + 12345u;
+        sorted[i] = (double)(x >> 8 & 0xffff) * 1e-3;
+        controller_estimate_push(&r, sorted[i], dt);
+    }
+    for (int i = 1; i < CONTROLLER_ESTIMATE_WINDOW; i++)
+        for (int j = i; j > 0 && sorted[j - 1] > sorted[j]; j--) {
+            double t = sorted[j];
+            sorted[j] = sorted[j - 1];
+            sorted[j - 1] = t;
+        }
+    int rank = (int)ceil(0.95 * CONTROLLER_ESTIMATE_WINDOW) - 1;
+    CHECK(controller_estimate_p95(&r) == sorted[rank], "p95 %g, the %d-th of the sorted window %g",
+          controller_estimate_p95(&r), rank + 1, sorted[rank]);
     /* a non-finite or negative sample is not taken */
     double p = controller_estimate_p95(&e);
     controller_estimate_push(&e, NAN, dt);
