@@ -7,6 +7,12 @@
 #      recorder from the end of the start handshake to the last sample;
 #   4. the datagrams the lab sends per exchange step (/proc/net/snmp) and the
 #      CPU time of each process;
+#   5. the cost of DDS Security (docs/security.md): how long deploy/ives-pki
+#      takes to make a PKI, and the lab of 3. (secure, the default, with that
+#      PKI) against the same lab with --insecure, in turn for
+#      IVES_BENCH_SECURITY_ROUNDS rounds (3): the medians and ranges of the
+#      time after the handshake and of the whole ives-lab command
+#      (authentication included);
 # then prints the ratios as a Markdown table. The critical path of a step is
 # counted two ways (docs/performance.md): the 2 hops of its causal chain
 # (state out, block back), and the 8 messages the plant handles one after the
@@ -41,11 +47,35 @@ t2=$(date +%s.%N)
 sim1_s=$(echo "$t0 $t1" | awk '{ printf "%.3f", $2 - $1 }')
 simj_s=$(echo "$t1 $t2" | awk '{ printf "%.3f", $2 - $1 }')
 
-# 3. and 4. the lab
+# 3. and 4. the lab (secure: 5. makes its PKI first, and times it)
+t0=$(date +%s.%N)
+IVES_BIN="$bin" "$root/deploy/ives-pki" "$tmp/pki" 2>/dev/null
+t1=$(date +%s.%N)
+pki_s=$(echo "$t0 $t1" | awk '{ printf "%.3f", $2 - $1 }')
 udp() { awk '/^Udp: [0-9]/ { print $5 }' /proc/net/snmp; }
+# lab_round NAME OPTIONS...: one lab run into $tmp/NAME/, and its whole
+# time and its time after the handshake appended to $tmp/NAME.times
+lab_round() {
+    _n=$1; shift
+    rm -rf "$tmp/$_n"
+    _t0=$(date +%s.%N)
+    IVES_BIN="$bin" "$root/deploy/ives-lab" run "$scenario" "$@" --json "$tmp/$_n.json" --logs "$tmp/$_n/logs" \
+        >/dev/null 2>"$tmp/$_n.err"
+    _t1=$(date +%s.%N)
+    echo "$_t0 $_t1 $(sed -n 's/.* in \([0-9.]*\) s after the start handshake.*/\1/p' "$tmp/$_n/logs/recorder.log")" |
+        awk '{ printf "%.3f %.3f\n", $2 - $1, $3 }' >>"$tmp/$_n.times"
+}
 u0=$(udp)
-IVES_BIN="$bin" "$root/deploy/ives-lab" run "$scenario" --json "$tmp/lab.json" --logs "$tmp/lab/logs" >/dev/null 2>"$tmp/lab.err"
+lab_round lab --pki "$tmp/pki"
 u1=$(udp)
+# 5. rounds of the same lab without and with security, in turn
+lab_round open --insecure
+cmp -s "$tmp/lab.json" "$tmp/open.json" && open_same=yes || open_same=NO
+for r in $(seq 2 "${IVES_BENCH_SECURITY_ROUNDS:-3}"); do
+    lab_round secure --pki "$tmp/pki"
+    cat "$tmp/secure.times" >>"$tmp/lab.times" && rm "$tmp/secure.times"
+    lab_round open --insecure
+done
 cmp -s "$tmp/sim.json" "$tmp/lab.json" && same=yes || same=NO
 line=$(grep "after the start handshake" "$tmp/lab/logs/recorder.log")
 sim_seconds=$(echo "$line" | sed 's/^ives-recorder: \([0-9.e+]*\) s simulated.*/\1/')
@@ -61,7 +91,7 @@ awk -v sims="$sim_seconds" -v lab="$lab_s" -v sim1="$sim1_s" -v simj="$simj_s" -
     printf "| ddsperf round trip, mean | %.2f us (one-way %.2f us) |\n", rtt, ow
     printf "| ives-sim --jobs 1 | %.3f s wall: %.1f x real time, %.1f us per step |\n", sim1, sims / sim1, sim_step
     printf "| ives-sim, every CPU | %.3f s wall: %.1f x real time |\n", simj, sims / simj
-    printf "| lockstep lab (after the handshake) | %.3f s wall: %.2f x real time, %.1f us per step |\n", lab, sims / lab, lab_step
+    printf "| lockstep lab, DDS Security (after the handshake) | %.3f s wall: %.2f x real time, %.1f us per step |\n", lab, sims / lab, lab_step
     printf "| lab JSON equal to ives-sim JSON | %s |\n", same
     printf "| per-step overhead (lab - ives-sim --jobs 1) | %.1f us |\n", over
     printf "| overhead budget: 3 x %d hops of the causal chain x one-way | %.1f us (%s) |\n", crit, budget, (over <= budget) ? "met" : "not met"
@@ -69,6 +99,26 @@ awk -v sims="$sim_seconds" -v lab="$lab_s" -v sim1="$sim1_s" -v simj="$simj_s" -
     printf "| overhead budget: 3 x %d messages the plant handles in turn x one-way | %.1f us (%s) |\n", serial, budget8, (over <= budget8) ? "met" : "not met"
     printf "| speed target: 10 x real time | %s |\n", (sims / lab >= 10) ? "met" : "not met"
     printf "| UDP datagrams sent during the lab run | %d (%.1f per step) |\n", dg, dg / steps
+}'
+echo
+# med FILE COLUMN: "median (min-max)" of a column of a .times file
+med() {
+    awk -v c="$2" '{ print $c }' "$1" | sort -n | awk '{ v[NR] = $1 } END {
+        m = NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2; printf "%.3f %.3f %.3f", m, v[1], v[NR] }'
+}
+awk -v sims="$sim_seconds" -v steps="$steps" -v pki="$pki_s" -v n="$(wc -l <"$tmp/lab.times")" \
+    -v sa="$(med "$tmp/lab.times" 2)" -v oa="$(med "$tmp/open.times" 2)" \
+    -v sw="$(med "$tmp/lab.times" 1)" -v ow="$(med "$tmp/open.times" 1)" -v same="$open_same" 'BEGIN {
+    split(sa, s); split(oa, o); split(sw, S); split(ow, O)
+    printf "| security (median of %d rounds, range) | value |\n| --- | --- |\n", n
+    printf "| deploy/ives-pki, a new PKI (CA, 6 identities, governance, 6 permissions) | %.3f s |\n", pki
+    printf "| lockstep lab, DDS Security, after the handshake | %.3f s (%.3f-%.3f): %.2f x real time, %.1f us per step |\n", s[1], s[2], s[3], sims / s[1], s[1] / steps * 1e6
+    printf "| lockstep lab, --insecure, after the handshake | %.3f s (%.3f-%.3f): %.2f x real time, %.1f us per step |\n", o[1], o[2], o[3], sims / o[1], o[1] / steps * 1e6
+    printf "| DDS Security after the handshake: secure / insecure | %.2f (%+.1f us per step) |\n", s[1] / o[1], (s[1] - o[1]) / steps * 1e6
+    printf "| whole ives-lab command, DDS Security | %.3f s (%.3f-%.3f) |\n", S[1], S[2], S[3]
+    printf "| whole ives-lab command, --insecure | %.3f s (%.3f-%.3f) |\n", O[1], O[2], O[3]
+    printf "| whole command: secure / insecure | %.2f (%+.3f s) |\n", S[1] / O[1], S[1] - O[1]
+    printf "| secure JSON equal to insecure JSON | %s |\n", same
 }'
 echo
 echo "| process | CPU user s | CPU system s |"

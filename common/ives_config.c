@@ -1,11 +1,13 @@
 /*
  * ives_config: the table-driven INI engine behind every scenario key
- * (see ives_config.h). inih splits the file into section/key/value; this
- * module types, range-checks and stores each value, counting lines itself so
- * that every message names the line.
+ * (see ives_config.h). Its own line reader splits the text into
+ * section/key/value, whole lines of up to CFG_LINE_MAX bytes, and this
+ * module types, range-checks and stores each value; every message names the
+ * line.
  */
 #include "ives_config.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
@@ -14,26 +16,26 @@
 #include <string.h>
 #include <strings.h>
 
-#include <ini.h>
+#include "ives_file.h"
 
 struct cfg_parse_ctx {
     const struct cfg_table *t;
     void *base;
     struct cfg_origin *origins;
-    const char *path;
+    const char *path;     /* the file's name, in messages */
     const char *dir;      /* folder of the file, for relative paths */
-    FILE *fp;
-    int line;             /* line inih is handling */
+    int line;             /* line being parsed, from 1 */
     bool *seen;           /* keys set by this file */
-    int error_line;       /* line of the first error the handler found */
     struct ives_err *err;
-    bool failed;
-    bool continuation;    /* the line read is indented: it continues the previous value */
+    bool continuation;    /* the line is indented: it continues the previous value */
     int last_key;         /* the key of the previous value, -1 if none */
     int key_line;         /* the line where that value began */
     int pending;          /* a list whose line ended with a comma, -1 if none */
     int pending_line;
     char value[CFG_PATH_MAX]; /* that value's text, continuations included */
+    char section[CFG_LINE_MAX + 1];
+    char prev_name[CFG_LINE_MAX + 1]; /* the key an indented line continues ("" after a section) */
+    char buf[CFG_LINE_MAX + 1];       /* the line being parsed */
 };
 
 /* Index of a key, or -1. */
@@ -333,29 +335,6 @@ int cfg_set_defaults(const struct cfg_table *t, void *base, struct cfg_origin *o
     return 0;
 }
 
-static char *cfg_reader(char *str, int num, void *stream)
-{
-    struct cfg_parse_ctx *c = stream;
-    char *r = fgets(str, num, c->fp);
-    if (!r)
-        return NULL;
-    c->line++;
-    size_t n = strlen(str);
-    /* inih reads a line into a fixed buffer and would take the rest of a
-     * longer one as the next line: refuse it instead */
-    if (n == (size_t)num - 1 && str[n - 1] != '\n' && !feof(c->fp)) {
-        if (!c->failed) {
-            ives_err_set(c->err, "%s:%d: line longer than %d characters (continue a list on indented lines)",
-                         c->path, c->line, num - 2);
-            c->failed = true;
-            c->error_line = c->line;
-        }
-        return NULL;
-    }
-    c->continuation = str[0] == ' ' || str[0] == '\t';
-    return r;
-}
-
 /* A list's text so far (c->value): stored, or, when it ends with a comma,
  * left pending for the indented line that continues it. */
 static int cfg_store_list_line(struct cfg_parse_ctx *c, int i, const char *where)
@@ -364,61 +343,42 @@ static int cfg_store_list_line(struct cfg_parse_ctx *c, int i, const char *where
     if (n > 0 && c->value[n - 1] == ',') {
         c->pending = i;
         c->pending_line = c->line;
-        return 1;
-    }
-    c->pending = -1;
-    if (cfg_store(&c->t->keys[i], c->base, c->value, c->dir, where, c->err) < 0) {
-        c->failed = true;
-        c->error_line = c->line;
         return 0;
     }
+    c->pending = -1;
+    if (cfg_store(&c->t->keys[i], c->base, c->value, c->dir, where, c->err) < 0)
+        return -1;
     snprintf(c->origins[i].where, sizeof c->origins[i].where, "%s:%d", c->path, c->key_line);
-    return 1;
+    return 0;
 }
 
 /* A list that ended with a comma and was not continued is an error. */
 static int cfg_pending_list(struct cfg_parse_ctx *c)
 {
-    if (c->pending < 0 || c->failed)
+    if (c->pending < 0)
         return 0;
     const struct cfg_key *k = &c->t->keys[c->pending];
-    ives_err_set(c->err, "%s:%d: key '%s.%s': the list ends with a comma, and no indented line continues it",
-                 c->path, c->pending_line, k->section, k->name);
-    c->failed = true;
-    c->error_line = c->pending_line;
-    return -1;
+    return ives_err_set(c->err, "%s:%d: key '%s.%s': the list ends with a comma, and no indented line "
+                        "continues it", c->path, c->pending_line, k->section, k->name);
 }
 
-static int cfg_handler(void *user, const char *section, const char *name, const char *value)
+/* One "key = value" (or the continuation of the previous key's value). */
+static int cfg_key_value(struct cfg_parse_ctx *c, const char *section, const char *name, const char *value)
 {
-    struct cfg_parse_ctx *c = user;
-    if (c->failed)
-        return 1; /* keep only the first error; inih goes on reading */
     char where[CFG_PATH_MAX + 200];
     /* a list left open by a comma must be continued by this very line */
-    if (c->pending >= 0 && !(c->continuation && cfg_find(c->t, section, name) == c->pending) &&
-        cfg_pending_list(c) < 0)
-        return 0;
-    if (section[0] == '\0') {
-        ives_err_set(c->err, "%s:%d: key '%s' appears before any [section]", c->path, c->line, name);
-        c->failed = true;
-        c->error_line = c->line;
-        return 0;
-    }
-    if (!cfg_section_exists(c->t, section)) {
-        ives_err_set(c->err, "%s:%d: unknown section [%s]", c->path, c->line, section);
-        c->failed = true;
-        c->error_line = c->line;
-        return 0;
-    }
+    if (c->pending >= 0 && !(c->continuation && cfg_find(c->t, section, name) == c->pending))
+        return cfg_pending_list(c);
+    if (section[0] == '\0')
+        return ives_err_set(c->err, "%s:%d: key '%s' appears before any [section]", c->path, c->line, name);
+    if (!cfg_section_exists(c->t, section))
+        return ives_err_set(c->err, "%s:%d: unknown section [%s]", c->path, c->line, section);
     int i = cfg_find(c->t, section, name);
-    if (i < 0) {
-        ives_err_set(c->err, "%s:%d: key '%s.%s': unknown key", c->path, c->line, section, name);
-        c->failed = true;
-        c->error_line = c->line;
-        return 0;
-    }
+    if (i < 0)
+        return ives_err_set(c->err, "%s:%d: key '%s.%s': unknown key", c->path, c->line, section, name);
     snprintf(where, sizeof where, "%s:%d: key '%s.%s'", c->path, c->line, section, name);
+    if (strlen(value) >= sizeof c->value)
+        return ives_err_set(c->err, "%s: value is longer than %zu characters", where, sizeof c->value - 1);
     enum cfg_type type = c->t->keys[i].type;
     bool is_list = type == CFG_DOUBLE_LIST || type == CFG_INT_LIST || type == CFG_KEYED_PATHS;
     if (c->seen[i] && c->continuation && i == c->last_key && is_list) {
@@ -427,43 +387,158 @@ static int cfg_handler(void *user, const char *section, const char *name, const 
         size_t used = strlen(c->value);
         bool comma = used > 0 && c->value[used - 1] == ',';
         int n = snprintf(c->value + used, sizeof c->value - used, "%s%s", comma ? " " : ", ", value);
-        if (n < 0 || (size_t)n >= sizeof c->value - used) {
-            ives_err_set(c->err, "%s: the list is longer than %zu characters", where, sizeof c->value - 1);
-            c->failed = true;
-            c->error_line = c->line;
-            return 0;
-        }
+        if (n < 0 || (size_t)n >= sizeof c->value - used)
+            return ives_err_set(c->err, "%s: the list is longer than %zu characters", where, sizeof c->value - 1);
         return cfg_store_list_line(c, i, where);
     }
     if (c->seen[i]) {
         if (c->continuation)
-            ives_err_set(c->err, "%s: an indented line continues the previous value, and only a list can "
-                         "be continued", where);
-        else
-            ives_err_set(c->err, "%s: set twice", where);
-        c->failed = true;
-        c->error_line = c->line;
-        return 0;
+            return ives_err_set(c->err, "%s: an indented line continues the previous value, and only a list "
+                                "can be continued", where);
+        return ives_err_set(c->err, "%s: set twice", where);
     }
     c->seen[i] = true;
     c->last_key = i;
     c->key_line = c->line;
-    snprintf(c->value, sizeof c->value, "%s", value);
+    memcpy(c->value, value, strlen(value) + 1);
     if (is_list)
         return cfg_store_list_line(c, i, where);
-    if (cfg_store(&c->t->keys[i], c->base, value, c->dir, where, c->err) < 0) {
-        c->failed = true;
-        c->error_line = c->line;
+    if (cfg_store(&c->t->keys[i], c->base, value, c->dir, where, c->err) < 0)
+        return -1;
+    snprintf(c->origins[i].where, sizeof c->origins[i].where, "%s:%d", c->path, c->line);
+    return 0;
+}
+
+static bool cfg_space(char ch)
+{
+    return isspace((unsigned char)ch) != 0;
+}
+
+/* Strips trailing white space of [s, end) in place. */
+static char *cfg_rstrip(char *s, char *end)
+{
+    while (end > s && cfg_space(end[-1]))
+        *--end = '\0';
+    return s;
+}
+
+/* The first of chars (NULL: none) or of an inline comment (';' after
+ * white space), or the string's end. */
+static char *cfg_find_or_comment(char *s, const char *chars)
+{
+    bool was_space = false;
+    while (*s && !(chars && strchr(chars, *s)) && !(was_space && *s == ';')) {
+        was_space = cfg_space(*s);
+        s++;
+    }
+    return s;
+}
+
+static int cfg_malformed(struct cfg_parse_ctx *c)
+{
+    if (c->pending >= 0)
+        return cfg_pending_list(c);
+    return ives_err_set(c->err, "%s:%d: malformed line (expected [section], key = value, or a comment)",
+                        c->path, c->line);
+}
+
+/*
+ * One line, NUL-terminated without its newline. The syntax is the one the
+ * scenario files were written for (inih's, as Debian builds it): comments
+ * start with ';' or '#', an inline comment with ';' after white space,
+ * "key = value" or "key: value", and a line that starts with white space
+ * continues the previous key's value.
+ */
+static int cfg_line(struct cfg_parse_ctx *c, char *line, size_t len)
+{
+    char *start = line;
+    if (c->line == 1 && len >= 3 && memcmp(line, "\xEF\xBB\xBF", 3) == 0)
+        start += 3; /* a UTF-8 byte order mark */
+    while (*start && cfg_space(*start))
+        start++;
+    cfg_rstrip(start, line + len);
+    if (*start == '\0' || *start == ';' || *start == '#')
+        return 0;
+    c->continuation = start > line && c->prev_name[0] != '\0';
+    if (c->continuation) {
+        *cfg_find_or_comment(start, NULL) = '\0';
+        cfg_rstrip(start, start + strlen(start));
+        return cfg_key_value(c, c->section, c->prev_name, start);
+    }
+    if (*start == '[') {
+        char *end = cfg_find_or_comment(start + 1, "]");
+        if (*end != ']')
+            return cfg_malformed(c);
+        if (c->pending >= 0)
+            return cfg_pending_list(c);
+        *end = '\0';
+        memcpy(c->section, start + 1, strlen(start + 1) + 1);
+        c->prev_name[0] = '\0';
         return 0;
     }
-    snprintf(c->origins[i].where, sizeof c->origins[i].where, "%s:%d", c->path, c->line);
-    return 1;
+    char *end = cfg_find_or_comment(start, "=:");
+    if (*end != '=' && *end != ':')
+        return cfg_malformed(c);
+    *end = '\0';
+    char *name = cfg_rstrip(start, end);
+    char *value = end + 1;
+    char *vend = cfg_find_or_comment(value, NULL);
+    *vend = '\0';
+    while (*value && cfg_space(*value))
+        value++;
+    cfg_rstrip(value, vend);
+    memcpy(c->prev_name, name, strlen(name) + 1);
+    return cfg_key_value(c, c->section, name, value);
+}
+
+int cfg_parse_text(const struct cfg_table *t, void *base, struct cfg_origin *origins, const char *name,
+                   const char *dir, const char *text, size_t len, struct ives_err *err)
+{
+    int rc = -1;
+    struct cfg_parse_ctx *c = calloc(1, sizeof *c);
+    bool *seen = calloc(t->count ? t->count : 1, sizeof *seen);
+    if (!c || !seen) {
+        ives_err_set(err, "%s: out of memory", name);
+        goto out_free_ctx;
+    }
+    *c = (struct cfg_parse_ctx){
+        .t = t, .base = base, .origins = origins, .path = name, .dir = dir ? dir : "",
+        .seen = seen, .err = err, .last_key = -1, .pending = -1,
+    };
+    size_t pos = 0;
+    while (pos < len) {
+        const char *nl = memchr(text + pos, '\n', len - pos);
+        size_t n = nl ? (size_t)(nl - (text + pos)) : len - pos;
+        c->line++;
+        if (n > CFG_LINE_MAX) {
+            ives_err_set(err, "%s:%d: line longer than %d characters (continue a list on indented lines)",
+                         name, c->line, CFG_LINE_MAX);
+            goto out_free_ctx;
+        }
+        const char *nul = memchr(text + pos, '\0', n);
+        if (nul) {
+            ives_err_set(err, "%s:%d: a NUL byte at column %d: a scenario is text", name, c->line,
+                         (int)(nul - (text + pos)) + 1);
+            goto out_free_ctx;
+        }
+        memcpy(c->buf, text + pos, n);
+        c->buf[n] = '\0';
+        if (cfg_line(c, c->buf, n) < 0)
+            goto out_free_ctx;
+        pos += n + (nl ? 1 : 0);
+    }
+    if (cfg_pending_list(c) < 0)
+        goto out_free_ctx;
+    rc = 0;
+out_free_ctx:
+    free(seen);
+    free(c);
+    return rc;
 }
 
 int cfg_parse_file(const struct cfg_table *t, void *base, struct cfg_origin *origins,
                    const char *path, struct ives_err *err)
 {
-    int rc = -1;
     char dir[CFG_PATH_MAX];
     const char *slash = strrchr(path, '/');
     if (slash) {
@@ -477,42 +552,12 @@ int cfg_parse_file(const struct cfg_table *t, void *base, struct cfg_origin *ori
     } else {
         dir[0] = '\0';
     }
-    FILE *fp = fopen(path, "r");
-    if (!fp)
-        return ives_err_set(err, "%s: cannot open: %s", path, strerror(errno));
-    bool *seen = calloc(t->count, sizeof *seen);
-    if (!seen) {
-        ives_err_set(err, "%s: out of memory", path);
-        goto out_close_file;
-    }
-    struct cfg_parse_ctx c = {
-        .t = t, .base = base, .origins = origins, .path = path, .dir = dir, .fp = fp,
-        .line = 0, .seen = seen, .err = err, .failed = false, .last_key = -1, .pending = -1,
-    };
-    int line = ini_parse_stream(cfg_reader, &c, cfg_handler, &c);
-    cfg_pending_list(&c);
-    /* inih reports the first malformed line, the handler the first bad key:
-     * whichever comes first in the file is the error to report */
-    if (c.failed && !(line > 0 && line < c.error_line)) {
-        goto out_free_seen;
-    } else if (line > 0) {
-        ives_err_set(err, "%s:%d: malformed line (expected [section], key = value, or a comment)",
-                     path, line);
-        goto out_free_seen;
-    } else if (line < 0) {
-        ives_err_set(err, "%s: cannot read", path);
-        goto out_free_seen;
-    }
-    if (ferror(fp)) {
-        ives_err_set(err, "%s: read error", path);
-        goto out_free_seen;
-    }
-    rc = 0;
-
-out_free_seen:
-    free(seen);
-out_close_file:
-    fclose(fp);
+    char *text = NULL;
+    size_t len = 0;
+    if (ives_file_read_input(path, NULL, CFG_FILE_MAX, &text, &len, err) < 0)
+        return -1;
+    int rc = cfg_parse_text(t, base, origins, path, dir, text, len, err);
+    free(text);
     return rc;
 }
 

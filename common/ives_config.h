@@ -1,8 +1,10 @@
 /*
  * ives_config: table-driven INI configuration. Each key is one row of a table:
  * section, name, type, default, minimum, maximum, unit. Values come from an
- * INI file (parsed by inih) and from "section.key=value" overrides; every
- * error names the file and line (or the override), the key and the reason.
+ * INI file (read by the module's own line reader: whole lines of up to
+ * CFG_LINE_MAX bytes, no NUL byte) and from "section.key=value" overrides;
+ * every error names the file and line (or the override), the key and the
+ * reason.
  */
 #ifndef IVES_CONFIG_H
 #define IVES_CONFIG_H
@@ -25,6 +27,11 @@ enum cfg_type {
 };
 
 #define CFG_PATH_MAX 1024
+/* A longer line is an error, not two lines: nothing of it is applied. */
+#define CFG_LINE_MAX 4096
+/* A scenario is a few KiB of text; a larger file is refused rather than
+ * read (a wrong argument must not fill memory). */
+#define CFG_FILE_MAX (1024 * 1024)
 #define CFG_LIST_MAX 16
 
 struct cfg_double_list {
@@ -76,6 +83,12 @@ int cfg_set_defaults(const struct cfg_table *t, void *base, struct cfg_origin *o
  * keys set twice and values of the wrong type or out of range are errors. */
 int cfg_parse_file(const struct cfg_table *t, void *base, struct cfg_origin *origins,
                    const char *path, struct ives_err *err);
+
+/* The same from text in memory (len bytes, NUL bytes refused): name is the
+ * file's name in messages, dir the folder relative paths resolve against
+ * (NULL or "": as given). */
+int cfg_parse_text(const struct cfg_table *t, void *base, struct cfg_origin *origins, const char *name,
+                   const char *dir, const char *text, size_t len, struct ives_err *err);
 
 /* Applies one "section.key=value" override. */
 int cfg_parse_override(const struct cfg_table *t, void *base, struct cfg_origin *origins,

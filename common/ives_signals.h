@@ -26,6 +26,24 @@
 #define IVES_BLOCK_MAX 257  /* samples per block (period/substep + 1) */
 #define IVES_ROAD_WINDOW_MAX 8192
 
+/*
+ * What the plant did with the control commands of a run, from its start up
+ * to the stamp of the state that carries it (cumulative, so that a lost
+ * sample loses nothing). The plant clamps every command to
+ * controller.u_max_n (docs/model.md, "The actuator limit"); in real time,
+ * with no fresh command for 3 controller periods it applies u = 0, the
+ * passive DVAS, until fresh commands return (docs/architecture.md, "Real
+ * time": losing the controller).
+ */
+struct ives_actuation {
+    uint64_t applied;          /* control commands applied, each sample counted once */
+    uint64_t clamped;          /* of them, beyond +-u_max and clamped to it */
+    uint32_t outages;          /* passive outages begun */
+    int64_t outage_start_ns;   /* simulation time the last outage began, ns; -1: none */
+    int64_t outage_end_ns;     /* simulation time it ended (control resumed), ns; -1: none, or it lasts */
+    int64_t passive_ns;        /* simulation time run passive in all, ns */
+};
+
 /* Published by the plant at every base step: its state at t_ns. */
 struct ives_plant_state {
     int64_t t_ns;
@@ -36,6 +54,7 @@ struct ives_plant_state {
     double zdot_t_mps;          /* its velocity, m/s */
     double ecc_m;               /* ECC = z_stator - z_rotor, m */
     double x22[IVES_NSTATE22];  /* eq. 22 state (DVAS structures; zero for passive), m/s and m */
+    struct ives_actuation act;  /* the run's commands up to t_ns */
 };
 
 /* One recorded sample of the plant outputs, every run.substep_us; the

@@ -3,7 +3,9 @@
 # present are left alone, and apt-get is only asked for what is missing.
 # bash runs deploy/ives-lab; util-linux gives it flock and setpriv; procps
 # gives the lab tests pgrep; iproute2 the kernel-delay experiment (deploy/ives-netem);
-# jq reads the results JSON in the tests; NLopt is the direct design's optimiser.
+# jq reads the results JSON in the tests; NLopt is the direct design's optimiser;
+# openssl makes the lab's DDS Security credentials (deploy/ives-pki), whose
+# plugins come with Cyclone DDS's library (libddsc0debian).
 set -eu
 
 PACKAGES="build-essential cmake pkg-config \
@@ -11,9 +13,9 @@ PACKAGES="build-essential cmake pkg-config \
   libsundials-dev \
   libsdp-dev liblapacke-dev liblapack-dev libblas-dev libnlopt-dev \
   libfftw3-dev \
-  libinih-dev libcjson-dev \
+  libcjson-dev \
   gnuplot-nox \
-  bash util-linux procps iproute2 jq"
+  bash util-linux procps iproute2 jq openssl"
 
 missing=""
 for p in $PACKAGES; do

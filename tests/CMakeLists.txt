@@ -36,3 +36,9 @@ foreach(src ${IVES_CLI_TESTS})
     set_tests_properties(cli_${name} PROPERTIES SKIP_RETURN_CODE 77)
   endif()
 endforeach()
+
+# Tools the command-line tests run beside the lab (tests/tools/).
+add_subdirectory(tools)
+
+# Fuzz harnesses: replayed in the sanitizer build, fuzzed by bench/fuzz.sh.
+add_subdirectory(fuzz)

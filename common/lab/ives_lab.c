@@ -109,6 +109,29 @@ bool ives_service_writes(enum ives_service s, enum ives_topic t)
     return (lab_services[s].writes & BIT(t)) != 0;
 }
 
+/* The topics every service has besides the service table's: its status,
+ * and in real time the run statistics, written by every periodic service
+ * and read by the recorder (lab_create_endpoints). */
+static const char lab_status_topic[] = "ives_status";
+static const char lab_stats_topic[] = "ives_run_stats";
+
+static bool lab_writes_stats(enum ives_service s)
+{
+    return s != IVES_S_RECORDER;
+}
+
+void ives_lab_print_topics(FILE *out, enum ives_service s)
+{
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        if (ives_service_writes(s, (enum ives_topic)t))
+            fprintf(out, "publish %s\n", ives_topic_table[t].name);
+        if (ives_service_reads(s, (enum ives_topic)t))
+            fprintf(out, "subscribe %s\n", ives_topic_table[t].name);
+    }
+    fprintf(out, "publish %s\nsubscribe %s\n", lab_status_topic, lab_status_topic);
+    fprintf(out, "%s %s\n", lab_writes_stats(s) ? "publish" : "subscribe", lab_stats_topic);
+}
+
 int lab_readers_of(enum ives_topic t)
 {
     int n = 0;
@@ -267,7 +290,7 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
     DDS_CHECK(l->guard, "dds_create_guardcondition");
 
     dds_qos_t *sq = lab_qos(DDS_HISTORY_KEEP_LAST, 1, DDS_DURABILITY_TRANSIENT_LOCAL);
-    l->status_topic = dds_create_topic(l->participant, &ives_Status_desc, "ives_status", sq, NULL);
+    l->status_topic = dds_create_topic(l->participant, &ives_Status_desc, lab_status_topic, sq, NULL);
     if (l->status_topic < 0) {
         dds_delete_qos(sq);
         DDS_CHECK(l->status_topic, "dds_create_topic ives_status");
@@ -296,10 +319,10 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
     if (l->realtime) {
         /* every service's account of each run, for the recorder */
         dds_qos_t *kq = lab_qos(DDS_HISTORY_KEEP_ALL, 0, DDS_DURABILITY_VOLATILE);
-        l->stats_topic = dds_create_topic(l->participant, &ives_RunStats_desc, "ives_run_stats", kq, NULL);
-        if (l->stats_topic >= 0 && l->self != IVES_S_RECORDER)
+        l->stats_topic = dds_create_topic(l->participant, &ives_RunStats_desc, lab_stats_topic, kq, NULL);
+        if (l->stats_topic >= 0 && lab_writes_stats(l->self))
             l->stats_writer = dds_create_writer(l->publisher, l->stats_topic, kq, NULL);
-        if (l->stats_topic >= 0 && l->self == IVES_S_RECORDER)
+        if (l->stats_topic >= 0 && !lab_writes_stats(l->self))
             l->stats_reader = dds_create_reader(l->subscriber, l->stats_topic, kq, NULL);
         dds_delete_qos(kq);
         if (l->stats_topic < 0 || l->stats_writer < 0 || l->stats_reader < 0) {
@@ -365,6 +388,7 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
 static void lab_free_memory(struct ives_lab *l)
 {
     lab_rt_free(l);
+    pthread_mutex_destroy(&l->pin_lock);
     for (int t = 0; t < IVES_NTOPICS; t++) {
         struct lab_input *in = &l->in[t];
         for (size_t i = 0; i < in->q_len; i++)
@@ -390,6 +414,7 @@ int ives_lab_open(struct ives_lab **out, enum ives_service self, const struct iv
     l->hash = scenario_hash;
     for (int s = 0; s < IVES_NSERVICES; s++)
         l->peer_state[s] = -1;
+    pthread_mutex_init(&l->pin_lock, NULL);
     l->participant = dds_create_participant(o->domain < 0 ? DDS_DOMAIN_DEFAULT : (dds_domainid_t)o->domain,
                                             NULL, NULL);
     if (l->participant < 0) {
@@ -450,6 +475,14 @@ int lab_poll_status(struct ives_lab *l, struct ives_err *err)
                 continue;
             for (int s = 0; s < IVES_NSERVICES; s++) {
                 if (strcmp(st->service, lab_services[s].name) != 0 || s == (int)l->self)
+                    continue;
+                /* only the participant pinned for s speaks for it */
+                int believed = lab_pin_status(l, s, info[i].publication_handle, (int)st->pid, (int)st->state, err);
+                if (believed < 0) {
+                    dds_return_loan(l->status_reader, ptrs, n);
+                    return -1;
+                }
+                if (!believed)
                     continue;
                 l->peer_state[s] = (int)st->state;
                 l->peer_pid[s] = st->pid;
@@ -556,8 +589,10 @@ int ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
             if (len >= sizeof missing)
                 len = sizeof missing - 1;
         }
-        if (all_ready)
+        if (all_ready) {
+            lab_pin_handshake_done(l);
             return 0;
+        }
         if (ives_clock_s() > deadline)
             return ives_err_set(err, "start: after %g s still waiting for %s (is every service "
                                 "running, with the same --run-id and domain?)", l->o.timeout_s, missing);
@@ -649,8 +684,12 @@ int lab_writer_state(struct ives_lab *l, enum ives_topic t, bool *matched, bool 
     dds_subscription_matched_status_t sm;
     DDS_CHECK(dds_get_liveliness_changed_status(l->in[t].reader, &ls), "liveliness status");
     DDS_CHECK(dds_get_subscription_matched_status(l->in[t].reader, &sm), "matched status");
-    *matched = sm.current_count > 0;
-    *alive = ls.alive_count > 0;
+    /* an intruder's writer must not keep a dead publisher looking alive */
+    int foreign = 0;
+    int ours = lab_pin_matched_count(l, l->in[t].reader, &l->in[t].pins, (int)ives_topic_table[t].publisher,
+                                     &foreign);
+    *matched = sm.current_count > 0 && ours > 0;
+    *alive = (int)ls.alive_count > foreign;
     return 0;
 }
 
@@ -695,8 +734,12 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
         int got = lab_take_one(l, t, err);
         if (got < 0)
             return -1;
-        if (got > 0)
+        if (got > 0) {
+            /* The publisher is progressing, if on earlier stamps: --timeout
+             * bounds a silent publisher, not the length of its runs. */
+            deadline = -1.0;
             continue;
+        }
         /* Nothing there: is anybody still going to send it? */
         if (lab_signalled())
             return IVES_LAB_STOPPED;
@@ -730,7 +773,7 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
             deadline = now + l->o.timeout_s;
         else if (now > deadline)
             return ives_err_set(err, "timeout: no %s for run %u at t = %.6f s from the %s within %g s "
-                                "(its writer is alive)", ti->name, (unsigned)run_index, t_ns * 1e-9,
+                                "(its writer is alive, and silent)", ti->name, (unsigned)run_index, t_ns * 1e-9,
                                 lab_services[ti->publisher].name, l->o.timeout_s);
         dds_return_t rc = dds_waitset_wait(in->waitset, NULL, 0, LAB_TICK_NS);
         if (rc < 0)
@@ -790,6 +833,25 @@ int lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **
         }
         /* another run sharing the partition name: not ours */
         if (!run_id || strncmp(run_id, l->o.run_id, IVES_RUN_ID_MAX) != 0) {
+            dds_return_loan(reader, ptrs, n);
+            continue;
+        }
+        /* a writer of another process than the publisher's: dropped before
+         * anything in it (hash, values) can be believed or blamed on a peer */
+        bool believed;
+        if (t < IVES_NTOPICS) {
+            believed = lab_pin_writer(l, reader, &l->in[t].pins, (int)ives_topic_table[t].publisher,
+                                      info.publication_handle, ives_topic_table[t].name) == 1;
+        } else {
+            const ives_RunStats *st = ptrs[0];
+            int from = -1;
+            for (int s = 0; s < IVES_NSERVICES; s++)
+                if (strncmp(st->service, lab_services[s].name, sizeof st->service) == 0)
+                    from = s;
+            believed = lab_pin_writer(l, reader, &l->stats_pins, from, info.publication_handle,
+                                      "ives_run_stats") == 1;
+        }
+        if (!believed) {
             dds_return_loan(reader, ptrs, n);
             continue;
         }
@@ -856,9 +918,10 @@ int ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, cons
     return 0;
 }
 
-void ives_lab_counts(const struct ives_lab *l, enum ives_topic t, struct ives_lab_counts *c)
+void ives_lab_counts(struct ives_lab *l, enum ives_topic t, struct ives_lab_counts *c)
 {
     *c = l->in[t].counts;
+    c->foreign = lab_pin_foreign(l, &l->in[t].pins);
 }
 
 void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const char *message)

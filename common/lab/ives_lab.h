@@ -81,6 +81,11 @@ enum ives_service ives_topic_publisher(enum ives_topic t);
 bool ives_service_reads(enum ives_service s, enum ives_topic t);
 bool ives_service_writes(enum ives_service s, enum ives_topic t);
 
+/* Prints every topic service s publishes and subscribes, in both modes, one
+ * "publish TOPIC" or "subscribe TOPIC" a line: the DDS permissions it needs
+ * (deploy/ives-pki, docs/security.md). */
+void ives_lab_print_topics(FILE *out, enum ives_service s);
+
 struct ives_scenario;
 /* A service's period in base steps (1 for the plant, 0 for the recorder,
  * which has none), and the scenario key that sets it (NULL: none). */
@@ -170,7 +175,8 @@ const char *ives_lab_rt_sched(const struct ives_lab *l);
  * it, and the control link's delay gains extra_control_ms (the run's tau). */
 int ives_lab_rt_run_begin(struct ives_lab *l, uint32_t run, double extra_control_ms, struct ives_err *err);
 /* The sample of topic t stamped 0 in run, waiting for it (the start of a
- * run is exchanged as in lockstep, without injection). */
+ * run is exchanged as in lockstep, without injection); IVES_LAB_NONE when
+ * its producer is lost (ives_lab_rt_lost). */
 int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const void **sample,
                       struct ives_lab_meta *meta, struct ives_err *err);
 /* The newest sample of topic t in run handed over so far (valid until the
@@ -186,8 +192,18 @@ int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int6
  * announces it. *t0_ns: the start, CLOCK_MONOTONIC. */
 int ives_lab_rt_arm(struct ives_lab *l, uint32_t run, int64_t *t0_ns, struct ives_err *err);
 /* Peers' status, the receive thread's errors and signals, without waiting:
- * 0, -1 (err) or IVES_LAB_STOPPED. */
+ * 0, -1 (err) or IVES_LAB_STOPPED. A producer whose writer has not been
+ * alive for the liveliness grace fails it, except the controller's: in real
+ * time the lab survives its loss (the plant runs passive), and it is then
+ * taken for lost, once, for the rest of the lab run. */
 int ives_lab_rt_check(struct ives_lab *l, struct ives_err *err);
+/* Whether service s was taken for lost (only the controller can be): the
+ * start barrier and the recorder no longer wait for it, and the plant's
+ * first control sample of a run (ives_lab_rt_first) is IVES_LAB_NONE. */
+bool ives_lab_rt_lost(const struct ives_lab *l, enum ives_service s);
+/* When the newest sample of topic t of run (or of a later run) was handed
+ * over, CLOCK_MONOTONIC ns; -1: none yet. It does not count as a use. */
+int64_t ives_lab_rt_handed_ns(struct ives_lab *l, enum ives_topic t, uint32_t run);
 /* Sends the run's statistics (pacing from pace, the plant's tau, may be NULL). */
 int ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace *pace,
                         const struct ives_hist *tau, const struct ives_hist *tau_sched, struct ives_err *err);
@@ -225,14 +241,19 @@ struct ives_lab_event {
  * Returns 0, -1 (err) or IVES_LAB_STOPPED. */
 int ives_lab_rt_next(struct ives_lab *l, int64_t until_ns, struct ives_lab_event *ev, struct ives_err *err);
 
-/* Per-topic reception counts of this process, from the sequence numbers:
- * lost = numbers skipped, late = numbers at or below one already seen. */
+/* Per-topic reception counts of this process, from the sequence numbers of
+ * its pinned writer: lost = numbers skipped, late = numbers at or below one
+ * already seen; and the samples of foreign writers it dropped. */
 struct ives_lab_counts {
     uint64_t received;
     uint64_t lost;
     uint64_t late;
+    uint64_t foreign;   /* dropped: from a writer not of the topic's pinned publisher */
 };
-void ives_lab_counts(const struct ives_lab *l, enum ives_topic t, struct ives_lab_counts *c);
+void ives_lab_counts(struct ives_lab *l, enum ives_topic t, struct ives_lab_counts *c);
+/* Statuses and run statistics ignored because a foreign writer sent them
+ * (a forged FAILED, DONE or STOPPED, ...). */
+uint64_t ives_lab_forged_statuses(struct ives_lab *l);
 
 /* How a service ends, as it tells the others. */
 enum ives_lab_end { IVES_LAB_END_DONE, IVES_LAB_END_FAILED, IVES_LAB_END_STOPPED };

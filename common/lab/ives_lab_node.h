@@ -7,12 +7,14 @@
 #ifndef IVES_LAB_NODE_H
 #define IVES_LAB_NODE_H
 
+#include <pthread.h>
 #include <stdbool.h>
 #include <stdint.h>
 
 #include "dds/dds.h"
 #include "ives.h"
 #include "ives_lab.h"
+#include "ives_lab_qos.h"
 
 /* Liveliness lease of every writer. A writer that is not alive for
  * LAB_DEAD_NS in a row is taken for dead: a process that was killed is then
@@ -62,6 +64,31 @@ void *lab_pool_get(struct lab_pool *p, size_t size);
 void lab_pool_put(struct lab_pool *p, void *mem);
 void lab_pool_free(struct lab_pool *p);
 
+/* Pinned writers (ives_lab_pin.c): the writers a reader has met, each
+ * believed or foreign, and the samples of foreign ones it dropped. */
+#define LAB_PIN_WRITERS 16
+#define LAB_GUID_STR 40
+struct lab_writer_seen {
+    dds_instance_handle_t handle;
+    bool foreign;
+    bool logged;
+};
+struct lab_pin_cache {
+    struct lab_writer_seen w[LAB_PIN_WRITERS];
+    int n;
+    uint64_t foreign;
+};
+/* A peer service, pinned at the handshake to the participant whose status
+ * first spoke for it. */
+struct lab_peer_pin {
+    bool pinned;
+    dds_guid_t guid;
+    char guid_str[LAB_GUID_STR];
+    dds_instance_handle_t status_writer;
+    int pid;                 /* its participant's __Pid, else what its status said */
+    char host[64];
+};
+
 struct lab_input {
     dds_entity_t reader, readcond, waitset;
     struct lab_item *q;    /* lockstep: samples not yet asked for, in arrival order */
@@ -70,6 +97,7 @@ struct lab_input {
     bool seq_seen;
     uint64_t last_seq;
     struct ives_lab_counts counts;
+    struct lab_pin_cache pins;
 };
 
 struct lab_output {
@@ -101,6 +129,11 @@ struct ives_lab {
     uint32_t run_index;                    /* progress, reported in the status */
     int64_t t_ns;
     struct lab_rt *rt;
+    struct lab_peer_pin peer_pin[IVES_NSERVICES];
+    bool handshake_done;                   /* pins are set: no new peer is believed */
+    struct lab_pin_cache status_pins, stats_pins;
+    dds_entity_t pp_reader;                /* DCPSParticipant, for a foreign writer's host (lazily) */
+    pthread_mutex_t pin_lock;              /* the pins: the receive thread judges, the main thread looks */
 };
 
 /* The service table's name of s. */
@@ -110,8 +143,6 @@ int lab_readers_of(enum ives_topic t);
 /* True once SIGINT or SIGTERM arrived; and whether it arrives within 0.1 s. */
 bool lab_signalled(void);
 bool lab_signal_follows(void);
-/* The QoS of every lab writer and reader. */
-dds_qos_t *lab_qos(dds_history_kind_t history, int32_t depth, dds_durability_kind_t durability);
 /* Publishes this service's status; start_ns for SERVICE_START, else 0. */
 int lab_status_put(struct ives_lab *l, ives_ServiceState state, int64_t start_ns, const char *message,
                    struct ives_err *err);
@@ -137,6 +168,31 @@ int lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **
 /* Counts a sample's sequence number on its input: received, and late
  * (not after the last seen) or the gap before it as lost. */
 void lab_count_seq(struct lab_input *in, uint64_t seq);
+
+/* Pinned writers, ives_lab_pin.c. Whether the writer behind handle h (as
+ * reader matched it) belongs to service s's pinned participant: 1, or 0
+ * when it is foreign (counted in c, logged once with its GUID and host;
+ * what names the sample in that line). */
+int lab_pin_writer(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
+                   dds_instance_handle_t h, const char *what);
+/* Sorts reader's matched writers into c, believed or foreign (no log). */
+void lab_pin_classify_matched(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s);
+/* How many of reader's matched writers are service s's; *foreign: the others. */
+int lab_pin_matched_count(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
+                          int *foreign);
+/* Whether a status claiming to be service s (from handle h, declaring
+ * claimed_pid) is believed: before the handshake its participant is pinned;
+ * after it, or from a process lying about its pid, it is ignored, counted
+ * and logged once (0). Two honest claimants of one service before the
+ * handshake are an error (-1). */
+int lab_pin_status(struct ives_lab *l, int s, dds_instance_handle_t h, int claimed_pid, int state,
+                   struct ives_err *err);
+/* The end of the handshake: no new peer is believed from now on, and the
+ * inputs' matched writers are sorted. */
+void lab_pin_handshake_done(struct ives_lab *l);
+void lab_pin_guid_str(const dds_guid_t *g, char out[LAB_GUID_STR]);
+/* c's count of dropped samples, read under the lock. */
+uint64_t lab_pin_foreign(struct ives_lab *l, const struct lab_pin_cache *c);
 
 /* Real-time reception, ives_rt.c: stops the receive thread (before the
  * participant goes), and frees what it held. */

@@ -32,6 +32,22 @@ static int check_count(uint32_t len, uint32_t max, const char *field, struct ive
 
 /* plant_state ---------------------------------------------------------- */
 
+/* The account must be one the plant can have kept: a clamped command was
+ * applied, and an outage has a start, ends after it, and took time. */
+static int plant_check_actuation(const struct ives_actuation *a, struct ives_err *err)
+{
+    if (a->clamped > a->applied)
+        return ives_err_set(err, "commands_clamped %llu exceeds commands_applied %llu",
+                            (unsigned long long)a->clamped, (unsigned long long)a->applied);
+    if (a->outages == 0 ? a->passive_ns != 0
+                        : a->outage_start_ns < 0 || (a->outage_end_ns != -1 && a->outage_end_ns <= a->outage_start_ns) ||
+                              a->passive_ns <= 0)
+        return ives_err_set(err, "outages %u, outage_start_ns %lld, outage_end_ns %lld, passive_ns %lld: "
+                            "not an account of outages", (unsigned)a->outages, (long long)a->outage_start_ns,
+                            (long long)a->outage_end_ns, (long long)a->passive_ns);
+    return 0;
+}
+
 static int plant_to_mem(const void *idl, void *mem, struct ives_err *err)
 {
     const ives_PlantState *m = idl;
@@ -53,6 +69,11 @@ static int plant_to_mem(const void *idl, void *mem, struct ives_err *err)
     CHECK1(o->st.zdot_t_mps, "zdot_t_mps");
     CHECK1(o->st.ecc_m, "ecc_m");
     if (check_finite(o->st.x22, IVES_NSTATE22, "x22", err) < 0)
+        return -1;
+    o->st.act = (struct ives_actuation){.applied = m->commands_applied, .clamped = m->commands_clamped,
+                                        .outages = m->outages, .outage_start_ns = m->outage_start_ns,
+                                        .outage_end_ns = m->outage_end_ns, .passive_ns = m->passive_ns};
+    if (plant_check_actuation(&o->st.act, err) < 0)
         return -1;
     o->n_rec = (int)m->records._length;
     for (int i = 0; i < o->n_rec; i++) {
@@ -84,6 +105,12 @@ static void plant_to_idl(const void *mem, void *idl, void *scratch)
     m->zdot_t_mps = o->st.zdot_t_mps;
     m->ecc_m = o->st.ecc_m;
     memcpy(m->x22, o->st.x22, sizeof m->x22);
+    m->commands_applied = o->st.act.applied;
+    m->commands_clamped = o->st.act.clamped;
+    m->outages = o->st.act.outages;
+    m->outage_start_ns = o->st.act.outage_start_ns;
+    m->outage_end_ns = o->st.act.outage_end_ns;
+    m->passive_ns = o->st.act.passive_ns;
     for (int i = 0; i < o->n_rec; i++) {
         const struct ives_plant_record *r = &o->rec[i];
         buf[i] = (ives_PlantRecord){

@@ -14,6 +14,11 @@
  *  - The start of a run: every service announces ARMED once its samples
  *    stamped 0 are out; the plant then chooses the common start and
  *    announces it (START, with the instant).
+ *  - Losing the controller is survived (the plant runs passive without its
+ *    commands, services/plant/main.c): its writer's liveliness is watched as
+ *    any other's, and after the same grace it is taken for lost, once and
+ *    for the rest of the lab run. The start barrier and the recorder then
+ *    stop waiting for it; every other producer's loss still stops the lab.
  *  - Statistics: every service sends, at the end of each run, its pacing
  *    (deadline misses, overruns, wake-up jitter) and, per input, its counts
  *    and latency histograms, to the recorder.
@@ -50,6 +55,13 @@
 #define RT_PENDING_MAX 4096
 /* Status, liveliness and receive errors are looked at this often while running. */
 #define RT_CHECK_NS DDS_MSECS(20)
+
+/* Whether the lab survives the loss of topic t's producer in real time: the
+ * controller's (the plant then runs passive). */
+static bool rt_survivable(enum ives_topic t)
+{
+    return t == IVES_T_CONTROL;
+}
 
 struct rt_held {
     int64_t release_ns;
@@ -103,6 +115,7 @@ struct lab_rt {
     char sched[96];
     int64_t last_check_ns;
     int64_t dead_since_ns[IVES_NTOPICS];     /* when an input's writer was last seen gone, 0: alive */
+    bool lost[IVES_NSERVICES];               /* a producer whose loss is survived, taken for lost */
     uint64_t published_at_begin[IVES_NTOPICS];
     /* the recorder's pump */
     void *mem[IVES_NTOPICS];
@@ -453,6 +466,15 @@ int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const
         int rc = ives_lab_rt_check(l, err);
         if (rc != 0)
             return rc;
+        /* a producer whose loss is survived: its liveliness is rt_check's */
+        if (rt_survivable(t)) {
+            if (rt->lost[ti->publisher])
+                return IVES_LAB_NONE;
+            if (ives_clock_s() > deadline)
+                return ives_err_set(err, "timeout: no %s stamped 0 for run %u from the %s within %g s", ti->name,
+                                    (unsigned)run, lab_service_name(ti->publisher), l->o.timeout_s);
+            continue;
+        }
         bool matched = false, alive = false;
         if (lab_writer_state(l, t, &matched, &alive, err) < 0)
             return -1;
@@ -523,6 +545,66 @@ int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int6
     return 0;
 }
 
+/*
+ * The producers' writers of this process's inputs: a producer that was
+ * killed sends no status, and its writer's liveliness tells, after the
+ * lease and the same grace as in lockstep. One that said DONE has finished
+ * every run and may be gone: a reader still behind it (the recorder on a
+ * loaded machine) has what it sent. A lost producer whose loss is survived
+ * is marked and said once; any other fails. survivable_only: look at those
+ * alone (the start barrier, which must not stop on another's).
+ */
+static int rt_watch_writers(struct ives_lab *l, bool survivable_only, struct ives_err *err)
+{
+    struct lab_rt *rt = l->rt;
+    const int64_t now = ives_mono_ns();
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        enum ives_service pub = ives_topic_table[t].publisher;
+        if (l->in[t].reader <= 0 || l->peer_state[pub] == ives_SERVICE_DONE || rt->lost[pub] ||
+            (survivable_only && !rt_survivable((enum ives_topic)t)))
+            continue;
+        bool matched = false, alive = false;
+        if (lab_writer_state(l, (enum ives_topic)t, &matched, &alive, err) < 0)
+            return -1;
+        if (matched && alive) {
+            rt->dead_since_ns[t] = 0;
+            continue;
+        }
+        if (rt->dead_since_ns[t] == 0) {
+            rt->dead_since_ns[t] = now;
+            continue;
+        }
+        if (now - rt->dead_since_ns[t] <= LAB_DEAD_NS)
+            continue;
+        if (!rt_survivable((enum ives_topic)t))
+            return ives_err_set(err, "lost the %s: its %s writer has been %s for %g s (lease %g s)",
+                                lab_service_name(pub), ives_topic_table[t].name, matched ? "not alive" : "gone",
+                                LAB_DEAD_NS * 1e-9, LAB_LEASE_NS * 1e-9);
+        rt->lost[pub] = true;
+        fprintf(stderr, "ives-%s: lost the %s: its %s writer has been %s for %g s (lease %g s); going on "
+                "without it in real time: the plant runs passive (u = 0), and no later run waits for it\n",
+                lab_service_name(l->self), lab_service_name(pub), ives_topic_table[t].name,
+                matched ? "not alive" : "gone", LAB_DEAD_NS * 1e-9, LAB_LEASE_NS * 1e-9);
+    }
+    return 0;
+}
+
+bool ives_lab_rt_lost(const struct ives_lab *l, enum ives_service s)
+{
+    return l->rt && s < IVES_NSERVICES && l->rt->lost[s];
+}
+
+int64_t ives_lab_rt_handed_ns(struct ives_lab *l, enum ives_topic t, uint32_t run)
+{
+    struct lab_rt *rt = l->rt;
+    struct rt_input *in = &rt->in[t];
+    pthread_mutex_lock(&rt->lock);
+    /* one of a later run is as much a proof of life as one of this run */
+    int64_t ns = in->have && in->newest.run_index >= run ? in->newest.meta.release_ns : -1;
+    pthread_mutex_unlock(&rt->lock);
+    return ns;
+}
+
 int ives_lab_rt_check(struct ives_lab *l, struct ives_err *err)
 {
     struct lab_rt *rt = l->rt;
@@ -541,28 +623,7 @@ int ives_lab_rt_check(struct ives_lab *l, struct ives_err *err)
     rt->last_check_ns = now;
     if (lab_poll_status(l, err) < 0)
         return lab_signal_follows() ? IVES_LAB_STOPPED : -1;
-    /* a producer that was killed sends no status: its writer's liveliness
-     * tells, after the lease and the same grace as in lockstep. One that
-     * said DONE has finished every run and may be gone: a reader still
-     * behind it (the recorder on a loaded machine) has what it sent. */
-    for (int t = 0; t < IVES_NTOPICS; t++) {
-        if (l->in[t].reader <= 0 || l->peer_state[ives_topic_table[t].publisher] == ives_SERVICE_DONE)
-            continue;
-        bool matched = false, alive = false;
-        if (lab_writer_state(l, (enum ives_topic)t, &matched, &alive, err) < 0)
-            return -1;
-        if (matched && alive) {
-            rt->dead_since_ns[t] = 0;
-            continue;
-        }
-        if (rt->dead_since_ns[t] == 0)
-            rt->dead_since_ns[t] = now;
-        else if (now - rt->dead_since_ns[t] > LAB_DEAD_NS)
-            return ives_err_set(err, "lost the %s: its %s writer has been %s for %g s (lease %g s)",
-                                lab_service_name(ives_topic_table[t].publisher), ives_topic_table[t].name,
-                                matched ? "not alive" : "gone", LAB_DEAD_NS * 1e-9, LAB_LEASE_NS * 1e-9);
-    }
-    return 0;
+    return rt_watch_writers(l, false, err);
 }
 
 /* Waits on the status until done(l, run) holds, failing on a peer's end,
@@ -580,6 +641,9 @@ static int rt_wait_status(struct ives_lab *l, uint32_t run, bool (*done)(const s
             *err = l->rt->err;
             return -1;
         }
+        /* a controller lost before it armed is not waited for */
+        if (l->rt && rt_watch_writers(l, true, err) < 0)
+            return -1;
         if (done(l, run))
             return 0;
         if (ives_clock_s() > deadline)
@@ -594,7 +658,7 @@ static int rt_wait_status(struct ives_lab *l, uint32_t run, bool (*done)(const s
 static bool rt_all_armed(const struct ives_lab *l, uint32_t run)
 {
     for (int s = 0; s < IVES_NSERVICES; s++)
-        if (s != (int)l->self && !(l->peer_state[s] == ives_SERVICE_ARMED && l->peer_run[s] == run))
+        if (s != (int)l->self && !l->rt->lost[s] && !(l->peer_state[s] == ives_SERVICE_ARMED && l->peer_run[s] == run))
             return false;
     return true;
 }

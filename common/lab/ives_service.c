@@ -42,9 +42,12 @@ static void service_usage(FILE *out, const struct ives_service_ops *ops, const c
 {
     fprintf(out,
             "usage: %s SCENARIO.ini [--set section.key=value ...] [options]\n"
+            "       %s --print-topics\n"
             "  --set         override one scenario key (repeatable), as for ives-sim\n"
+            "  --print-topics  print the topics this service publishes and subscribes (its DDS\n"
+            "                permissions: deploy/ives-pki) and exit\n"
             "%s%s",
-            prog, ives_lab_opts_usage, ops->extra_usage ? ops->extra_usage : "");
+            prog, prog, ives_lab_opts_usage, ops->extra_usage ? ops->extra_usage : "");
 }
 
 static void service_rate_line(const struct ives_service_ctx *c, char *buf, size_t len)
@@ -185,6 +188,12 @@ int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
     if (ives_lab_signals_init(&err) < 0) {
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         return 1;
+    }
+    /* alone, without a scenario: deploy/ives-pki asks each service what it
+     * needs rather than keeping a copy of the service table */
+    if (argc == 2 && strcmp(argv[1], "--print-topics") == 0) {
+        ives_lab_print_topics(stdout, ops->self);
+        return fflush(stdout) == 0 ? 0 : 1;
     }
     struct service_parse_ctx pc = {.c = c, .ops = ops};
     struct ives_args args;

@@ -4,8 +4,10 @@
  */
 #include "ives_gains.h"
 
+#include "ives_file.h"
+
 #include <cjson/cJSON.h>
-#include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -21,50 +23,6 @@ static const char *gains_json_type(const cJSON *item)
     if (cJSON_IsBool(item)) return "boolean";
     if (cJSON_IsNull(item)) return "null";
     return "unknown value";
-}
-
-/* Reads at most IVES_GAINS_FILE_MAX bytes; one byte more means "too big",
- * which also works for pipes and files whose size changes while read. */
-static int gains_read_file(const char *path, char **out_buf, size_t *out_len,
-                           struct ives_err *err)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return ives_err_set(err, "%s: cannot open gains file: %s", path, strerror(errno));
-
-    int rc = -1;
-    size_t cap = (size_t)IVES_GAINS_FILE_MAX + 1;
-    char *buf = malloc(cap + 1);
-    if (!buf) {
-        ives_err_set(err, "%s: out of memory reading gains file", path);
-        goto out_close_file;
-    }
-    size_t len = 0;
-    while (len < cap) {
-        size_t got = fread(buf + len, 1, cap - len, f);
-        if (got == 0)
-            break;
-        len += got;
-    }
-    if (ferror(f)) {
-        ives_err_set(err, "%s: cannot read gains file: %s", path, strerror(errno));
-        goto out_free_buf;
-    }
-    if (len > (size_t)IVES_GAINS_FILE_MAX) {
-        ives_err_set(err, "%s: gains file is larger than %d bytes (1 MiB); refused",
-                     path, IVES_GAINS_FILE_MAX);
-        goto out_free_buf;
-    }
-    buf[len] = '\0';
-    *out_buf = buf;
-    *out_len = len;
-    buf = NULL;
-    rc = 0;
-out_free_buf:
-    free(buf);
-out_close_file:
-    fclose(f);
-    return rc;
 }
 
 /* Line and column (both from 1) of byte `offset` in buf. */
@@ -145,7 +103,9 @@ static int gains_parse_solver(const char *path, const cJSON *obj, struct control
             if (!cJSON_IsString(item))
                 return ives_err_set(err, "%s: key 'solver.%s': expected a string", path, key);
         } else if (strcmp(key, "status") == 0) {
-            if (!cJSON_IsNumber(item) || item->valuedouble != (double)(int)item->valuedouble)
+            /* range first: converting a double beyond int (or inf) to int is undefined */
+            if (!cJSON_IsNumber(item) || !(item->valuedouble >= INT_MIN && item->valuedouble <= INT_MAX) ||
+                item->valuedouble != floor(item->valuedouble))
                 return ives_err_set(err, "%s: key 'solver.status': expected an integer", path);
             g->solver_status = (int)item->valuedouble;
         } else if (strcmp(key, "rel_gap") == 0 || strcmp(key, "primal_obj") == 0 ||
@@ -253,13 +213,18 @@ int ives_gains_load(const char *path, struct controller_gains *g, struct ives_er
 {
     if (!path || !g)
         return ives_err_set(err, "ives_gains_load: NULL path or gains");
-
     char *buf = NULL;
     size_t len = 0;
-    if (gains_read_file(path, &buf, &len, err) != 0)
+    if (ives_file_read_input(path, "gains file", IVES_GAINS_FILE_MAX, &buf, &len, err) != 0)
         return -1;
+    int rc = ives_gains_parse_text(path, buf, len, g, err);
+    free(buf);
+    return rc;
+}
 
-    int rc = -1;
+int ives_gains_parse_text(const char *path, const char *buf, size_t len, struct controller_gains *g,
+                          struct ives_err *err)
+{
     const char *end = NULL;
     cJSON *root = cJSON_ParseWithLengthOpts(buf, len, &end, 0);
     if (!root) {
@@ -275,8 +240,9 @@ int ives_gains_load(const char *path, struct controller_gains *g, struct ives_er
             ives_err_set(err, "%s: not JSON: parse error at line %d, column %d (byte offset %zu)",
                          path, line, column, off);
         }
-        goto out_free_buf;
+        return -1;
     }
+    int rc = -1;
     /* Parsing stops after the first value; anything but space after it is an error. */
     size_t off = (size_t)(end - buf);
     while (off < len && gains_is_json_space(buf[off]))
@@ -303,8 +269,6 @@ int ives_gains_load(const char *path, struct controller_gains *g, struct ives_er
     rc = 0;
 out_free_json:
     cJSON_Delete(root);
-out_free_buf:
-    free(buf);
     return rc;
 }
 

@@ -23,6 +23,12 @@
  * on success. */
 int ives_gains_load(const char *path, struct controller_gains *g, struct ives_err *err);
 
+/* The same from len bytes of text in memory (path names it in messages).
+ * The file itself must be a regular file (ives_file.h): a FIFO or a device
+ * is refused before it is read. */
+int ives_gains_parse_text(const char *path, const char *text, size_t len, struct controller_gains *g,
+                          struct ives_err *err);
+
 /* Reads the gains file of every case that has one, once, before any run,
  * and refuses a file designed for another plant (its plant_hash is not
  * this scenario's ives_plant_hash). gains[c - 1] is case c's. With

@@ -6,6 +6,8 @@
  */
 #include "ives_report.h"
 
+#include "ives_file.h"
+
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
@@ -49,6 +51,67 @@ static void fmt_change(char *buf, size_t len, double x, double ref, const char *
     snprintf(buf, len, "%s%.1f%%", pct <= 0 ? down : up, fabs(pct));
 }
 
+/* A real-time run's passive outages in words: "1.003 s to the end",
+ * "0.200-0.250 s, 3 more, 1.003 s to the end", ...; "" for none. */
+static void report_outage_windows(const struct ives_rt_result *rt, char *buf, size_t len)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < rt->n_windows; i++) {
+        const struct ives_rt_outage *w = &rt->window[i];
+        const char *sep = i ? ", " : "";
+        int n = 0;
+        /* the outages not kept came before the latest, the last kept */
+        if (i == rt->n_windows - 1 && rt->outages > (uint32_t)rt->n_windows)
+            n = snprintf(buf + used, len - used, "%s%u more", sep, (unsigned)(rt->outages - (uint32_t)rt->n_windows));
+        if (n >= 0 && (size_t)n < len - used) {
+            used += (size_t)n;
+            sep = used ? ", " : "";
+            n = w->end_s < 0 ? snprintf(buf + used, len - used, "%s%.3f s to the end", sep, w->start_s)
+                             : snprintf(buf + used, len - used, "%s%.3f-%.3f s", sep, w->start_s, w->end_s);
+        }
+        if (n < 0 || (size_t)n >= len - used) {
+            if (len > 4)
+                snprintf(buf + len - 4, 4, "...");
+            return;
+        }
+        used += (size_t)n;
+    }
+}
+
+/* Whether a run ran passive for part of it (real time, the controller silent). */
+static bool report_passive(const struct ives_run_result *r)
+{
+    return r->rt && r->rt->outages > 0;
+}
+
+void ives_report_outages(FILE *out, const struct ives_run_result *runs, int n_runs)
+{
+    bool any = false;
+    for (int i = 0; i < n_runs; i++) {
+        const struct ives_run_result *r = &runs[i];
+        if (!report_passive(r))
+            continue;
+        char w[512];
+        report_outage_windows(r->rt, w, sizeof w);
+        fprintf(out, "CONTROLLER OUTAGE, run %d (case %d, %s, tau %g ms): passive (u = 0) for %.3f s of %.2f s: %s%s\n",
+                i + 1, r->spec.case_no, r->controller, r->spec.tau_ms, r->rt->passive_s, r->rt->duration_s, w,
+                r->rt->controller_lost ? "; the controller was lost" : "");
+        any = true;
+    }
+    if (any)
+        fprintf(out, "(the plant ran these runs passive, u = 0, for the time given, without fresh commands: their "
+                "RMS values are not their controllers' alone)\n\n");
+}
+
+/* The mark of a table row whose run ran passive for part of it. */
+static void report_row_end(FILE *out, const struct ives_run_result *x)
+{
+    if (report_passive(x))
+        fprintf(out, "  PASSIVE %.3f s", x->rt->passive_s);
+    fprintf(out, "\n");
+}
+
 void ives_report_tables(FILE *out, const struct ives_scenario *s,
                         const struct ives_run_result *runs, int n_runs)
 {
@@ -78,10 +141,11 @@ void ives_report_tables(FILE *out, const struct ives_scenario *s,
             if (c == 1)
                 for (int k = 0; k < 5; k++)
                     snprintf(d[k], sizeof d[k], "-");
-            fprintf(out, "%-5d %-9s %-14s %6g | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.1f\n",
+            fprintf(out, "%-5d %-9s %-14s %6g | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.4f %-9s | %8.1f",
                     c, ives_structure_name(x->spec.structure), x->controller, x->spec.tau_ms, x->rms.sma, d[0],
                     x->rms.sma_wk, d[1], x->rms.ecc * 1e5, d[2], x->rms.rs * 1e3, d[3], x->rms.td * 1e4, d[4],
                     x->u_max_abs);
+            report_row_end(out, x);
         }
         fprintf(out, "(v = decrement, ^ = increment against case 1)\n\n");
     }
@@ -119,7 +183,7 @@ void ives_report_tables(FILE *out, const struct ives_scenario *s,
                     fmt_change(d3, sizeof d3, x->rms.sma, dvas->rms.sma, "v", "^");
                     fprintf(out, " | %s", d3);
                 }
-                fprintf(out, "\n");
+                report_row_end(out, x);
             }
         }
         fprintf(out, "\n");
@@ -142,6 +206,25 @@ void ives_report_tables(FILE *out, const struct ives_scenario *s,
             fprintf(out, "%-10s | %12.4f | %12.4f\n", "on", on->rms.sma, on->rms.ecc * 1e5);
             fprintf(out, "%-10s | %12s | %12s\n\n", "on vs off", d0, d1);
         }
+    }
+
+    /* what the plant applied: a command beyond the limit is clamped there too */
+    bool controlled = false;
+    for (int i = 0; i < n_runs; i++)
+        controlled |= runs[i].spec.structure == PLANT_ASS_DVAS;
+    if (controlled) {
+        fprintf(out, "Commands at the plant, clamped to u_max = %g N\n", s->controller.u_max_n);
+        fprintf(out, "%-5s %-14s %6s %-4s | %10s | %10s\n", "case", "controller", "tau_ms", "UEMF", "applied",
+                "clamped");
+        for (int i = 0; i < n_runs; i++) {
+            const struct ives_run_result *x = &runs[i];
+            if (x->spec.structure != PLANT_ASS_DVAS)
+                continue;
+            fprintf(out, "%-5d %-14s %6g %-4s | %10llu | %10llu\n", x->spec.case_no, x->controller, x->spec.tau_ms,
+                    x->spec.uemf ? "on" : "off", (unsigned long long)x->commands_applied,
+                    (unsigned long long)x->commands_clamped);
+        }
+        fprintf(out, "\n");
     }
 }
 
@@ -189,6 +272,24 @@ static void report_json_realtime(cJSON *run, const struct ives_rt_result *rt)
         cJSON_AddNumberToObject(t, "consumers", l->consumers);
         cJSON_AddNumberToObject(t, "recorder_lost", (double)l->recorder_lost);
     }
+    cJSON *og = cJSON_AddObjectToObject(o, "outages");
+    if (og) {
+        cJSON_AddNumberToObject(og, "count", rt->outages);
+        cJSON_AddNumberToObject(og, "passive_s", rt->passive_s);
+        cJSON_AddBoolToObject(og, "controller_lost", rt->controller_lost);
+        cJSON *wins = cJSON_AddArrayToObject(og, "windows");
+        for (int i = 0; i < rt->n_windows && wins; i++) {
+            cJSON *w = cJSON_CreateObject();
+            if (!w)
+                break;
+            cJSON_AddItemToArray(wins, w);
+            cJSON_AddNumberToObject(w, "start_s", rt->window[i].start_s);
+            if (rt->window[i].end_s < 0)
+                cJSON_AddNullToObject(w, "end_s"); /* to the run's end */
+            else
+                cJSON_AddNumberToObject(w, "end_s", rt->window[i].end_s);
+        }
+    }
     cJSON *svc = cJSON_AddObjectToObject(o, "services");
     for (int i = 0; i < rt->n_services && svc; i++) {
         const struct ives_rt_service *v = &rt->service[i];
@@ -234,9 +335,18 @@ void ives_report_realtime(FILE *out, const struct ives_run_result *runs, int n_r
         fprintf(out, "Real time, run %d: case %d, %s, tau %g ms (%g ms injected on the control link), %.2f s: ",
                 i + 1, r->spec.case_no, r->controller, r->spec.tau_ms, rt->injected_control_ms, rt->duration_s);
         if (misses)
-            fprintf(out, "%llu DEADLINE MISSES (%s)\n", (unsigned long long)misses, who);
+            fprintf(out, "%llu DEADLINE MISSES (%s)", (unsigned long long)misses, who);
         else
-            fprintf(out, "no deadline miss\n");
+            fprintf(out, "no deadline miss");
+        if (report_passive(r)) {
+            char w[512];
+            report_outage_windows(rt, w, sizeof w);
+            fprintf(out, "; PASSIVE (u = 0) for %.3f s in %u outage%s: %s%s", rt->passive_s, (unsigned)rt->outages,
+                    rt->outages == 1 ? "" : "s", w, rt->controller_lost ? " (the controller was lost)" : "");
+        } else if (rt->controller_lost) {
+            fprintf(out, "; the controller was lost (no statistics from it)");
+        }
+        fprintf(out, "\n");
         fprintf(out, "%-18s | %8s | %-35s | %7s | %6s | %8s | %6s | %6s\n", "topic", "rate Hz",
                 "latency ms:   p50    p90    p99     max", "DDS p50", "lost", "inj lost", "stale", "misses");
         for (int k = 0; k < IVES_NLINKS; k++) {
@@ -275,8 +385,9 @@ void ives_report_realtime(FILE *out, const struct ives_run_result *runs, int n_r
     }
 }
 
-int ives_report_json(const char *path, const struct ives_scenario *s,
-                     const struct ives_run_result *runs, int n_runs, struct ives_err *err)
+/* The results JSON into path's staged file (ives_file.h), not yet in place. */
+static int report_json_stage(struct ives_file_staged *f, const char *path, const struct ives_scenario *s,
+                             const struct ives_run_result *runs, int n_runs, struct ives_err *err)
 {
     int rc = -1;
     char *text = NULL;
@@ -312,6 +423,11 @@ int ives_report_json(const char *path, const struct ives_scenario *s,
             cJSON_AddNumberToObject(pk, "td", r->peak.td);
             cJSON_AddNumberToObject(pk, "u", r->peak.u);
         }
+        cJSON *cmd = cJSON_AddObjectToObject(o, "commands");
+        if (cmd) {
+            cJSON_AddNumberToObject(cmd, "applied", (double)r->commands_applied);
+            cJSON_AddNumberToObject(cmd, "clamped", (double)r->commands_clamped);
+        }
         if (r->rt)
             report_json_realtime(o, r->rt);
     }
@@ -320,24 +436,8 @@ int ives_report_json(const char *path, const struct ives_scenario *s,
         ives_err_set(err, "%s: out of memory", path);
         goto out_free_json;
     }
-    char tmp[CFG_PATH_MAX + 32];
-    int len = snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
-    if (len < 0 || (size_t)len >= sizeof tmp) {
-        ives_err_set(err, "%s: path is too long", path);
+    if (ives_file_stage(f, path, "--json", text, err) < 0)
         goto out_free_text;
-    }
-    FILE *fp = fopen(tmp, "w");
-    if (!fp) {
-        ives_err_set(err, "%s: cannot write: %s", tmp, strerror(errno));
-        goto out_free_text;
-    }
-    int bad = fputs(text, fp) < 0 || fputc('\n', fp) < 0;
-    bad |= fclose(fp) != 0;
-    if (bad || rename(tmp, path) != 0) {
-        ives_err_set(err, "%s: cannot write: %s", path, strerror(errno));
-        remove(tmp);
-        goto out_free_text;
-    }
     rc = 0;
 
 out_free_text:
@@ -516,8 +616,11 @@ int ives_report_make_dir(const char *dir, struct ives_err *err)
     return 0;
 }
 
-/* Moves every file of src into dst, then removes src. */
-static int move_files(const char *src, const char *dst, struct ives_err *err)
+/* Moves every file of src into dst, then removes src; with move false,
+ * only checks that each one's target in dst is absent or a regular file
+ * (not a symlink, a device, a FIFO or a folder), so that nothing is moved
+ * unless everything can be. */
+static int move_files(const char *src, const char *dst, bool move, struct ives_err *err)
 {
     DIR *d = opendir(src);
     if (!d)
@@ -533,13 +636,19 @@ static int move_files(const char *src, const char *dst, struct ives_err *err)
             rc = -1;
             break;
         }
-        if (rename(a, b) != 0) {
+        struct stat st;
+        if (!move && lstat(b, &st) == 0 && !S_ISREG(st.st_mode)) {
+            rc = ives_err_set(err, "--out %s: %s is %s; refused (results go to regular files only)", dst, b,
+                              ives_file_kind((unsigned)st.st_mode));
+            break;
+        }
+        if (move && rename(a, b) != 0) {
             rc = ives_err_set(err, "%s: cannot move into %s: %s", a, dst, strerror(errno));
             break;
         }
     }
     closedir(d);
-    if (rc == 0)
+    if (rc == 0 && move)
         rmdir(src);
     return rc;
 }
@@ -585,12 +694,38 @@ const char *ives_report_out_staging(const struct ives_report_out *o)
     return o->staging[0] ? o->staging : NULL;
 }
 
-int ives_report_out_finish(struct ives_report_out *o, const struct ives_scenario *s,
-                           const struct ives_run_result *runs, int n_runs, struct ives_err *err)
+int ives_report_save(struct ives_report_out *o, const char *json, const struct ives_scenario *s,
+                     const struct ives_run_result *runs, int n_runs, struct ives_err *err)
+{
+    struct ives_file_staged jf = {.tmp = ""};
+    bool out = o->staging[0] != '\0';
+    if (out && write_plots(o->staging, s, runs, n_runs, err) < 0)
+        goto out_abort;
+    if (json && report_json_stage(&jf, json, s, runs, n_runs, err) < 0)
+        goto out_abort;
+    /* every part is written: check every target, then rename them all */
+    if (out && move_files(o->staging, o->dir, false, err) < 0)
+        goto out_abort;
+    if (json && ives_file_commit(&jf, "--json", err) < 0)
+        goto out_abort;
+    if (out && move_files(o->staging, o->dir, true, err) < 0) {
+        if (json)
+            unlink(json); /* the JSON of a run whose --out failed is not left as if all went well */
+        goto out_abort;
+    }
+    o->staging[0] = '\0';
+    return 0;
+out_abort:
+    ives_file_discard(&jf);
+    ives_report_out_abort(o);
+    return -1;
+}
+
+int ives_report_out_commit(struct ives_report_out *o, struct ives_err *err)
 {
     if (!o->staging[0])
         return 0;
-    if (write_plots(o->staging, s, runs, n_runs, err) < 0 || move_files(o->staging, o->dir, err) < 0) {
+    if (move_files(o->staging, o->dir, false, err) < 0 || move_files(o->staging, o->dir, true, err) < 0) {
         ives_report_out_abort(o);
         return -1;
     }
@@ -605,33 +740,14 @@ void ives_report_out_abort(struct ives_report_out *o)
     o->staging[0] = '\0';
 }
 
-/* The folder a path lives in ("." for a bare name), into buf. */
-static void parent_dir(const char *path, char *buf, size_t len)
-{
-    const char *slash = strrchr(path, '/');
-    if (!slash) {
-        snprintf(buf, len, ".");
-    } else if (slash == path) {
-        snprintf(buf, len, "/");
-    } else {
-        size_t n = (size_t)(slash - path);
-        if (n >= len)
-            n = len - 1;
-        memcpy(buf, path, n);
-        buf[n] = '\0';
-    }
-}
-
 int ives_report_check_paths(const char *json, const char *outdir, struct ives_err *err)
 {
-    char dir[CFG_PATH_MAX];
-    if (json) {
-        parent_dir(json, dir, sizeof dir);
-        if (access(dir, W_OK) != 0)
-            return ives_err_set(err, "--json %s: cannot write into %s: %s", json, dir, strerror(errno));
-    }
+    if (json && ives_file_check_output(json, "--json", err) < 0)
+        return -1;
     if (outdir) {
         struct stat st;
+        if (ives_file_check_out_dir(outdir, "--out", err) < 0)
+            return -1;
         if (stat(outdir, &st) == 0) {
             if (!S_ISDIR(st.st_mode) || access(outdir, W_OK) != 0)
                 return ives_err_set(err, "--out %s: not a writable folder", outdir);
@@ -642,7 +758,7 @@ int ives_report_check_paths(const char *json, const char *outdir, struct ives_er
             snprintf(up, sizeof up, "%s", outdir);
             for (;;) {
                 char parent[CFG_PATH_MAX];
-                parent_dir(up, parent, sizeof parent);
+                ives_file_parent(up, parent, sizeof parent);
                 if (stat(parent, &st) == 0) {
                     if (!S_ISDIR(st.st_mode) || access(parent, W_OK) != 0)
                         return ives_err_set(err, "--out %s: cannot create it in %s", outdir, parent);

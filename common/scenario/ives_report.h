@@ -18,24 +18,28 @@
 void ives_report_tables(FILE *out, const struct ives_scenario *s,
                         const struct ives_run_result *runs, int n_runs);
 
+/* Prints, first, one line for every real-time run that ran passive for part
+ * of it (its controller silent, or lost), with its outage windows; nothing
+ * when none did. */
+void ives_report_outages(FILE *out, const struct ives_run_result *runs, int n_runs);
+
 /* Prints, for every real-time run, its account: per topic the rate, the
  * latency from the wall stamps, the counts; per service its pacing; and the
  * distribution of tau_real. Nothing for lockstep runs. */
 void ives_report_realtime(FILE *out, const struct ives_run_result *runs, int n_runs);
 
-/* Writes the results JSON (atomically: a temporary file renamed into place). */
-int ives_report_json(const char *path, const struct ives_scenario *s,
-                     const struct ives_run_result *runs, int n_runs, struct ives_err *err);
-
-/* Checks, before any run, that --json and --out can be written. */
+/* Checks, before any run, that --json and --out can be written: the JSON's
+ * folder is writable and the file, if it exists, is a regular file (not a
+ * symlink, a device or a FIFO: ives_file.h); --out is a writable folder, or
+ * can be created, and is not a symlink. */
 int ives_report_check_paths(const char *json, const char *outdir, struct ives_err *err);
 
 /*
  * An --out folder being written. Every file goes to a staging folder inside
  * it first (DIR/.partial<pid>): the runs write their time series and spectra
- * there as they go (ives_run_result_begin's dir), finish adds the figures and
- * moves everything into DIR, and abort removes it all, so that a failure
- * leaves no partial set of files behind.
+ * there as they go (ives_run_result_begin's dir), ives_report_save adds the
+ * figures and moves everything into DIR, and abort removes it all, so that a
+ * failure leaves no partial set of files behind.
  */
 struct ives_report_out {
     char dir[CFG_PATH_MAX];
@@ -46,9 +50,19 @@ struct ives_report_out {
  * nothing is written, and the staging folder is NULL. */
 int ives_report_out_begin(struct ives_report_out *o, const char *dir, struct ives_err *err);
 const char *ives_report_out_staging(const struct ives_report_out *o);
-/* The gnuplot figures of the runs, then every file into place. */
-int ives_report_out_finish(struct ives_report_out *o, const struct ives_scenario *s,
-                           const struct ives_run_result *runs, int n_runs, struct ives_err *err);
+/*
+ * Everything a run writes, put into place together: the gnuplot figures
+ * into the staging folder and the JSON (json NULL: none) beside its target,
+ * then, once all is written and every target is checked (a regular file or
+ * nothing), the JSON and every --out file renamed into place. On failure
+ * nothing new is left: no JSON, no staging folder (an --out move that fails
+ * after the JSON's rename removes the JSON again).
+ */
+int ives_report_save(struct ives_report_out *o, const char *json, const struct ives_scenario *s,
+                     const struct ives_run_result *runs, int n_runs, struct ives_err *err);
+/* Only the move of the staged files into place (targets checked first), for
+ * writers with files of their own (ives-sweep-report). */
+int ives_report_out_commit(struct ives_report_out *o, struct ives_err *err);
 void ives_report_out_abort(struct ives_report_out *o);
 
 /* Runs gnuplot on dir/script, in dir; fails naming the script and the exit. */

@@ -154,6 +154,29 @@ int ives_run_result_append(struct ives_run_result *res, const struct ives_plant_
     return 0;
 }
 
+void ives_run_result_actuation(struct ives_run_result *res, const struct ives_actuation *a)
+{
+    /* the samples of one writer come in order; a late copy must not go back */
+    if (a->applied > res->commands_applied)
+        res->commands_applied = a->applied;
+    if (a->clamped > res->commands_clamped)
+        res->commands_clamped = a->clamped;
+    struct ives_rt_result *rt = res->rt;
+    if (!rt || a->outages < rt->outages || a->outages == 0)
+        return;
+    if (a->outages > rt->outages) {
+        /* one that began and ended between two states the recorder lost is
+         * counted, not kept; past the first ones, the last slot follows the
+         * latest, which may last to the end */
+        rt->outages = a->outages;
+        if (rt->n_windows < IVES_RT_OUTAGES_MAX)
+            rt->n_windows++;
+    }
+    rt->window[rt->n_windows - 1] = (struct ives_rt_outage){
+        .start_s = a->outage_start_ns * 1e-9, .end_s = a->outage_end_ns < 0 ? -1.0 : a->outage_end_ns * 1e-9};
+    rt->passive_s = a->passive_ns * 1e-9;
+}
+
 static pthread_mutex_t result_fftw_planner = PTHREAD_MUTEX_INITIALIZER;
 
 /* One-sided amplitude spectrum of y (n samples) with FFTW into amp[0..n/2],

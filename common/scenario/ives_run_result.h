@@ -14,7 +14,9 @@
 #ifndef IVES_RUN_RESULT_H
 #define IVES_RUN_RESULT_H
 
+#include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "ives_err.h"
@@ -69,6 +71,16 @@ struct ives_rt_service {
     char sched[96];
 };
 
+/* Real time: the passive outages of the plant (no fresh command for 3
+ * controller periods: u = 0): the first IVES_RT_OUTAGES_MAX - 1 of a run
+ * and its latest are kept, those between counted only. */
+#define IVES_RT_OUTAGES_MAX 16
+
+struct ives_rt_outage {
+    double start_s;                /* simulation time, s */
+    double end_s;                  /* when control resumed, s; < 0: it lasted to the run's end */
+};
+
 struct ives_rt_result {
     double duration_s;
     double injected_control_ms;    /* the fixed delay injected on the control link, tau included */
@@ -77,6 +89,11 @@ struct ives_rt_result {
     struct ives_rt_link link[IVES_NLINKS];
     int n_services;
     struct ives_rt_service service[IVES_RT_MAX_SERVICES];
+    uint32_t outages;              /* passive outages the plant reported */
+    double passive_s;              /* simulation time it ran passive in all, s */
+    int n_windows;                 /* the outages kept, in order; the last is the latest */
+    struct ives_rt_outage window[IVES_RT_OUTAGES_MAX];
+    bool controller_lost;          /* the controller was lost: no statistics from it */
 };
 
 /* The longest stretch of the RMS window transformed at once: 2^17 records,
@@ -90,6 +107,8 @@ struct ives_run_result {
     double u_max_abs;                    /* max |u| in the RMS window, N */
     struct ives_peaks peak;
     double saturated;                    /* share of the run's records with |u| at u_max, 1 */
+    uint64_t commands_applied;           /* control commands the plant applied, each sample once */
+    uint64_t commands_clamped;           /* of them, beyond +-u_max and clamped by the plant */
     size_t n_rec;                        /* records taken */
     size_t n_window;                     /* of them in the RMS window */
     /* while the run goes, between _begin and _end */
@@ -124,6 +143,11 @@ int ives_run_result_begin(struct ives_run_result *res, const struct ives_scenari
  * error). */
 int ives_run_result_append(struct ives_run_result *res, const struct ives_plant_record *rec, size_t n,
                            struct ives_err *err);
+
+/* The plant's account of the run's commands, cumulative up to a state's
+ * stamp (every state may bring one): the counts, and in real time
+ * (res->rt) the passive outages. */
+void ives_run_result_actuation(struct ives_run_result *res, const struct ives_actuation *a);
 
 /* Ends the run: the RMS values and u_max_abs over the window (an empty
  * window is an error), the spectrum file dir/<stem>_spectrum.csv, and the

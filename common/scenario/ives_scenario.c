@@ -7,11 +7,15 @@
 
 #include "ives_latency.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
+
+#include "ives_file.h"
 
 _Static_assert(ROAD_PATH_MAX == CFG_PATH_MAX, "road.csv_path is stored through the config table");
 _Static_assert(CONTROLLER_NAME_MAX <= CFG_PATH_MAX, "gains names fit a config string");
@@ -368,8 +372,47 @@ static int scenario_cross_check(struct ives_scenario *s, struct ives_err *err)
     return 0;
 }
 
-int ives_scenario_load(struct ives_scenario *s, const char *path,
-                       const char *const *overrides, int n_overrides, struct ives_err *err)
+/* Calls fn on every file the scenario names (gains, a CSV road, the
+ * schedule's designs), with its key; stops at the first that fails. */
+static int scenario_each_file(const struct ives_scenario *s,
+                              int (*fn)(void *user, const struct cfg_key *k, const char *path), void *user)
+{
+    for (size_t i = 0; i < scenario_table.count; i++) {
+        const struct cfg_key *k = &scenario_table.keys[i];
+        const char *field = (const char *)s + k->offset;
+        if (k->type == CFG_PATH && field[0] && fn(user, k, field) < 0)
+            return -1;
+        if (k->type != CFG_KEYED_PATHS)
+            continue;
+        const struct cfg_keyed_paths *kp = (const struct cfg_keyed_paths *)(const void *)field;
+        for (int j = 0; j < kp->count; j++)
+            if (fn(user, k, kp->path[j]) < 0)
+                return -1;
+    }
+    return 0;
+}
+
+/* What the callbacks of scenario_each_file share. */
+struct scenario_file_ctx {
+    const struct ives_scenario *s;
+    uint64_t h;                /* the hash, continued over each file */
+    struct ives_err *err;
+};
+
+/* A named file that exists must be a regular file: every process that loads
+ * the scenario refuses /dev/zero or a FIFO at once, whether or not it reads
+ * that file itself. A missing file is its loader's to report. */
+static int scenario_check_file(void *user, const struct cfg_key *k, const char *path)
+{
+    struct scenario_file_ctx *c = user;
+    if (ives_file_check_input(path, NULL, c->err) < 0)
+        return ives_err_prefix(c->err, "%s: ", cfg_where(&scenario_table, c->s->origins, k->section, k->name));
+    return 0;
+}
+
+/* Defaults, then the file's text (NULL: none), then the overrides. */
+static int scenario_load(struct ives_scenario *s, const char *path, const char *text, size_t len,
+                         const char *const *overrides, int n_overrides, struct ives_err *err)
 {
     memset(s, 0, sizeof *s);
     s->origins = calloc(scenario_table.count, sizeof *s->origins);
@@ -383,7 +426,8 @@ int ives_scenario_load(struct ives_scenario *s, const char *path,
             goto out_free_origins;
         }
         memcpy(s->path, path, strlen(path) + 1);
-        if (cfg_parse_file(&scenario_table, s, s->origins, path, err) < 0)
+        if ((text ? cfg_parse_text(&scenario_table, s, s->origins, path, NULL, text, len, err)
+                  : cfg_parse_file(&scenario_table, s, s->origins, path, err)) < 0)
             goto out_free_origins;
     }
     for (int i = 0; i < n_overrides; i++)
@@ -391,12 +435,27 @@ int ives_scenario_load(struct ives_scenario *s, const char *path,
             goto out_free_origins;
     if (scenario_cross_check(s, err) < 0)
         goto out_free_origins;
+    struct scenario_file_ctx cc = {.s = s, .err = err};
+    if (scenario_each_file(s, scenario_check_file, &cc) < 0)
+        goto out_free_origins;
     return 0;
 
 out_free_origins:
     free(s->origins);
     s->origins = NULL;
     return -1;
+}
+
+int ives_scenario_load(struct ives_scenario *s, const char *path,
+                       const char *const *overrides, int n_overrides, struct ives_err *err)
+{
+    return scenario_load(s, path, NULL, 0, overrides, n_overrides, err);
+}
+
+int ives_scenario_load_text(struct ives_scenario *s, const char *name, const char *text, size_t len,
+                            const char *const *overrides, int n_overrides, struct ives_err *err)
+{
+    return scenario_load(s, name, text, len, overrides, n_overrides, err);
 }
 
 void ives_scenario_free(struct ives_scenario *s)
@@ -516,20 +575,25 @@ void ives_plant_hash(const struct ives_scenario *s, char out[IVES_PLANT_HASH_LEN
     snprintf(out, IVES_PLANT_HASH_LEN, "fnv1a64:%016llx", (unsigned long long)h);
 }
 
-/* h continued over the bytes of the file at path ("" or unreadable: h). */
-static uint64_t scenario_hash_file(uint64_t h, const char *path)
+/* h continued over the bytes of a named file. A missing file adds nothing
+ * (its loader reports it); one that is not a regular file, or too large for
+ * any loader, is refused here too, so that no process reads it forever. */
+static int scenario_hash_file(void *user, const struct cfg_key *k, const char *path)
 {
-    if (!path[0])
-        return h;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return h;
+    struct scenario_file_ctx *c = user;
+    const char *key = cfg_where(&scenario_table, c->s->origins, k->section, k->name);
+    if (access(path, F_OK) != 0 && errno == ENOENT)
+        return 0;
+    int fd = ives_file_open_input(path, NULL, IVES_FILE_INPUT_MAX, c->err);
+    if (fd < 0)
+        return ives_err_prefix(c->err, "%s: ", key);
     char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, f)) > 0)
-        h = scenario_fnv1a64(h, buf, n);
-    fclose(f);
-    return h;
+    ssize_t n;
+    while ((n = read(fd, buf, sizeof buf)) > 0 || (n < 0 && errno == EINTR))
+        if (n > 0)
+            c->h = scenario_fnv1a64(c->h, buf, (size_t)n);
+    close(fd);
+    return n < 0 ? ives_err_set(c->err, "%s: %s: cannot read: %s", key, path, strerror(errno)) : 0;
 }
 
 int ives_scenario_hash(const struct ives_scenario *s, uint64_t *out, struct ives_err *err)
@@ -549,19 +613,11 @@ int ives_scenario_hash(const struct ives_scenario *s, uint64_t *out, struct ives
     uint64_t h = scenario_fnv1a64(SCENARIO_FNV1A64_INIT, text, len);
     free(text);
     /* and what the files it names hold (gains, a CSV road): regenerating
-     * the gains between two process starts must not go unnoticed. A file
-     * that cannot be read adds nothing here; its loader reports it. */
-    const struct cfg_table *t = ives_scenario_table();
-    for (size_t i = 0; i < t->count; i++) {
-        const char *field = (const char *)s + t->keys[i].offset;
-        if (t->keys[i].type == CFG_PATH) {
-            h = scenario_hash_file(h, field);
-        } else if (t->keys[i].type == CFG_KEYED_PATHS) {
-            const struct cfg_keyed_paths *kp = (const struct cfg_keyed_paths *)(const void *)field;
-            for (int j = 0; j < kp->count; j++)
-                h = scenario_hash_file(h, kp->path[j]);
-        }
-    }
+     * the gains between two process starts must not go unnoticed */
+    struct scenario_file_ctx hc = {.s = s, .h = h, .err = err};
+    if (scenario_each_file(s, scenario_hash_file, &hc) < 0)
+        return -1;
+    h = hc.h;
     *out = h;
     return 0;
 }

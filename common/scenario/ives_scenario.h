@@ -149,6 +149,10 @@ const struct cfg_table *ives_scenario_table(void);
  * then the cross-key checks. On failure nothing is usable and err says why. */
 int ives_scenario_load(struct ives_scenario *s, const char *path,
                        const char *const *overrides, int n_overrides, struct ives_err *err);
+/* The same with the scenario file's text in memory (len bytes; name in
+ * messages, relative paths as given): what a fuzzer feeds. */
+int ives_scenario_load_text(struct ives_scenario *s, const char *name, const char *text, size_t len,
+                            const char *const *overrides, int n_overrides, struct ives_err *err);
 void ives_scenario_free(struct ives_scenario *s);
 
 /* Every distinct run of Table 2, Table 3 and Fig. 9, in that order. */

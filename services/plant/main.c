@@ -10,7 +10,12 @@
  * tau_real = now - (the wall stamp of the state it was computed from).
  * After a deadline miss the steps whose slots went by are integrated in the
  * next slot, so that simulation time stays locked to the wall clock.
+ * Every command is clamped to controller.u_max_n (plant_model.c), and in
+ * real time a controller that falls silent for 3 of its periods leaves the
+ * plant passive (u = 0) until fresh commands return: the run goes on.
  */
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 #include "ives_clock.h"
@@ -24,7 +29,17 @@ struct plant_service {
     int64_t published_ns;        /* stamp of the last state published */
     int64_t tau_ns;              /* the loop delay of the step just integrated, -1: none */
     int64_t act_ns;              /* of it, the command's application minus its wall stamp, -1: none */
+    /* real time: the watch on the commands */
+    int64_t outage_after_ns;     /* no fresh command for this long: passive (3 controller periods) */
+    int64_t fresh_ns;            /* when the newest command was handed over (CLOCK_MONOTONIC), -1: not yet */
+    bool stepped;                /* past the step in the delay injected on the control link */
+    bool lost;                   /* the controller was lost before the run: passive from its start */
+    bool passive;
+    struct ives_actuation out;   /* the outages of the run */
 };
+
+/* Outages logged per run; later ones are counted only. */
+#define PLANT_OUTAGES_LOGGED 10
 
 static struct plant_service plant_service;
 
@@ -44,10 +59,15 @@ static int plant_run_begin(struct ives_service_ctx *c, uint32_t run, struct ives
     v->controlled = ives_topic_in_run(c, IVES_T_CONTROL, (int)run);
     v->msg.n_rec = 0;
     v->tau_ns = v->act_ns = -1;
+    v->outage_after_ns = 3 * ives_service_period_steps(&c->s, IVES_S_CONTROLLER) * c->x.h_ns;
+    v->fresh_ns = -1;
+    v->stepped = v->lost = v->passive = false;
     if (plant_model_create(&v->m, spec->structure, &c->s.plant, &c->s.wheel, spec->uemf, c->s.srm.air_gap_m,
                            ives_static_load(&c->s, spec->structure), c->s.run.speed_mps, 0, err) < 0)
         return -1;
     plant_model_hold_inputs(v->m, c->realtime);
+    plant_model_limit_control(v->m, c->s.controller.u_max_n);
+    plant_actuation(v->m, &v->out);
     return 0;
 }
 
@@ -56,6 +76,10 @@ static int plant_publish(struct ives_service_ctx *c, uint32_t run, struct ives_e
 {
     struct plant_service *v = &plant_service;
     plant_output(v->m, &v->msg.st);
+    /* the model counts the commands, the service the outages */
+    v->out.applied = v->msg.st.act.applied;
+    v->out.clamped = v->msg.st.act.clamped;
+    v->msg.st.act = v->out;
     struct ives_lab_meta meta = {.wall_ns = 0, .ref_wall_ns = -1, .ref_t_ns = -1, .tau_real_ns = v->tau_ns,
                                  .act_latency_ns = v->act_ns};
     int rc = ives_lab_put(c->lab, IVES_T_PLANT_STATE, run, &v->msg, &meta, err);
@@ -72,16 +96,77 @@ struct plant_inputs {
     struct ives_lab_meta um;     /* the command's stamps */
 };
 
-/* The inputs visible at the plant's time. */
+/*
+ * Real time: a command is fresh when it was handed over within the last 3
+ * controller periods. The first ones are awaited from the run's start, and
+ * after a step in the delay injected on the control link from the step's
+ * instant, each plus the delay injected then: a delay the scenario asks for
+ * is not the controller's silence. Without one the plant applies u = 0,
+ * the passive DVAS, until fresh commands return. The wall clock judges it,
+ * not the step's simulation time, so that steps the plant integrates late
+ * (after a miss of its own) do not count as the controller's silence; and
+ * it is judged before the command is read, so that a command not applied
+ * is not counted as a stale use either. Returns whether the step at t is
+ * passive.
+ */
+static bool plant_watch_commands(struct ives_service_ctx *c, uint32_t run, int64_t t)
+{
+    struct plant_service *v = &plant_service;
+    struct ives_actuation *a = &v->out;
+    const struct ives_link_latency *lat = &c->s.latency.link[IVES_LINK_CONTROL];
+    const double d_ms = lat->delay_ms + c->specs[run].tau_ms;
+    if (v->fresh_ns < 0)
+        v->fresh_ns = v->lost ? c->t0_ns - v->outage_after_ns : c->t0_ns + (int64_t)llround(d_ms * 1e6);
+    if (!v->stepped && lat->step_ms > 0.0 && t >= lat->step_at_ns) {
+        v->stepped = true;
+        int64_t awaited = c->t0_ns + lat->step_at_ns + (int64_t)llround((d_ms + lat->step_ms) * 1e6);
+        if (!v->lost && awaited > v->fresh_ns)
+            v->fresh_ns = awaited;
+    }
+    int64_t handed = ives_lab_rt_handed_ns(c->lab, IVES_T_CONTROL, run);
+    if (handed > v->fresh_ns)
+        v->fresh_ns = handed;
+    bool passive = ives_mono_ns() - v->fresh_ns >= v->outage_after_ns;
+    if (passive && !v->passive) {
+        a->outages++;
+        a->outage_start_ns = t;
+        a->outage_end_ns = -1;
+        if (a->outages <= PLANT_OUTAGES_LOGGED)
+            fprintf(stderr, "ives-plant: run %u: %s: passive (u = 0) from t = %.6f s (outage %u)%s\n",
+                    (unsigned)run, v->lost ? "the controller is lost" : "no fresh command for 3 controller periods",
+                    t * 1e-9, (unsigned)a->outages,
+                    a->outages == PLANT_OUTAGES_LOGGED ? "; later outages are counted, not logged" : "");
+    } else if (!passive && v->passive) {
+        a->outage_end_ns = t;
+        if (a->outages <= PLANT_OUTAGES_LOGGED)
+            fprintf(stderr, "ives-plant: run %u: fresh commands again: control resumes at t = %.6f s, after %.3f s "
+                    "passive (outage %u)\n", (unsigned)run, t * 1e-9, (t - a->outage_start_ns) * 1e-9,
+                    (unsigned)a->outages);
+    }
+    v->passive = passive;
+    if (passive)
+        a->passive_ns += c->x.h_ns;
+    return passive;
+}
+
+/* The inputs visible at the plant's time; in real time no command while
+ * the controller is silent. */
 static int plant_inputs(struct ives_service_ctx *c, uint32_t run, struct plant_inputs *in, struct ives_err *err)
 {
-    int64_t t = plant_output_time(plant_service.m);
+    struct plant_service *v = &plant_service;
+    int64_t t = plant_output_time(v->m);
     in->u = NULL;
     int rc = ives_service_input(c, IVES_T_SRM_BLOCK, run, t, (const void **)&in->srm, NULL, err);
     if (rc == 0)
         rc = ives_service_input(c, IVES_T_TIRE_BLOCK, run, t, (const void **)&in->tire, NULL, err);
-    if (rc == 0 && plant_service.controlled)
-        rc = ives_service_input(c, IVES_T_CONTROL, run, t, (const void **)&in->u, &in->um, err);
+    if (rc != 0 || !v->controlled || (c->realtime && !c->in_prologue && plant_watch_commands(c, run, t)))
+        return rc;
+    rc = ives_service_input(c, IVES_T_CONTROL, run, t, (const void **)&in->u, &in->um, err);
+    /* real time: no command of this run, as the controller was lost */
+    if (rc == IVES_LAB_NONE) {
+        in->u = NULL;
+        rc = 0;
+    }
     return rc;
 }
 
@@ -97,6 +182,7 @@ static int plant_prologue(struct ives_service_ctx *c, uint32_t run, struct ives_
     struct plant_inputs in;
     rc = plant_inputs(c, run, &in, err);
     plant_service.published_ns = -1;
+    plant_service.lost = plant_service.controlled && !in.u;
     return rc;
 }
 
@@ -133,6 +219,9 @@ static int plant_boundary(struct ives_service_ctx *c, uint32_t run, int64_t t_ns
     /* in lockstep the plant is always at t_ns; in real time it may be behind
      * after a miss, and integrates the steps whose slots went by */
     int rc = 0;
+    if (c->realtime && t_ns == 0)
+        fprintf(stderr, "ives-plant: run %u (case %d) started: t = 0 s at the common start\n", (unsigned)run,
+                c->specs[run].case_no);
     while (rc == 0 && plant_output_time(plant_service.m) <= t_ns)
         rc = plant_one_step(c, run, err);
     return rc;

@@ -67,6 +67,13 @@ struct plant_model {
 
     bool hold_inputs; /* a block that ends before the step holds its last sample (real time) */
 
+    /* The actuator limit: a command beyond +-u_max_n is clamped to it
+     * (INFINITY: none), and the commands are counted, each sample once. */
+    double u_max_n;
+    uint64_t applied, clamped;
+    bool have_cmd;
+    int64_t cmd_t_ns;  /* stamp of the last command applied */
+
     /* Inputs held during the current step (valid only inside plant_step). */
     const struct ives_srm_block *srm;
     const struct ives_tire_block *tire;
@@ -454,6 +461,7 @@ int plant_model_create(struct plant_model **out, enum plant_structure s,
     m->ndof = plant_dof(s);
     m->n = 2 * m->ndof + PLANT_NEXTRA;
     m->t_ns = t0_ns;
+    m->u_max_n = INFINITY;
     m->sunctx = NULL;
     m->y = NULL;
     m->jac_mat = NULL;
@@ -671,6 +679,17 @@ int plant_step(struct plant_model *m, const struct ives_srm_block *srm,
     double u = ctrl ? ctrl->u_n : 0.0;
     if (!ives_finite(u))
         return ives_err_set(err, "plant: control force is not finite");
+    /* an actuator cannot exceed its limit, whoever sent the command */
+    bool clamp = fabs(u) > m->u_max_n;
+    if (clamp)
+        u = copysign(m->u_max_n, u);
+    if (ctrl && m->structure == PLANT_ASS_DVAS && (!m->have_cmd || ctrl->t_ns != m->cmd_t_ns)) {
+        m->have_cmd = true;
+        m->cmd_t_ns = ctrl->t_ns;
+        m->applied++;
+        if (clamp)
+            m->clamped++;
+    }
     if (record && !(ives_finite(record_dt_s) && record_dt_s > 0.0))
         return ives_err_set(err, "plant: record interval %g s must be finite and positive", record_dt_s);
     if (plant_check_blocks(srm, tire, err) < 0)
@@ -756,6 +775,17 @@ void plant_model_hold_inputs(struct plant_model *m, bool hold)
     m->hold_inputs = hold;
 }
 
+void plant_model_limit_control(struct plant_model *m, double u_max_n)
+{
+    m->u_max_n = u_max_n;
+}
+
+void plant_actuation(const struct plant_model *m, struct ives_actuation *out)
+{
+    *out = (struct ives_actuation){.applied = m->applied, .clamped = m->clamped, .outages = 0,
+                                   .outage_start_ns = -1, .outage_end_ns = -1, .passive_ns = 0};
+}
+
 void plant_output(const struct plant_model *m, struct ives_plant_state *out)
 {
     const double *y = N_VGetArrayPointer(m->y);
@@ -781,6 +811,7 @@ void plant_output(const struct plant_model *m, struct ives_plant_state *out)
         out->x22[7] = z[DV_AX] - z[DV_MS];
         out->x22[8] = z[DV_AX] - z[DV_T];
     }
+    plant_actuation(m, &out->act);
 }
 
 void plant_vertical_state(const struct plant_model *m, double *z, double *zdot)

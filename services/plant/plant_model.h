@@ -77,10 +77,19 @@ int plant_step(struct plant_model *m, const struct ives_srm_block *srm,
  * a block is an error. */
 void plant_model_hold_inputs(struct plant_model *m, bool hold);
 
+/* The actuator limit: every control command beyond +-u_max_n (N, > 0) is
+ * clamped to it and counted (without a call: no limit). */
+void plant_model_limit_control(struct plant_model *m, double u_max_n);
+
+/* The commands of the run so far: applied (each command sample once, by its
+ * stamp) and clamped; the outage fields say none (the real-time plant
+ * service keeps those). */
+void plant_actuation(const struct plant_model *m, struct ives_actuation *out);
+
 /* The plant's current time, ns. */
 int64_t plant_output_time(const struct plant_model *m);
 
-/* The state the plant publishes at its current time. */
+/* The state the plant publishes at its current time, with plant_actuation's account. */
 void plant_output(const struct plant_model *m, struct ives_plant_state *out);
 
 /* Current vertical state (z then zdot, 2*ndof values). */

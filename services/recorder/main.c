@@ -78,6 +78,7 @@ int recorder_take(struct recorder *r, enum ives_topic t, uint32_t run, const voi
         const struct ives_plant_msg *m = sample;
         if (ives_run_result_append(&r->results[run], m->rec, (size_t)m->n_rec, err) < 0)
             return -1;
+        ives_run_result_actuation(&r->results[run], &m->st.act);
     }
     if (r->csv_open && recorder_csv_write(&r->csv, t, run, sample, meta, err) < 0)
         return -1;
@@ -119,15 +120,41 @@ static int recorder_take_run(struct ives_service_ctx *c, uint32_t run, struct iv
 
 static void recorder_print_counts(const struct ives_service_ctx *c, FILE *out)
 {
-    fprintf(out, "Topics at the recorder (lost and late from sequence numbers)\n");
-    fprintf(out, "%-18s | %10s | %8s | %8s\n", "topic", "received", "lost", "late");
+    fprintf(out, "Topics at the recorder (lost and late from sequence numbers; foreign: dropped, from a "
+            "writer not of the topic's publisher)\n");
+    fprintf(out, "%-18s | %10s | %8s | %8s | %8s\n", "topic", "received", "lost", "late", "foreign");
     for (int t = 0; t < IVES_NTOPICS; t++) {
         struct ives_lab_counts k;
         ives_lab_counts(c->lab, (enum ives_topic)t, &k);
-        fprintf(out, "%-18s | %10llu | %8llu | %8llu\n", ives_topic_name((enum ives_topic)t),
-                (unsigned long long)k.received, (unsigned long long)k.lost, (unsigned long long)k.late);
+        fprintf(out, "%-18s | %10llu | %8llu | %8llu | %8llu\n", ives_topic_name((enum ives_topic)t),
+                (unsigned long long)k.received, (unsigned long long)k.lost, (unsigned long long)k.late,
+                (unsigned long long)k.foreign);
     }
+    fprintf(out, "%-18s | %10s | %8s | %8s | %8llu\n", "forged statuses", "", "", "",
+            (unsigned long long)ives_lab_forged_statuses(c->lab));
     fprintf(out, "\n");
+}
+
+/* Why a run's results cannot be trusted, or "" when they can: a foreign
+ * writer spoke in the lab (in either mode), or, in lockstep, where every
+ * sample arrives once and in order, a sample was lost or came late. */
+static void recorder_distrust(const struct ives_service_ctx *c, char *why, size_t size)
+{
+    uint64_t foreign = ives_lab_forged_statuses(c->lab), late = 0, lost = 0;
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        struct ives_lab_counts k;
+        ives_lab_counts(c->lab, (enum ives_topic)t, &k);
+        foreign += k.foreign;
+        late += k.late;
+        lost += k.lost;
+    }
+    why[0] = '\0';
+    if (foreign)
+        snprintf(why, size, "%llu samples or statuses came from foreign writers (another program in the lab's "
+                 "domain and partition: see the foreign counts and the services' logs)", (unsigned long long)foreign);
+    else if ((late || lost) && !c->realtime)
+        snprintf(why, size, "in lockstep %llu samples were lost and %llu came late (at or before a sequence "
+                 "number already seen)", (unsigned long long)lost, (unsigned long long)late);
 }
 
 static int recorder_finish_topics(struct recorder *r, struct ives_err *err)
@@ -170,19 +197,28 @@ static int recorder_run(struct ives_service_ctx *c, struct ives_err *err)
     fprintf(stderr, "ives-recorder: %g s simulated in %.3f s after the start handshake: %.2f x real "
             "time, %.1f us per exchange step (%lld steps)\n", sim_s, wall, sim_s / wall,
             wall / (double)(c->n_runs * c->x.n_steps) * 1e6, (long long)(c->n_runs * c->x.n_steps));
-    if (recorder_finish_topics(r, err) < 0 ||
-        ives_report_out_finish(&r->out, &c->s, r->results, c->n_runs, err) < 0 ||
-        (r->json && ives_report_json(r->json, &c->s, r->results, c->n_runs, err) < 0))
+    char distrust[256];
+    recorder_distrust(c, distrust, sizeof distrust);
+    const char *verdict = "NOT TRUSTED";
+    if (!distrust[0] && r->incomplete) {
+        verdict = "INCOMPLETE";
+        snprintf(distrust, sizeof distrust, "the recorder lost plant_state samples, so the RMS values above "
+                 "miss their records (see the recorder_lost counts)");
+    }
+    /* results that cannot be trusted are printed with the reason, and no
+     * file presents them as results */
+    if (!distrust[0] && (recorder_finish_topics(r, err) < 0 ||
+                         ives_report_save(&r->out, r->json, &c->s, r->results, c->n_runs, err) < 0))
         return -1;
+    /* first: the runs that ran passive for part of them are not their controllers' */
+    ives_report_outages(stdout, r->results, c->n_runs);
     ives_report_tables(stdout, &c->s, r->results, c->n_runs);
     recorder_print_counts(c, stdout);
     ives_report_realtime(stdout, r->results, c->n_runs);
-    if (r->incomplete)
-        fprintf(stdout, "INCOMPLETE: the recorder lost plant_state samples, so the RMS values above miss "
-                "their records (see the recorder_lost counts)\n");
+    if (distrust[0])
+        fprintf(stdout, "%s: %s; no --json or --out results were written\n", verdict, distrust);
     fflush(stdout);
-    return r->incomplete ? ives_err_set(err, "the results are incomplete: plant_state samples were lost "
-                                        "at the recorder") : 0;
+    return distrust[0] ? ives_err_set(err, "the results are %s: %s", verdict, distrust) : 0;
 }
 
 static void recorder_cleanup(struct ives_service_ctx *c)

@@ -3,8 +3,10 @@
  * is ready (the start barrier), then takes every sample and every service's
  * statistics as they arrive: samples go to the topic CSVs and the results,
  * with the recorder's own measure of their latency; the statistics build the
- * run's real-time account (per topic, per service, and tau_real). A run is
- * closed once every service's statistics are in and the topics have been
+ * run's real-time account (per topic, per service, and tau_real), and the
+ * plant states the run's outages (ives_run_result_actuation). A run is
+ * closed once every service's statistics are in (but those of a lost
+ * controller, which the lab survives) and the topics have been
  * quiet for a moment; a sample of the next run that comes before that
  * (the samples stamped 0 of its start) waits for its run.
  */
@@ -148,6 +150,16 @@ static int recorder_rt_undefer(struct recorder *r, struct recorder_rt *q, struct
     return rc;
 }
 
+/* Whether every service's statistics of the run are in, but for a service
+ * that was lost (the controller, whose loss the lab survives in real time). */
+static bool recorder_rt_accounts_in(struct ives_service_ctx *c, const struct recorder_rt *q)
+{
+    for (int s = 0; s < IVES_NSERVICES; s++)
+        if (s != IVES_S_RECORDER && !q->stats_from[s] && !ives_lab_rt_lost(c->lab, (enum ives_service)s))
+            return false;
+    return true;
+}
+
 static int recorder_rt_one_run(struct ives_service_ctx *c, struct recorder *r, struct recorder_rt *q, uint32_t run,
                                struct ives_err *err)
 {
@@ -167,7 +179,6 @@ static int recorder_rt_one_run(struct ives_service_ctx *c, struct recorder *r, s
         return rc;
     const int64_t timeout_ns = (int64_t)(c->opts.timeout_s * 1e9);
     int64_t last_event = ives_mono_ns();
-    int n_stats = 0;
     for (;;) {
         struct ives_lab_event ev;
         int64_t now = ives_mono_ns();
@@ -187,10 +198,9 @@ static int recorder_rt_one_run(struct ives_service_ctx *c, struct recorder *r, s
             if (ev.run_index == run && !q->stats_from[ev.stats->service]) {
                 q->stats_from[ev.stats->service] = true;
                 recorder_rt_merge(rt, ev.stats);
-                n_stats++;
             }
             last_event = now;
-        } else if (n_stats == IVES_NSERVICES - 1) {
+        } else if (recorder_rt_accounts_in(c, q)) {
             break; /* every account is in, and the topics went quiet */
         }
         /* a run lasts duration_s; past that, a silent lab is a fault */
@@ -206,6 +216,7 @@ static int recorder_rt_one_run(struct ives_service_ctx *c, struct recorder *r, s
     }
     if (rt->link[IVES_T_PLANT_STATE].recorder_lost)
         r->incomplete = true;
+    rt->controller_lost = !q->stats_from[IVES_S_CONTROLLER];
     return ives_run_result_end(res, err);
 }
 

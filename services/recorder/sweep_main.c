@@ -4,7 +4,8 @@
  * (ives-recorder --json), and for each run point (case, controller, injected
  * delay) prints the mean and standard deviation over the repeats of the RMS
  * SMA, its ISO 2631-1 W_k RMS, ECC, RS and TD, the measured tau_real (p50 and p99, their means) and
- * the deadline misses (all repeats). Writes the same as JSON, and a gnuplot
+ * the deadline misses (all repeats), and names a point whose plant ran
+ * passive for part of a repeat (a controller outage). Writes the same as JSON, and a gnuplot
  * PNG of RMS SMA against the measured tau_real, one line per controller,
  * with the standard deviation as error bars. Units: m/s^2, m, ms.
  *
@@ -20,6 +21,7 @@
 #include <cjson/cJSON.h>
 
 #include "ives_err.h"
+#include "ives_file.h"
 #include "ives_report.h"
 
 #define SWEEP_MAX_POINTS 256
@@ -37,6 +39,7 @@ struct sweep_point {
     int n;                         /* repeats that have it */
     double sum[NQ], sumsq[NQ];
     double misses;
+    double passive_s;              /* run passive (controller outages), over all its repeats, s */
 };
 
 struct sweep {
@@ -52,22 +55,11 @@ static void sweep_usage(FILE *f)
 
 static char *sweep_read(const char *path, struct ives_err *err)
 {
-    FILE *fp = fopen(path, "rb");
-    if (!fp) {
-        ives_err_set(err, "%s: cannot open: %s", path, strerror(errno));
+    char *text = NULL;
+    size_t len = 0;
+    if (ives_file_read_input(path, "results file", SWEEP_FILE_MAX, &text, &len, err) < 0)
         return NULL;
-    }
-    char *buf = malloc(SWEEP_FILE_MAX + 1);
-    size_t n = buf ? fread(buf, 1, SWEEP_FILE_MAX + 1, fp) : 0;
-    int bad = ferror(fp);
-    fclose(fp);
-    if (!buf || bad || n > SWEEP_FILE_MAX) {
-        free(buf);
-        ives_err_set(err, "%s: %s", path, !buf ? "out of memory" : bad ? "cannot read" : "larger than 64 MiB");
-        return NULL;
-    }
-    buf[n] = '\0';
-    return buf;
+    return text;
 }
 
 /* A finite number at key of o, or an error naming the file and the path. */
@@ -135,6 +127,10 @@ static int sweep_add_file(struct sweep *w, const char *path, struct ives_err *er
                 goto out_free;
             misses += m;
         }
+        /* a repeat whose plant ran passive for part of it (optional: older files have none) */
+        const cJSON *og = cJSON_GetObjectItemCaseSensitive(rt, "outages");
+        const cJSON *ps = og ? cJSON_GetObjectItemCaseSensitive(og, "passive_s") : NULL;
+        double passive = cJSON_IsNumber(ps) ? ps->valuedouble : 0.0;
         struct sweep_point *p = sweep_find(w, (int)case_no, ctl->valuestring, tau);
         if (!p) {
             ives_err_set(err, "%s: more than %d run points", path, SWEEP_MAX_POINTS);
@@ -146,6 +142,7 @@ static int sweep_add_file(struct sweep *w, const char *path, struct ives_err *er
             p->sumsq[q] += v[q] * v[q];
         }
         p->misses += misses;
+        p->passive_s += passive;
         i++;
     }
     w->files++;
@@ -185,9 +182,15 @@ static void sweep_print(const struct sweep *w, FILE *out)
             fprintf(out, " %7.4f +- %-6.4f |", sweep_mean(p, q) * scale[q], sweep_sd(p, q) * scale[q]);
         fprintf(out, " %6.2f %8.2f | %.0f\n", sweep_mean(p, Q_TAU50), sweep_mean(p, Q_TAU99), p->misses);
     }
+    for (int i = 0; i < w->n; i++)
+        if (w->p[i].passive_s > 0.0)
+            fprintf(out, "PASSIVE: case %d, %s at %g ms ran passive (u = 0, its controller silent) for %.3f s over "
+                    "its repeats: its means are not its controller's alone\n", w->p[i].case_no, w->p[i].controller,
+                    w->p[i].tau_ms, w->p[i].passive_s);
 }
 
-static int sweep_json(const struct sweep *w, const char *path, struct ives_err *err)
+/* The sweep's JSON, staged beside path (ives_file.h) until the rest is written. */
+static int sweep_json(const struct sweep *w, const char *path, struct ives_file_staged *f, struct ives_err *err)
 {
     cJSON *root = cJSON_CreateObject();
     cJSON *s = root ? cJSON_AddObjectToObject(root, "sweep") : NULL;
@@ -217,15 +220,13 @@ static int sweep_json(const struct sweep *w, const char *path, struct ives_err *
         cJSON_AddNumberToObject(t, "p50", sweep_mean(p, Q_TAU50));
         cJSON_AddNumberToObject(t, "p99", sweep_mean(p, Q_TAU99));
         cJSON_AddNumberToObject(o, "deadline_misses", p->misses);
+        cJSON_AddNumberToObject(o, "passive_s", p->passive_s);
     }
     char *text = cJSON_Print(root);
     cJSON_Delete(root);
-    FILE *fp = text ? fopen(path, "w") : NULL;
-    int bad = !fp || fputs(text, fp) < 0 || fputc('\n', fp) < 0;
-    if (fp)
-        bad |= fclose(fp) != 0;
+    int rc = text ? ives_file_stage(f, path, "--json", text, err) : ives_err_set(err, "%s: out of memory", path);
     cJSON_free(text);
-    return bad ? ives_err_set(err, "%s: cannot write", path) : 0;
+    return rc;
 }
 
 /* sweep.csv (one block per controller) and sweep.png by gnuplot, in dir. */
@@ -305,18 +306,33 @@ int main(int argc, char **argv)
         return 1;
     }
     int rc = 1;
+    struct ives_report_out out = {.staging = ""};
+    struct ives_file_staged jf = {.tmp = ""};
+    if (ives_report_check_paths(json, outdir, &err) < 0)
+        goto out_error;
     for (int i = 0; i < n_files; i++)
         if (sweep_add_file(w, files[i], &err) < 0)
             goto out_error;
-    if (outdir && (ives_report_make_dir(outdir, &err) < 0 || sweep_plot(w, outdir, &err) < 0))
+    /* nothing is put into place until every file is written */
+    if (ives_report_out_begin(&out, outdir, &err) < 0 ||
+        (outdir && sweep_plot(w, ives_report_out_staging(&out), &err) < 0))
         goto out_error;
-    if (json && sweep_json(w, json, &err) < 0)
+    if (json && sweep_json(w, json, &jf, &err) < 0)
         goto out_error;
+    if (ives_file_commit(&jf, "--json", &err) < 0)
+        goto out_error;
+    if (ives_report_out_commit(&out, &err) < 0) {
+        if (json)
+            unlink(json);
+        goto out_error;
+    }
     sweep_print(w, stdout);
     rc = 0;
     goto out_free;
 out_error:
     fprintf(stderr, "ives-sweep-report: %s\n", err.msg);
+    ives_file_discard(&jf);
+    ives_report_out_abort(&out);
 out_free:
     free(w);
     return rc;

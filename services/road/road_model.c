@@ -25,6 +25,7 @@
 #include <string.h>
 
 #include "ives_array.h"
+#include "ives_file.h"
 
 #define ROAD_N0_CPM 0.1
 #define ROAD_ISO_CLASSES 8
@@ -383,36 +384,28 @@ static int road_csv_parse_row(const char *line, double *x, double *z,
     return 0;
 }
 
-static int road_csv_load(struct road_model *m, struct ives_err *err)
+/* The rows of a CSV road, from text (len bytes, text[len] == '\0'), which
+ * is cut into lines in place; path names it in messages. */
+static int road_csv_parse(struct road_model *m, const char *path, char *text, size_t len,
+                          struct ives_err *err)
 {
-    const char *path = m->p.csv_path;
-    int rc = -1;
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return ives_err_set(err, "%s: cannot open road.csv_path: %s", path, strerror(errno));
-
-    char *line = NULL;
-    size_t line_cap = 0;
     size_t cap_x = 0, cap_z = 0;
     long long n = 0;
     long line_no = 0;
     int seen_header = 0;
     char prev_tok[ROAD_CSV_TOKEN] = "";
 
-    for (;;) {
-        errno = 0;
-        ssize_t len = getline(&line, &line_cap, f);
-        if (len < 0) {
-            if (ferror(f)) {
-                ives_err_set(err, "%s:%ld: read error: %s", path, line_no + 1, strerror(errno));
-                goto out_free_line;
-            }
-            break;
-        }
+    for (size_t pos = 0; pos < len;) {
+        char *line = text + pos;
+        char *nl = memchr(line, '\n', len - pos);
+        size_t ll = nl ? (size_t)(nl - line) : len - pos;
+        pos += ll + (nl ? 1 : 0);
         line_no++;
-        while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r' ||
-                           line[len - 1] == ' ' || line[len - 1] == '\t'))
-            line[--len] = '\0';
+        if (memchr(line, '\0', ll))
+            return ives_err_set(err, "%s:%ld: a NUL byte: a CSV road is text", path, line_no);
+        line[ll] = '\0';
+        while (ll > 0 && (line[ll - 1] == '\r' || line[ll - 1] == ' ' || line[ll - 1] == '\t'))
+            line[--ll] = '\0';
         const char *s = road_skip_space(line);
         if (*s == '\0' || *s == '#')
             continue;
@@ -425,30 +418,21 @@ static int road_csv_load(struct road_model *m, struct ives_err *err)
                 seen_header = 1;  /* the optional header line, e.g. "distance_m,elevation_m" */
                 continue;
             }
-            ives_err_set(err, "%s:%ld: %s", path, line_no, why);
-            goto out_free_line;
+            return ives_err_set(err, "%s:%ld: %s", path, line_no, why);
         }
-        if (!ives_finite(x)) {
-            ives_err_set(err, "%s:%ld: distance %s is not a finite number", path, line_no, tok_x);
-            goto out_free_line;
-        }
-        if (!ives_finite(z)) {
-            ives_err_set(err, "%s:%ld: elevation %s is not a finite number", path, line_no, tok_z);
-            goto out_free_line;
-        }
-        if (n > 0 && !(x > m->csv_x_m[n - 1])) {
-            ives_err_set(err, "%s:%ld: distance %s is not greater than the previous %s",
-                         path, line_no, tok_x, prev_tok);
-            goto out_free_line;
-        }
+        if (!ives_finite(x))
+            return ives_err_set(err, "%s:%ld: distance %s is not a finite number", path, line_no, tok_x);
+        if (!ives_finite(z))
+            return ives_err_set(err, "%s:%ld: elevation %s is not a finite number", path, line_no, tok_z);
+        if (n > 0 && !(x > m->csv_x_m[n - 1]))
+            return ives_err_set(err, "%s:%ld: distance %s is not greater than the previous %s",
+                                path, line_no, tok_x, prev_tok);
         double *nx = ives_array_reserve(m->csv_x_m, &cap_x, (size_t)n + 1, sizeof *nx, 256);
         if (nx)
             m->csv_x_m = nx;
         double *nz = nx ? ives_array_reserve(m->csv_z_m, &cap_z, (size_t)n + 1, sizeof *nz, 256) : NULL;
-        if (!nz) {
-            ives_err_set(err, "%s:%ld: out of memory", path, line_no);
-            goto out_free_line;
-        }
+        if (!nz)
+            return ives_err_set(err, "%s:%ld: out of memory", path, line_no);
         m->csv_z_m = nz;
         m->csv_x_m[n] = x;
         m->csv_z_m[n] = z;
@@ -456,15 +440,21 @@ static int road_csv_load(struct road_model *m, struct ives_err *err)
         memcpy(prev_tok, tok_x, sizeof prev_tok);
     }
     m->csv_count = n;
-    if (n < 2) {
-        ives_err_set(err, "%s: needs at least 2 rows 'distance_m,elevation_m', found %lld",
-                     path, n);
-        goto out_free_line;
-    }
-    rc = 0;
-out_free_line:
-    free(line);
-    fclose(f);
+    if (n < 2)
+        return ives_err_set(err, "%s: needs at least 2 rows 'distance_m,elevation_m', found %lld", path, n);
+    return 0;
+}
+
+/* The file is read whole, with a cap: a device or a FIFO is refused before
+ * anything is read, and the rows cannot outgrow ROAD_CSV_FILE_MAX. */
+static int road_csv_load(struct road_model *m, struct ives_err *err)
+{
+    char *text = NULL;
+    size_t len = 0;
+    if (ives_file_read_input(m->p.csv_path, "road.csv_path", ROAD_CSV_FILE_MAX, &text, &len, err) < 0)
+        return -1;
+    int rc = road_csv_parse(m, m->p.csv_path, text, len, err);
+    free(text);
     return rc;
 }
 
@@ -503,9 +493,10 @@ static int road_csv_eval(const struct road_model *m, double x_m, double *z_m, st
 
 static int road_elevation_raw(const struct road_model *m, double x_m, double *z_m, struct ives_err *err);
 
-int road_model_create(struct road_model **out, const struct road_params *p,
-                      double speed_mps, double x_min_m, double x_max_m,
-                      struct ives_err *err)
+/* csv_text NULL: a csv profile reads p->csv_path. */
+static int road_model_build(struct road_model **out, const struct road_params *p, double speed_mps,
+                            double x_min_m, double x_max_m, char *csv_text, size_t csv_len,
+                            struct ives_err *err)
 {
     *out = NULL;
     if (road_check_params(p, speed_mps, x_min_m, x_max_m, err) < 0)
@@ -520,7 +511,8 @@ int road_model_create(struct road_model **out, const struct road_params *p,
 
     if (p->profile == ROAD_PROFILE_ISO && road_iso_build(m, err) < 0)
         goto out_free_model;
-    if (p->profile == ROAD_PROFILE_CSV && road_csv_load(m, err) < 0)
+    if (p->profile == ROAD_PROFILE_CSV &&
+        (csv_text ? road_csv_parse(m, p->csv_path, csv_text, csv_len, err) : road_csv_load(m, err)) < 0)
         goto out_free_model;
     if (x_min_m <= 0.0 && x_max_m >= 0.0 && road_elevation_raw(m, 0.0, &m->level_m, err) < 0)
         goto out_free_model;
@@ -529,6 +521,30 @@ int road_model_create(struct road_model **out, const struct road_params *p,
 out_free_model:
     road_model_free(m);
     return -1;
+}
+
+int road_model_create(struct road_model **out, const struct road_params *p,
+                      double speed_mps, double x_min_m, double x_max_m,
+                      struct ives_err *err)
+{
+    return road_model_build(out, p, speed_mps, x_min_m, x_max_m, NULL, 0, err);
+}
+
+int road_model_create_csv_text(struct road_model **out, const struct road_params *p, double speed_mps,
+                               double x_min_m, double x_max_m, const char *text, size_t len,
+                               struct ives_err *err)
+{
+    *out = NULL;
+    if (p->profile != ROAD_PROFILE_CSV)
+        return ives_err_set(err, "road_model_create_csv_text: road.profile is not csv");
+    char *copy = malloc(len + 1);
+    if (!copy)
+        return ives_err_set(err, "road: out of memory");
+    memcpy(copy, text, len);
+    copy[len] = '\0';
+    int rc = road_model_build(out, p, speed_mps, x_min_m, x_max_m, copy, len, err);
+    free(copy);
+    return rc;
 }
 
 void road_model_free(struct road_model *m)

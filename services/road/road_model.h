@@ -17,6 +17,7 @@
 #include <stdint.h>
 
 #include "ives_err.h"
+#include "ives_file.h"
 #include "ives_params.h"
 #include "ives_signals.h"
 
@@ -39,6 +40,16 @@ int road_model_create(struct road_model **out, const struct road_params *p,
                       double speed_mps, double x_min_m, double x_max_m,
                       struct ives_err *err);
 void road_model_free(struct road_model *m);
+
+/* A csv file must be a regular file (a FIFO or a device is refused before
+ * anything is read) of at most this many bytes: about 3 million rows. */
+#define ROAD_CSV_FILE_MAX IVES_FILE_INPUT_MAX
+
+/* The same as road_model_create for a csv profile, with the file's text
+ * given in memory (len bytes; p->csv_path only names it in messages). */
+int road_model_create_csv_text(struct road_model **out, const struct road_params *p, double speed_mps,
+                               double x_min_m, double x_max_m, const char *text, size_t len,
+                               struct ives_err *err);
 
 /* Elevation at x (any x inside the built range), m, levelled so that
  * z_r(0) = 0 (the start position). Fails outside the range. */

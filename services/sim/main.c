@@ -26,7 +26,7 @@ static void usage(FILE *out)
             "  --json   write the results as JSON (SI units)\n"
             "  --out    write CSV time series, spectra and PNG figures into DIR\n"
             "  --jobs   runs computed in parallel (default: the number of CPUs)\n"
-            "  --print-scenario  print the effective scenario and exit\n");
+            "  --print-scenario  check the scenario, the files it names (and --json, --out), print it and exit\n");
 }
 
 struct sim_opts {
@@ -76,6 +76,19 @@ int main(int argc, char **argv)
         return 1;
     }
     if (o.print_scenario) {
+        /* deploy/ives-lab checks a scenario with this before it starts a
+         * process: the files it names are read as a run reads them, and
+         * --json and --out, when given, are checked (nothing is written) */
+        struct controller_gains g[IVES_NCASES];
+        struct road_model *road = NULL;
+        if (ives_gains_load_cases(&s, g, &err) < 0 ||
+            (s.road.profile == ROAD_PROFILE_CSV && sim_road_create(&s, &road, &err) < 0) ||
+            ives_report_check_paths(json, outdir, &err) < 0) {
+            fprintf(stderr, "ives-sim: %s\n", err.msg);
+            ives_scenario_free(&s);
+            return 1;
+        }
+        road_model_free(road);
         cfg_dump(ives_scenario_table(), &s, s.origins, stdout);
         ives_scenario_free(&s);
         return 0;
@@ -120,8 +133,7 @@ int main(int argc, char **argv)
     }
     if (sim_run_all(&s, road, specs, gains, ives_report_out_staging(&out), results, NULL, n_runs, o.jobs,
                     &err) < 0 ||
-        ives_report_out_finish(&out, &s, results, n_runs, &err) < 0 ||
-        (json && ives_report_json(json, &s, results, n_runs, &err) < 0)) {
+        ives_report_save(&out, json, &s, results, n_runs, &err) < 0) {
         fprintf(stderr, "ives-sim: %s\n", err.msg);
         ives_report_out_abort(&out);
         goto out_free_results;

@@ -151,6 +151,7 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
     if (plant_model_create(&c.plant, spec->structure, &s->plant, &s->wheel, spec->uemf,
                            s->srm.air_gap_m, load, v0, 0, err) < 0)
         goto out_free_slots;
+    plant_model_limit_control(c.plant, s->controller.u_max_n);
     if (tire_model_create(&c.tire, &s->tire, s->plant.k_t, s->wheel.r_t, load, omega0, err) < 0)
         goto out_free_plant;
     if (srm_model_create(&c.srm, &s->srm, v0, 0, err) < 0)
@@ -201,6 +202,9 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
     }
     long rhs, jac;
     plant_stats(c.plant, &stats->cvode_steps, &rhs, &jac);
+    struct ives_actuation act;
+    plant_actuation(c.plant, &act);
+    ives_run_result_actuation(res, &act);
     if (ives_run_result_end(res, err) < 0)
         goto out_free_ctrl;
     rc = 0;

@@ -30,6 +30,7 @@
 #include "ives_args.h"
 #include "ives_clock.h"
 #include "ives_err.h"
+#include "ives_file.h"
 #include "ives_gains.h"
 #include "ives_scenario.h"
 #include "loop_analysis.h"
@@ -80,27 +81,7 @@ static int synth_write_gains(const char *path, const char *name, const char *sou
     cJSON_Delete(root);
     if (!text)
         return ives_err_set(err, "%s: out of memory", path);
-    char tmp[CFG_PATH_MAX + 32];
-    int n = snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
-    int rc = -1;
-    if (n < 0 || (size_t)n >= sizeof tmp) {
-        ives_err_set(err, "%s: path is too long", path);
-        goto out_free_text;
-    }
-    FILE *fp = fopen(tmp, "w");
-    if (!fp) {
-        ives_err_set(err, "%s: cannot write", tmp);
-        goto out_free_text;
-    }
-    int bad = fputs(text, fp) < 0 || fputc('\n', fp) < 0;
-    bad |= fclose(fp) != 0;
-    if (bad || rename(tmp, path) != 0) {
-        remove(tmp);
-        ives_err_set(err, "%s: cannot write", path);
-        goto out_free_text;
-    }
-    rc = 0;
-out_free_text:
+    int rc = ives_file_write(path, "--out", text, err);
     cJSON_free(text);
     return rc;
 }
@@ -406,14 +387,11 @@ static int synth_check(const struct ives_scenario *s, const char *gains_path, co
     cJSON_AddBoolToObject(zo, "holds", z2ok);
     char *text = cJSON_Print(root);
     cJSON_Delete(root);
-    FILE *fp = text ? fopen(json_path, "w") : NULL;
     int rc = 0;
-    if (!fp || fputs(text, fp) < 0 || fputc('\n', fp) < 0) {
-        fprintf(stderr, "ives-synth: %s: cannot write\n", json_path);
+    if (!text || ives_file_write(json_path, "--json", text, &err) < 0) {
+        fprintf(stderr, "ives-synth: %s\n", text ? err.msg : "out of memory");
         rc = 1;
     }
-    if (fp && fclose(fp) != 0)
-        rc = 1;
     cJSON_free(text);
     return rc;
 }
@@ -694,6 +672,13 @@ int main(int argc, char **argv)
     const char *scenario = args.scenario;
     if (ives_args_load_scenario(&args, &s, &err) < 0) {
         fprintf(stderr, "ives-synth: %s\n", err.msg);
+        return 1;
+    }
+    /* the outputs are checked before the work, which can take minutes */
+    if ((o.json && ives_file_check_output(o.json, "--json", &err) < 0) ||
+        (o.outdir && ives_file_check_out_dir(o.outdir, "--out", &err) < 0)) {
+        fprintf(stderr, "ives-synth: %s\n", err.msg);
+        ives_scenario_free(&s);
         return 1;
     }
     if (direct) {

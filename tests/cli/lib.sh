@@ -3,7 +3,7 @@
 sim="$IVES_BIN/ives-sim"
 paper="$IVES_SOURCE_DIR/deploy/scenarios/paper.ini"
 tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+trap '[ -n "${IVES_KEEP_TMP:-}" ] || rm -rf "$tmp"' EXIT
 fails=0
 passes=0
 
@@ -17,6 +17,20 @@ check() {
 check_run() {
     check "$1" "$2"
     [ "$2" -eq 0 ] || tail -n 30 "$3" | sed 's/^/     /'
+}
+
+# check_refused NAME WANT CMD...: a check that CMD, under `timeout 20` (so
+# that a command that blocks fails instead of hanging CTest), exits 1 with
+# nothing on stdout and WANT (a fixed string) in its stderr
+check_refused() {
+    _name=$1; _want=$2; shift 2
+    timeout 20 "$@" >"$tmp/refused.out" 2>"$tmp/refused.err"
+    _rc=$?
+    if [ $_rc -eq 1 ] && grep -qF -- "$_want" "$tmp/refused.err" && [ ! -s "$tmp/refused.out" ]; then
+        check "$_name: $(head -c 160 "$tmp/refused.err")" 0
+    else
+        check "$_name (exit $_rc; 124: timed out): $(head -c 300 "$tmp/refused.err")" 1
+    fi
 }
 
 # finish: the summary line CTest reads, and the exit status
@@ -54,6 +68,24 @@ lab_leftovers() {
     pgrep -af -- "--run-id $1( |\$)" || true
 }
 
+# log_wait FILE PATTERN [PID]: waits (up to 120 s, or while process PID
+# lives) until a line of FILE matches the extended regular expression
+# PATTERN, looking every 10 ms, so that a test can time what it does on what
+# a service logs
+log_wait() {
+    for _i in $(seq 1 12000); do
+        grep -q -E -- "$2" "$1" 2>/dev/null && return 0
+        [ -z "${3:-}" ] || kill -0 "$3" 2>/dev/null || return 1
+        sleep 0.01
+    done
+    return 1
+}
+
+# log_pid FILE SERVICE: the process id SERVICE logged in its start line
+log_pid() {
+    sed -n "s/^ives-$2: .* pid \([0-9]*\):.*/\1/p" "$1"
+}
+
 # lab_wait_running RUN_ID SERVICES...: waits (up to 120 s) until each
 # service started by lab_start has passed the start handshake
 lab_wait_running() {
@@ -73,6 +105,14 @@ lab_wait_running() {
 # The short scenario in real time: 1 s runs, RMS over 0.3-1 s.
 rt_sets="--set run.mode=realtime --set run.duration_s=1.0 --set run.rms_start_s=0.3 --set run.rms_end_s=1.0 \
 --set tables.table3_cases= --set tables.fig9_case=0"
+
+# The real-time tests run the lab as users do, under DDS Security, except in
+# a sanitizer build: there the sanitizers' cost on the encryption overloads
+# two cores until the recorder loses samples, which tests the machine, not
+# the lab (the security tests cover the secure lab in both builds).
+rt_security=""
+[ "${IVES_SANITIZED:-0}" = 0 ] || rt_security="--insecure"
+rt_sets="$rt_sets $rt_security"
 
 # Case 4 with the direct design for 15 ms (330 ms of margin beyond its own
 # delay) rather than the paper's K_t (9.6 ms): the tests of the real-time

@@ -85,10 +85,10 @@ printf '{"name": "x", "K": [1, 2, 3]}\n' >"$tmp/short.json"
 expect_error short_gains "'K'" "$paper" --set "case4.gains=$tmp/short.json" --set run.duration_s=0.1 \
     --set run.rms_start_s=0 --set run.rms_end_s=0.1
 
-# a line longer than the INI reader's buffer is refused, not split in two
-long=$(printf 'name = %0300d' 0)
+# a line longer than the INI reader's 4096 bytes is refused, not split in two
+long=$(printf 'name = %05000d' 0)
 scenario "$tmp/long.ini" "[run]" "$long"
-expect_error long_line "$tmp/long.ini:2: line longer than" "$tmp/long.ini"
+expect_error long_line "$tmp/long.ini:2: line longer than 4096 characters" "$tmp/long.ini"
 # an indented line continues a list, and nothing else
 scenario "$tmp/cont.ini" "[run]" "duration_s = 1.0" "    2.0"
 expect_error continued_scalar "$tmp/cont.ini:3: key 'run.duration_s': an indented line continues the previous value, and only a list" "$tmp/cont.ini"

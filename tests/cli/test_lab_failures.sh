@@ -12,12 +12,8 @@ id=$$
 # 1. Kill the tire under the launcher.
 "$lab" run "$paper" $long --run-id kill-$id --out "$tmp/kill" >"$tmp/kill.txt" 2>"$tmp/kill.err" &
 lab_pid=$!
-tire=""
-for i in $(seq 1 1200); do
-    grep -q "ready; running" "$tmp/kill/logs/tire.log" 2>/dev/null && break
-    sleep 0.1
-done
-tire=$(sed -n 's/^ives-tire: .* pid \([0-9]*\):.*/\1/p' "$tmp/kill/logs/tire.log")
+log_wait "$tmp/kill/logs/tire.log" "ready; running"
+tire=$(log_pid "$tmp/kill/logs/tire.log" tire)
 sleep 1
 kill -9 "$tire"
 wait "$lab_pid"
@@ -36,11 +32,8 @@ check "nothing left running" $?
 # launcher names the srm, the cause.
 "$lab" run "$paper" $long --run-id blame-$id --logs "$tmp/blame" >/dev/null 2>"$tmp/blame.err" &
 lab_pid=$!
-for i in $(seq 1 1200); do
-    grep -q "ready; running" "$tmp/blame/plant.log" 2>/dev/null && break
-    sleep 0.1
-done
-srm=$(sed -n 's/^ives-srm: .* pid \([0-9]*\):.*/\1/p' "$tmp/blame/srm.log")
+log_wait "$tmp/blame/plant.log" "ready; running"
+srm=$(log_pid "$tmp/blame/srm.log" srm)
 kill -TERM "$srm"
 wait "$lab_pid"
 [ $? -eq 1 ]
@@ -126,10 +119,7 @@ for sig in INT TERM; do
     env --default-signal=INT "$lab" run "$paper" $long --run-id sig$sig-$id --logs "$tmp/sig$sig" \
         >"$tmp/sig.txt" 2>"$tmp/sig.err" &
     lab_pid=$!
-    for i in $(seq 1 1200); do
-        grep -q "ready; running" "$tmp/sig$sig/plant.log" 2>/dev/null && break
-        sleep 0.1
-    done
+    log_wait "$tmp/sig$sig/plant.log" "ready; running"
     kill -$sig "$lab_pid"
     wait "$lab_pid"
     st=$?

@@ -9,7 +9,8 @@
 #   synth     services/synth/* (lib)   ground, scenario, models, sim, synth
 #   exe       the executables' sources anything below them
 #   top       tests/, bench/           anything
-# Only common/lab/ and the services' main.c include a DDS header.
+# Only common/lab/, the services' main.c and the test tools of tests/tools/
+# (ives-intruder, a DDS program by nature) include a DDS header.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 cd "$IVES_SOURCE_DIR" || exit 1
 
@@ -82,8 +83,8 @@ for f in $sources; do
         to=$(resolve "$inc")
         if [ "$to" = dds ]; then
             case $f in
-                common/lab/* | services/*/main.c) ;;
-                *) echo "  $f includes $inc: only common/lab/ and the services' main.c talk DDS"; bad=$((bad + 1)) ;;
+                common/lab/* | services/*/main.c | tests/tools/*.c) ;;
+                *) echo "  $f includes $inc: only common/lab/, the services' main.c and tests/tools/ talk DDS"; bad=$((bad + 1)) ;;
             esac
             continue
         fi

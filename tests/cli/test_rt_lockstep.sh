@@ -17,7 +17,12 @@ sets="--set run.duration_s=2.0 --set run.rms_start_s=1.0 --set run.rms_end_s=2.0
 --set case4.gains=$IVES_SOURCE_DIR/deploy/gains/direct-tau15.json"
 "$sim" "$paper" $sets --json "$tmp/ls.json" >/dev/null 2>&1
 check "the lockstep reference" $?
-"$lab" run "$paper" $sets --set run.mode=realtime --run-id rt-ls-$$ --json "$tmp/rt.json" \
+# --insecure: DDS Security doubles the messaging's CPU (docs/performance.md,
+# "Security cost"), and on 2 cores that alone took case 4 past 5 % (7 % and
+# a failed run in 2 tries); the agreement is the exchange rule's, which
+# security does not change (tests/cli/test_security_lab.sh runs real time
+# secure).
+"$lab" run "$paper" $sets --set run.mode=realtime --insecure --run-id rt-ls-$$ --json "$tmp/rt.json" \
     >"$tmp/rt.txt" 2>"$tmp/rt.err"
 rc=$?
 [ $rc -eq 0 ] || sed 's/^/     /' "$tmp/rt.err"

@@ -2,7 +2,7 @@
 # prints a row per point, and writes its JSON and its PNG.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
-"$lab" sweep "$paper" --delays 0,15 --repeat 1 --cases 4 --set run.duration_s=1.0 --set run.rms_start_s=0.3 \
+"$lab" sweep "$paper" $rt_security --delays 0,15 --repeat 1 --cases 4 --set run.duration_s=1.0 --set run.rms_start_s=0.3 \
     --set run.rms_end_s=1.0 --json "$tmp/sweep.json" --out "$tmp/sweep" >"$tmp/sweep.txt" 2>"$tmp/sweep.err"
 check_run "ives-lab sweep exits 0" $? "$tmp/sweep.err"
 [ "$(jq_num "$tmp/sweep.json" '.sweep.points | length')" = 2 ]; check "two points in the JSON" $?

@@ -45,3 +45,13 @@ char *ives_test_mkdtemp(char *buf, size_t len, const char *stem)
         return NULL;
     return mkdtemp(buf);
 }
+
+void ives_test_write_file(const char *path, const char *text, size_t len)
+{
+    FILE *f = fopen(path, "wb");
+    CHECK(f != NULL, "cannot write %s", path);
+    if (!f)
+        return;
+    CHECK(fwrite(text, 1, len, f) == len, "short write %s", path);
+    fclose(f);
+}

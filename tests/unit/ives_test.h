@@ -32,6 +32,9 @@ const struct ives_scenario *ives_test_defaults(void);
  * returns buf, or NULL on failure. */
 char *ives_test_mkdtemp(char *buf, size_t len, const char *stem);
 
+/* Writes len bytes of text as the whole of path (a failed check if it cannot). */
+void ives_test_write_file(const char *path, const char *text, size_t len);
+
 /* Prints the summary line and returns the exit code for main(). */
 int ives_test_finish(const char *suite);
 

@@ -324,23 +324,13 @@ static void test_presets_are_the_paper_numbers(void)
     }
 }
 
-static void write_file(const char *path, const char *text, size_t len)
-{
-    FILE *f = fopen(path, "wb");
-    CHECK(f != NULL, "cannot write %s", path);
-    if (!f)
-        return;
-    CHECK(fwrite(text, 1, len, f) == len, "short write %s", path);
-    fclose(f);
-}
-
 /* Writes `text` to <tmp>/<file>, loads it, expects failure with every one of
  * the NULL-terminated `needles` in the message (and the path). */
 static void expect_rejected(const char *file, const char *text, const char *const *needles)
 {
     char path[256];
     snprintf(path, sizeof path, "%s/%s", tmp_dir, file);
-    write_file(path, text, strlen(text));
+    ives_test_write_file(path, text, strlen(text));
     struct controller_gains g;
     memset(&g, 0x5a, sizeof g);
     struct controller_gains before = g;
@@ -414,13 +404,13 @@ static void test_gains_rejected(void)
         memcpy(big, body, strlen(body));
         char path[256];
         snprintf(path, sizeof path, "%s/big.json", tmp_dir);
-        write_file(path, big, big_len);
+        ives_test_write_file(path, big, big_len);
         struct controller_gains g;
         struct ives_err err = {{0}};
         CHECK(ives_gains_load(path, &g, &err) != 0, "1 MiB + 1 byte file accepted");
         CHECK(strstr(err.msg, "1 MiB") != NULL, "message: %s", err.msg);
         /* Exactly 1 MiB is still accepted. */
-        write_file(path, big, big_len - 1);
+        ives_test_write_file(path, big, big_len - 1);
         CHECK(ives_gains_load(path, &g, &err) == 0, "1 MiB file refused: %s", err.msg);
         unlink(path);
         free(big);
@@ -440,7 +430,7 @@ static void test_gains_optional_keys(void)
     char path[256];
     snprintf(path, sizeof path, "%s/minimal.json", tmp_dir);
     const char *text = "{\"K\": [1e-3, -2, 3.5, 4, 5, 6, 7, 8, -9e4], \"name\": \"minimal\"}";
-    write_file(path, text, strlen(text));
+    ives_test_write_file(path, text, strlen(text));
     struct controller_gains g;
     struct ives_err err = {{0}};
     CHECK(ives_gains_load(path, &g, &err) == 0, "minimal file refused: %s", err.msg);

@@ -6,7 +6,8 @@
  * publisher's grid at or before it (the exchange rule); that the last stamp
  * of each topic in a run matches the boundaries of services/sim/sim_runner.c;
  * and that an arriving sample with a NaN or Inf anywhere, or too many block
- * samples, is refused with a message naming the field, while a clean one
+ * samples, or an account of the commands the plant cannot have kept, is
+ * refused with a message naming the field, while a clean one
  * round-trips exactly; and that the scenario hash follows the values and the
  * contents of the files they name. Units: ns (stamps), SI payloads.
  */
@@ -118,6 +119,22 @@ static void test_plant_checks(void)
     CHECK(ti->to_mem(&idl, &out, &err) == 0, "clean plant state refused: %s", err.msg);
     CHECK(out.n_rec == 2 && out.rec[1].sma == 0.75 && out.st.x22[8] == -0.5 && out.st.v_mps == 40.0,
           "plant state round trip");
+    /* the plant's account of the commands travels, and must be one it can have kept */
+    in.st.act = (struct ives_actuation){.applied = 7, .clamped = 2, .outages = 1, .outage_start_ns = 1000000,
+                                        .outage_end_ns = -1, .passive_ns = 1000000};
+    ti->to_idl(&in, &idl, scratch);
+    CHECK(ti->to_mem(&idl, &out, &err) == 0 && out.st.act.applied == 7 && out.st.act.clamped == 2 &&
+              out.st.act.outages == 1 && out.st.act.outage_start_ns == 1000000 && out.st.act.outage_end_ns == -1 &&
+              out.st.act.passive_ns == 1000000,
+          "the actuation account round trip: %s", err.msg);
+    idl.commands_clamped = 8;
+    CHECK(ti->to_mem(&idl, &out, &err) < 0 && strstr(err.msg, "commands_clamped"), "more clamped than applied: '%s'",
+          err.msg);
+    idl.commands_clamped = 2;
+    idl.outage_end_ns = 1000000;
+    CHECK(ti->to_mem(&idl, &out, &err) < 0 && strstr(err.msg, "outage"), "an outage that ends as it begins: '%s'",
+          err.msg);
+    idl.outage_end_ns = -1;
     idl.x22[3] = NAN;
     CHECK(ti->to_mem(&idl, &out, &err) < 0 && strstr(err.msg, "x22[3]"), "NaN in x22: '%s'", err.msg);
     idl.x22[3] = 0.0;

@@ -2,8 +2,8 @@
  * test_plant: physics checks of the quarter-car structures (eqs. 19-21) as
  * integrated by CVODE: rest with zero input, undamped natural frequencies
  * against the eigenfrequencies of (M, K) from LAPACKE, the UEMF as a negative
- * stiffness, decay of free vibration, and the eq. 23 matrices against the
- * right-hand side.
+ * stiffness, decay of free vibration, the eq. 23 matrices against the
+ * right-hand side, and the actuator limit (clamp and counts).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -471,6 +471,60 @@ static void test_wheel_rotation(void)
     }
 }
 
+static int last_u_record(void *user, const struct ives_plant_record *rec)
+{
+    *(double *)user = rec->u_n;
+    return 0;
+}
+
+/* The actuator limit at the plant: a command beyond +-u_max is applied at
+ * the limit and counted as clamped; each command sample (its stamp) counts
+ * once however many steps hold it; without a command nothing is applied. */
+static void test_actuator_limit(void)
+{
+    enum plant_structure s = PLANT_ASS_DVAS;
+    struct plant_params p = default_plant();
+    struct wheel_params w = default_wheel();
+    double load = static_load(s, &p);
+    struct ives_err err;
+    struct plant_model *m = NULL;
+    CHECK(plant_model_create(&m, s, &p, &w, false, 0.8e-3, load, 40.0, 0, &err) == 0, "create: %s", err.msg);
+    if (!m)
+        return;
+    plant_model_limit_control(m, 2500.0);
+    /* stamp, force, then the force applied and the counts after the step */
+    const struct { int64_t t_ns; double u, applied_u; uint64_t applied, clamped; bool none; } steps[] = {
+        {0, 5000.0, 2500.0, 1, 1, false},       /* beyond the limit: clamped */
+        {0, 5000.0, 2500.0, 1, 1, false},       /* the same sample held: not counted again */
+        {2000000, -1e6, -2500.0, 2, 2, false},  /* below -u_max */
+        {3000000, 2500.0, 2500.0, 3, 2, false}, /* at the limit: not clamped */
+        {4000000, -300.0, -300.0, 4, 2, false},
+        {0, 0.0, 0.0, 4, 2, true},              /* no command (passive): none applied */
+    };
+    for (size_t i = 0; i < sizeof steps / sizeof steps[0]; i++) {
+        int64_t t = (int64_t)i * 1000000;
+        struct ives_tire_block tb;
+        linear_tire_block(&tb, t, 1e-3, load, K_CONTACT);
+        struct ives_control ctrl = {.t_ns = steps[i].t_ns, .u_n = steps[i].u};
+        double u_rec = NAN;
+        if (plant_step(m, NULL, &tb, steps[i].none ? NULL : &ctrl, t + 1000000, 1e-3, last_u_record, &u_rec, &err) < 0) {
+            CHECK(0, "plant_step %zu: %s", i, err.msg);
+            break;
+        }
+        struct ives_actuation a;
+        plant_actuation(m, &a);
+        CHECK(u_rec == steps[i].applied_u, "step %zu: u %g applied as %g, expected %g", i, steps[i].u, u_rec,
+              steps[i].applied_u);
+        CHECK(a.applied == steps[i].applied && a.clamped == steps[i].clamped,
+              "step %zu: %llu applied, %llu clamped; expected %llu, %llu", i, (unsigned long long)a.applied,
+              (unsigned long long)a.clamped, (unsigned long long)steps[i].applied,
+              (unsigned long long)steps[i].clamped);
+        CHECK(a.outages == 0 && a.outage_start_ns == -1 && a.outage_end_ns == -1 && a.passive_ns == 0,
+              "step %zu: the model reports outages", i);
+    }
+    plant_model_free(m);
+}
+
 int main(void)
 {
     test_natural_frequencies(PLANT_PASSIVE);
@@ -481,5 +535,6 @@ int main(void)
     test_rest_and_decay(PLANT_ASS_DVAS);
     test_eq23_matches_rhs();
     test_wheel_rotation();
+    test_actuator_limit();
     return ives_test_finish("plant");
 }

@@ -2,7 +2,8 @@
  * test_run_result: the run results of Tables 2 and 3 from known records
  * (common/scenario/ives_run_result.c): the ISO 2631-1 W_k RMS of a sine is
  * the weighting's gain times its RMS; the saturated share counts the records
- * at the actuator limit; and runs that end their spectra on several threads
+ * at the actuator limit; the plant's account of the commands gives the
+ * counts and a real-time run's outage windows; and runs that end their spectra on several threads
  * at once all succeed (FFTW's planner is not thread-safe).
  * Units: s, m/s^2, N.
  */
@@ -76,12 +77,79 @@ static void *spectra_worker(void *arg)
     return NULL;
 }
 
+/* The plant's cumulative account, fed state by state as the recorder takes
+ * it: the counts follow the newest, a late copy does not take them back;
+ * the outage windows are rebuilt from the account's last outage, one that
+ * came and went between two states the recorder lost is counted without a
+ * window; and in lockstep (no real-time account) only the counts are kept. */
+static void test_actuation_windows(void)
+{
+    struct ives_run_result res;
+    memset(&res, 0, sizeof res);
+    CHECK(ives_run_result_rt(&res) == 0, "out of memory");
+    if (!res.rt)
+        return;
+    const int64_t ms = 1000000;
+    const struct ives_actuation feed[] = {
+        {.applied = 10, .outage_start_ns = -1, .outage_end_ns = -1},
+        {.applied = 12, .clamped = 1, .outages = 1, .outage_start_ns = 12 * ms, .outage_end_ns = -1, .passive_ns = ms},
+        {.applied = 12, .clamped = 1, .outages = 1, .outage_start_ns = 12 * ms, .outage_end_ns = -1,
+         .passive_ns = 3 * ms},
+        {.applied = 13, .clamped = 1, .outages = 1, .outage_start_ns = 12 * ms, .outage_end_ns = 15 * ms,
+         .passive_ns = 3 * ms},
+        {.applied = 11, .outage_start_ns = -1, .outage_end_ns = -1},  /* a late copy */
+        /* outage 2 began and ended unseen; outage 3 lasts to the end */
+        {.applied = 20, .clamped = 1, .outages = 3, .outage_start_ns = 30 * ms, .outage_end_ns = -1,
+         .passive_ns = 6 * ms},
+    };
+    for (size_t i = 0; i < sizeof feed / sizeof feed[0]; i++)
+        ives_run_result_actuation(&res, &feed[i]);
+    const struct ives_rt_result *rt = res.rt;
+    CHECK(res.commands_applied == 20 && res.commands_clamped == 1, "counts %llu applied, %llu clamped",
+          (unsigned long long)res.commands_applied, (unsigned long long)res.commands_clamped);
+    CHECK(rt->outages == 3 && rt->n_windows == 2, "%u outages, %d windows", (unsigned)rt->outages, rt->n_windows);
+    if (rt->n_windows == 2) {
+        CHECK_NEAR(rt->window[0].start_s, 0.012, 1e-12, "first outage's start");
+        CHECK_NEAR(rt->window[0].end_s, 0.015, 1e-12, "first outage's end");
+        CHECK_NEAR(rt->window[1].start_s, 0.030, 1e-12, "last outage's start");
+        CHECK(rt->window[1].end_s < 0, "the last outage lasts to the end: %g", rt->window[1].end_s);
+    }
+    CHECK_NEAR(rt->passive_s, 0.006, 1e-12, "passive time");
+    ives_run_result_free(&res);
+
+    memset(&res, 0, sizeof res);
+    ives_run_result_actuation(&res, &feed[5]);
+    CHECK(res.commands_applied == 20 && !res.rt, "lockstep: the counts only");
+
+    /* more outages than kept: the first ones, and the latest in the last slot */
+    memset(&res, 0, sizeof res);
+    CHECK(ives_run_result_rt(&res) == 0, "out of memory");
+    if (!res.rt)
+        return;
+    const uint32_t n = IVES_RT_OUTAGES_MAX + 5;
+    for (uint32_t k = 1; k <= n; k++) {
+        struct ives_actuation a = {.outages = k, .outage_start_ns = (int64_t)k * 10 * ms,
+                                   .outage_end_ns = k < n ? ((int64_t)k * 10 + 1) * ms : -1, .passive_ns = k * ms};
+        ives_run_result_actuation(&res, &a);
+    }
+    rt = res.rt;
+    CHECK(rt->outages == n && rt->n_windows == IVES_RT_OUTAGES_MAX, "%u outages, %d windows", (unsigned)rt->outages,
+          rt->n_windows);
+    CHECK_NEAR(rt->window[IVES_RT_OUTAGES_MAX - 2].start_s, (IVES_RT_OUTAGES_MAX - 1) * 0.010, 1e-12,
+               "the last of the first outages kept");
+    CHECK_NEAR(rt->window[IVES_RT_OUTAGES_MAX - 1].start_s, n * 0.010, 1e-12, "the latest outage is kept last");
+    CHECK(rt->window[IVES_RT_OUTAGES_MAX - 1].end_s < 0, "the latest lasts to the end: %g",
+          rt->window[IVES_RT_OUTAGES_MAX - 1].end_s);
+    ives_run_result_free(&res);
+}
+
 int main(void)
 {
     struct ives_scenario s = *ives_test_defaults();
     s.run.substep_us = 1000; /* 1 kHz: short runs, and W_k's warping still small at 4 Hz */
     struct ives_err err;
     struct ives_run_result res;
+    test_actuation_windows();
 
     /* W_k: 4 Hz, where the standard's table gives 0.967 */
     int rc = feed_run(&s, 4.0, 0.0, NULL, &res, &err);

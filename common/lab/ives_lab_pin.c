@@ -1,0 +1,279 @@
+/*
+ * ives_lab_pin: which writers a lab process believes (docs/reliability.md,
+ * "Pinned writers").
+ *
+ * At the start handshake every process pins each peer service to the DDS
+ * participant whose status first spoke for it: its GUID, and the process id
+ * and host that Cyclone DDS announces with every participant (the __Pid and
+ * __Hostname properties of its QoS). From then on a sample is believed only
+ * when its writer belongs to the participant of the service that publishes
+ * the topic; any other writer is "foreign": its samples are dropped and
+ * counted, and it is logged once, with its GUID and host, so that a program
+ * that joins the domain can neither feed the lab nor make it blame a real
+ * peer. This holds with or without DDS Security, which keeps such a program
+ * out of the domain altogether.
+ *
+ * In real time the receive thread judges samples while the main thread
+ * looks at liveliness: one lock (pin_lock) guards the caches.
+ */
+#include <inttypes.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dds/dds.h"
+#include "ives.h"
+#include "ives_lab_node.h"
+
+void lab_pin_guid_str(const dds_guid_t *g, char out[LAB_GUID_STR])
+{
+    const unsigned char *v = (const unsigned char *)g->v;
+    snprintf(out, LAB_GUID_STR, "%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x", v[0],
+             v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15]);
+}
+
+/* The host and process id a participant announced (Cyclone's __Hostname
+ * and __Pid); "unknown" and -1 when it announced none. */
+static void lab_pin_participant_info(struct ives_lab *l, const dds_guid_t *guid, char *host, size_t host_size,
+                                     int *pid)
+{
+    snprintf(host, host_size, "unknown");
+    *pid = -1;
+    if (l->pp_reader == 0)
+        l->pp_reader = dds_create_reader(l->participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, NULL, NULL);
+    if (l->pp_reader < 0)
+        return;
+    void *ptrs[32] = {NULL};
+    dds_sample_info_t info[32];
+    dds_return_t n = dds_read(l->pp_reader, ptrs, info, 32, 32);
+    for (dds_return_t i = 0; i < n; i++) {
+        const dds_builtintopic_participant_t *p = ptrs[i];
+        if (!info[i].valid_data || memcmp(p->key.v, guid->v, sizeof guid->v) != 0)
+            continue;
+        char *value = NULL;
+        if (dds_qget_prop(p->qos, "__Hostname", &value) && value)
+            snprintf(host, host_size, "%s", value);
+        dds_free(value);
+        value = NULL;
+        if (dds_qget_prop(p->qos, "__Pid", &value) && value)
+            *pid = atoi(value);
+        dds_free(value);
+    }
+    if (n > 0)
+        dds_return_loan(l->pp_reader, ptrs, n);
+}
+
+/* The participant of the writer behind handle h, as reader matched it;
+ * false when it is no longer matched. */
+static bool lab_pin_writer_participant(dds_entity_t reader, dds_instance_handle_t h, dds_guid_t *guid)
+{
+    dds_builtintopic_endpoint_t *ep = dds_get_matched_publication_data(reader, h);
+    if (!ep)
+        return false;
+    *guid = ep->participant_key;
+    dds_builtintopic_free_endpoint(ep);
+    return true;
+}
+
+static bool lab_pin_same(const dds_guid_t *a, const dds_guid_t *b)
+{
+    return memcmp(a->v, b->v, sizeof a->v) == 0;
+}
+
+/* Whether handle h belongs to the pinned participant of service s; *known:
+ * whether its participant could be found at all (g: that participant). */
+static bool lab_pin_belongs(struct ives_lab *l, dds_entity_t reader, dds_instance_handle_t h, int s,
+                            dds_guid_t *g, bool *known)
+{
+    *known = lab_pin_writer_participant(reader, h, g);
+    return *known && s >= 0 && s < IVES_NSERVICES && l->peer_pin[s].pinned &&
+           lab_pin_same(g, &l->peer_pin[s].guid);
+}
+
+static struct lab_writer_seen *lab_pin_find(struct lab_pin_cache *c, dds_instance_handle_t h)
+{
+    for (int i = 0; i < c->n; i++)
+        if (c->w[i].handle == h)
+            return &c->w[i];
+    return NULL;
+}
+
+static struct lab_writer_seen *lab_pin_remember(struct lab_pin_cache *c, dds_instance_handle_t h, bool foreign)
+{
+    if (c->n >= LAB_PIN_WRITERS)
+        return NULL;
+    c->w[c->n] = (struct lab_writer_seen){.handle = h, .foreign = foreign, .logged = false};
+    return &c->w[c->n++];
+}
+
+static int lab_pin_writer_locked(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
+                                 dds_instance_handle_t h, const char *what)
+{
+    struct lab_writer_seen *w = lab_pin_find(c, h);
+    dds_guid_t g;
+    bool known = false;
+    if (!w) {
+        bool ours = lab_pin_belongs(l, reader, h, s, &g, &known);
+        w = lab_pin_remember(c, h, !ours);
+        if (ours)
+            return 1;
+    } else if (!w->foreign) {
+        return 1;
+    } else if (!w->logged) {
+        known = lab_pin_writer_participant(reader, h, &g); /* sorted at the handshake, not yet logged */
+    }
+    c->foreign++;
+    if (w && w->logged)
+        return 0;
+    char gs[LAB_GUID_STR] = "unknown (no longer matched)", host[64] = "unknown";
+    int pid = -1;
+    if (known) {
+        lab_pin_guid_str(&g, gs);
+        lab_pin_participant_info(l, &g, host, sizeof host, &pid);
+    }
+    fprintf(stderr, "ives-%s: dropping %s from a foreign writer: participant %s on host %s (pid %d), "
+            "not the %s's pinned at the start; it is counted as foreign%s\n",
+            lab_service_name(l->self), what, gs, host, pid,
+            s >= 0 && s < IVES_NSERVICES ? lab_service_name((enum ives_service)s) : "lab",
+            w ? ", and its further samples are dropped silently" : "");
+    if (w)
+        w->logged = true;
+    return 0;
+}
+
+int lab_pin_writer(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
+                   dds_instance_handle_t h, const char *what)
+{
+    pthread_mutex_lock(&l->pin_lock);
+    int rc = lab_pin_writer_locked(l, reader, c, s, h, what);
+    pthread_mutex_unlock(&l->pin_lock);
+    return rc;
+}
+
+static void lab_pin_classify_locked(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s)
+{
+    dds_instance_handle_t hs[LAB_PIN_WRITERS];
+    dds_return_t n = dds_get_matched_publications(reader, hs, LAB_PIN_WRITERS);
+    for (dds_return_t i = 0; i < n && i < LAB_PIN_WRITERS; i++) {
+        if (lab_pin_find(c, hs[i]))
+            continue;
+        dds_guid_t g;
+        bool known;
+        bool ours = lab_pin_belongs(l, reader, hs[i], s, &g, &known);
+        if (known)
+            (void)lab_pin_remember(c, hs[i], !ours);
+    }
+}
+
+int lab_pin_matched_count(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
+                          int *foreign)
+{
+    pthread_mutex_lock(&l->pin_lock);
+    lab_pin_classify_locked(l, reader, c, s);
+    dds_instance_handle_t hs[LAB_PIN_WRITERS];
+    dds_return_t n = dds_get_matched_publications(reader, hs, LAB_PIN_WRITERS);
+    int ours = 0;
+    *foreign = 0;
+    for (dds_return_t i = 0; i < n && i < LAB_PIN_WRITERS; i++) {
+        const struct lab_writer_seen *w = lab_pin_find(c, hs[i]);
+        if (w && !w->foreign)
+            ours++;
+        else
+            (*foreign)++;
+    }
+    pthread_mutex_unlock(&l->pin_lock);
+    return ours;
+}
+
+static int lab_pin_status_locked(struct ives_lab *l, int s, dds_instance_handle_t h, int claimed_pid, int state,
+                                 struct ives_err *err)
+{
+    struct lab_peer_pin *p = &l->peer_pin[s];
+    if (p->pinned && p->status_writer == h)
+        return 1;
+    dds_guid_t g;
+    bool known = lab_pin_writer_participant(l->status_reader, h, &g);
+    char gs[LAB_GUID_STR] = "unknown (no longer matched)", host[64] = "unknown";
+    int pid = -1;
+    if (known) {
+        lab_pin_guid_str(&g, gs);
+        lab_pin_participant_info(l, &g, host, sizeof host, &pid);
+    }
+    /* A status whose declared process id is not its participant's own is
+     * a lie, before the handshake as after it. */
+    bool honest = known && (pid < 0 || pid == claimed_pid);
+    if (!p->pinned && !l->handshake_done && honest) {
+        p->pinned = true;
+        p->guid = g;
+        p->status_writer = h;
+        p->pid = pid >= 0 ? pid : claimed_pid;
+        snprintf(p->host, sizeof p->host, "%s", host);
+        snprintf(p->guid_str, sizeof p->guid_str, "%s", gs);
+        return 1;
+    }
+    if (p->pinned && known && lab_pin_same(&g, &p->guid)) {
+        p->status_writer = h; /* the same process, another writer: believe it */
+        return 1;
+    }
+    if (!l->handshake_done && p->pinned && honest)
+        return ives_err_set(err, "two processes claim to be the %s: pid %d on host %s (participant %s), and "
+                            "pid %d on host %s (participant %s): another program uses this lab's domain and run "
+                            "id (start the lab with a run id of its own, or secure it: docs/security.md)",
+                            lab_service_name((enum ives_service)s), p->pid, p->host, p->guid_str, pid, host, gs);
+    struct lab_writer_seen *w = lab_pin_find(&l->status_pins, h);
+    if (!w)
+        w = lab_pin_remember(&l->status_pins, h, true);
+    if (!w || !w->logged)
+        fprintf(stderr, "ives-%s: ignoring a forged status (state %d) that claims to be the %s (pid %d): it comes "
+                "from participant %s on host %s (pid %d), not the %s's%s\n", lab_service_name(l->self), state,
+                lab_service_name((enum ives_service)s), claimed_pid, gs, host, pid,
+                lab_service_name((enum ives_service)s), p->pinned ? " pinned at the start" : "");
+    if (w)
+        w->logged = true;
+    l->status_pins.foreign++;
+    return 0;
+}
+
+int lab_pin_status(struct ives_lab *l, int s, dds_instance_handle_t h, int claimed_pid, int state,
+                   struct ives_err *err)
+{
+    pthread_mutex_lock(&l->pin_lock);
+    int rc = lab_pin_status_locked(l, s, h, claimed_pid, state, err);
+    pthread_mutex_unlock(&l->pin_lock);
+    return rc;
+}
+
+void lab_pin_handshake_done(struct ives_lab *l)
+{
+    pthread_mutex_lock(&l->pin_lock);
+    l->handshake_done = true;
+    char line[1024];
+    size_t len = 0;
+    for (int s = 0; s < IVES_NSERVICES && len < sizeof line; s++)
+        if (l->peer_pin[s].pinned)
+            len += (size_t)snprintf(line + len, sizeof line - len, "%s%s pid %d on %s (%s)", len ? ", " : "",
+                                    lab_service_name((enum ives_service)s), l->peer_pin[s].pid,
+                                    l->peer_pin[s].host, l->peer_pin[s].guid_str);
+    fprintf(stderr, "ives-%s: peers pinned: %s\n", lab_service_name(l->self), line);
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        if (l->in[t].reader > 0)
+            lab_pin_classify_locked(l, l->in[t].reader, &l->in[t].pins, (int)ives_topic_publisher((enum ives_topic)t));
+    pthread_mutex_unlock(&l->pin_lock);
+}
+
+uint64_t ives_lab_forged_statuses(struct ives_lab *l)
+{
+    pthread_mutex_lock(&l->pin_lock);
+    uint64_t n = l->status_pins.foreign + l->stats_pins.foreign;
+    pthread_mutex_unlock(&l->pin_lock);
+    return n;
+}
+
+uint64_t lab_pin_foreign(struct ives_lab *l, const struct lab_pin_cache *c)
+{
+    pthread_mutex_lock(&l->pin_lock);
+    uint64_t n = c->foreign;
+    pthread_mutex_unlock(&l->pin_lock);
+    return n;
+}

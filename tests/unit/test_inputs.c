@@ -1,0 +1,261 @@
+/*
+ * test_inputs: inputs that cannot hang or mislead, and outputs that go to
+ * regular files only (docs/reliability.md, "Inputs"). The scenario reader
+ * reads lines of up to 4096 bytes whole (a key inside a long comment is not
+ * applied, and the line numbers after it stay right), refuses a longer line
+ * and a NUL byte naming the line; named inputs (scenario, gains, CSV road)
+ * must be regular files under their caps, so a FIFO or /dev/zero is refused
+ * at once; an output that is a symlink, a device or a FIFO is refused and
+ * left as it was.
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "ives_file.h"
+#include "ives_gains.h"
+#include "ives_scenario.h"
+#include "ives_test.h"
+#include "road_model.h"
+
+static char tmp_dir[256];
+
+/* A scenario from text; 0 or -1 with err. */
+static int load_text(struct ives_scenario *s, const char *text, size_t len, struct ives_err *err)
+{
+    int rc = ives_scenario_load_text(s, "t.ini", text, len, NULL, 0, err);
+    if (rc == 0)
+        ives_scenario_free(s);
+    return rc;
+}
+
+/* "[run]\n; <n bytes of comment hiding 'speed_mps = 3'>\n" + tail. */
+static char *long_comment(size_t n, const char *tail, size_t *len)
+{
+    const char *head = "[run]\n;";
+    const char *hidden = " speed_mps = 3";
+    size_t total = strlen(head) + n + 1 + strlen(tail);
+    char *t = malloc(total + 1);
+    if (!t)
+        return NULL;
+    size_t p = strlen(head);
+    memcpy(t, head, p);
+    memset(t + p, 'c', n);
+    memcpy(t + p + n - strlen(hidden), hidden, strlen(hidden));
+    p += n;
+    t[p++] = '\n';
+    memcpy(t + p, tail, strlen(tail) + 1);
+    *len = total;
+    return t;
+}
+
+static void test_long_lines(void)
+{
+    static struct ives_scenario s;
+    struct ives_err err = {{0}};
+    size_t len;
+    /* a comment of 4000 bytes with a key inside it: read whole, not applied */
+    char *t = long_comment(3999, "duration_s = 2.0\n", &len);
+    CHECK(t && ives_scenario_load_text(&s, "t.ini", t, len, NULL, 0, &err) == 0, "4000-byte comment: %s", err.msg);
+    if (t && s.origins) {
+        CHECK(s.run.speed_mps != 3.0, "the key inside the comment was applied");
+        CHECK(s.run.duration_s == 2.0, "the line after the comment was lost");
+        CHECK(strcmp(cfg_where(ives_scenario_table(), s.origins, "run", "duration_s"),
+                     "t.ini:3: key 'run.duration_s'") == 0, "origin %s",
+              cfg_where(ives_scenario_table(), s.origins, "run", "duration_s"));
+        ives_scenario_free(&s);
+    }
+    free(t);
+    /* ... and the next line's error names its own line */
+    t = long_comment(3999, "bogus = 1\n", &len);
+    CHECK(t && load_text(&s, t, len, &err) < 0 && strstr(err.msg, "t.ini:3: key 'run.bogus': unknown key"),
+          "error after a long comment: %s", err.msg);
+    free(t);
+    /* 4096 bytes is the longest line; one more is refused, naming it */
+    t = long_comment(4095, "", &len);
+    CHECK(t && load_text(&s, t, len, &err) == 0, "a 4096-byte line: %s", err.msg);
+    free(t);
+    t = long_comment(4096, "", &len);
+    CHECK(t && load_text(&s, t, len, &err) < 0 && strstr(err.msg, "t.ini:2: line longer than 4096"),
+          "a 4097-byte line: %s", err.msg);
+    free(t);
+    t = long_comment(4999, "", &len);
+    CHECK(t && load_text(&s, t, len, &err) < 0 && strstr(err.msg, "t.ini:2: line longer than 4096"),
+          "a 5000-byte line: %s", err.msg);
+    free(t);
+    /* a value longer than a value can be is refused, not cut */
+    char big[3000];
+    int n = snprintf(big, sizeof big, "[tables]\ntable3_tau_ms = 0");
+    while (n < 2000)
+        n += snprintf(big + n, sizeof big - (size_t)n, ", 0");
+    big[n++] = '\n';
+    CHECK(load_text(&s, big, (size_t)n, &err) < 0 && strstr(err.msg, "t.ini:2: key 'tables.table3_tau_ms': "
+                                                                     "value is longer than"),
+          "a long list: %s", err.msg);
+}
+
+static void test_nul_and_syntax(void)
+{
+    static struct ives_scenario s;
+    struct ives_err err = {{0}};
+    static const char nul[] = "[run]\nduration_s = 1.0\nspeed_mps = 2\0 0\n";
+    CHECK(load_text(&s, nul, sizeof nul - 1, &err) < 0 && strstr(err.msg, "t.ini:3: a NUL byte at column 14"),
+          "NUL byte: %s", err.msg);
+    /* the syntax the shipped scenarios use: BOM, CRLF, ':' and inline comments, list continuation */
+    static const char ok[] = "\xEF\xBB\xBF; c\r\n[run]\r\nduration_s: 2.5 ; s\r\n# c\r\n[tables]\r\n"
+                             "table3_tau_ms = 0, 15,\r\n    30 ; ms\r\n\r\n";
+    int rc = ives_scenario_load_text(&s, "t.ini", ok, sizeof ok - 1, NULL, 0, &err);
+    CHECK(rc == 0, "accepted syntax: %s", err.msg);
+    if (rc == 0) {
+        CHECK(s.run.duration_s == 2.5, "duration %g", s.run.duration_s);
+        CHECK(s.tables.table3_tau_ms.count == 3 && s.tables.table3_tau_ms.v[2] == 30.0, "the continued list");
+        ives_scenario_free(&s);
+    }
+}
+
+/* Opens within the test's time: a FIFO without a writer would block a
+ * plain open(2) for ever, so the test itself relies on O_NONBLOCK. */
+static void test_named_inputs(void)
+{
+    struct ives_err err = {{0}};
+    char fifo[300], big[300], reg[300];
+    snprintf(fifo, sizeof fifo, "%s/fifo", tmp_dir);
+    snprintf(big, sizeof big, "%s/big", tmp_dir);
+    snprintf(reg, sizeof reg, "%s/reg", tmp_dir);
+    CHECK(mkfifo(fifo, 0600) == 0, "mkfifo: %s", strerror(errno));
+    char *text = NULL;
+    size_t len = 0;
+    CHECK(ives_file_read_input(fifo, "gains file", 1024, &text, &len, &err) < 0 &&
+          strstr(err.msg, "gains file is a FIFO, not a regular file"), "FIFO: %s", err.msg);
+    CHECK(ives_file_read_input("/dev/zero", NULL, 1024, &text, &len, &err) < 0 &&
+          strstr(err.msg, "/dev/zero: is a character device"), "/dev/zero: %s", err.msg);
+    CHECK(ives_file_read_input(tmp_dir, NULL, 1024, &text, &len, &err) < 0 && strstr(err.msg, "is a folder"),
+          "folder: %s", err.msg);
+    ives_test_write_file(reg, "abc", 3);
+    CHECK(ives_file_read_input(reg, NULL, 3, &text, &len, &err) == 0 && len == 3 && strcmp(text, "abc") == 0,
+          "a file at its cap: %s", err.msg);
+    free(text);
+    CHECK(ives_file_read_input(reg, NULL, 2, &text, &len, &err) < 0 && strstr(err.msg, "larger than 2 bytes"),
+          "a file over its cap: %s", err.msg);
+    /* a sparse file larger than the CSV road's cap is refused before it is read */
+    int fd = open(big, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    CHECK(fd >= 0 && ftruncate(fd, (off_t)ROAD_CSV_FILE_MAX + 1) == 0, "sparse file");
+    if (fd >= 0)
+        close(fd);
+
+    struct controller_gains g;
+    CHECK(ives_gains_load("/dev/zero", &g, &err) < 0 && strstr(err.msg, "character device"),
+          "gains from /dev/zero: %s", err.msg);
+    CHECK(ives_gains_load(fifo, &g, &err) < 0 && strstr(err.msg, "FIFO"), "gains from a FIFO: %s", err.msg);
+    /* found by fuzzing (tests/fuzz/crashes/gains/): a status beyond int was converted to int */
+    static const char status[] = "{\"name\": \"x\", \"K\": [1,2,3,4,5,6,7,8,9], \"solver\": {\"status\": 2E54}}";
+    CHECK(ives_gains_parse_text("s.json", status, sizeof status - 1, &g, &err) < 0 &&
+          strstr(err.msg, "key 'solver.status': expected an integer"), "status 2E54: %s", err.msg);
+
+    struct road_params p = ives_test_defaults()->road;
+    p.profile = ROAD_PROFILE_CSV;
+    struct road_model *m = NULL;
+    const char *bad[] = {"/dev/zero", fifo, big};
+    const char *why[] = {"character device", "FIFO", "larger than"};
+    for (int i = 0; i < 3; i++) {
+        snprintf(p.csv_path, sizeof p.csv_path, "%s", bad[i]);
+        CHECK(road_model_create(&m, &p, 20.0, 0.0, 10.0, &err) < 0 && strstr(err.msg, why[i]),
+              "CSV road %s: %s", bad[i], err.msg);
+        road_model_free(m);
+        m = NULL;
+    }
+    /* the CSV road from memory, and a NUL byte named by its line */
+    static const char csv[] = "distance_m,elevation_m\n0,0\n10,0.01\n20,0\n";
+    snprintf(p.csv_path, sizeof p.csv_path, "mem.csv");
+    CHECK(road_model_create_csv_text(&m, &p, 20.0, 0.0, 15.0, csv, sizeof csv - 1, &err) == 0, "CSV text: %s",
+          err.msg);
+    double z = 0.0;
+    CHECK(m && road_elevation(m, 5.0, &z, &err) == 0 && z > 0.004 && z < 0.006, "CSV text elevation %g", z);
+    road_model_free(m);
+    m = NULL;
+    static const char csvnul[] = "0,0\n10,0\0\n";
+    CHECK(road_model_create_csv_text(&m, &p, 20.0, 0.0, 5.0, csvnul, sizeof csvnul - 1, &err) < 0 &&
+          strstr(err.msg, "mem.csv:2: a NUL byte"), "CSV NUL: %s", err.msg);
+    road_model_free(m);
+
+    /* a scenario naming a FIFO is refused at load, by every process */
+    static struct ives_scenario s;
+    char set[400];
+    snprintf(set, sizeof set, "case3.gains=%s", fifo);
+    const char *sets[] = {set};
+    CHECK(ives_scenario_load(&s, NULL, sets, 1, &err) < 0 && strstr(err.msg, "--set key 'case3.gains'") &&
+          strstr(err.msg, "FIFO"), "scenario naming a FIFO: %s", err.msg);
+    CHECK(ives_scenario_load(&s, fifo, NULL, 0, &err) < 0 && strstr(err.msg, "FIFO"), "FIFO scenario: %s",
+          err.msg);
+    unlink(fifo);
+    unlink(big);
+    unlink(reg);
+}
+
+static void test_outputs(void)
+{
+    struct ives_err err = {{0}};
+    char target[300], link[300], fifo[300], fresh[300];
+    snprintf(target, sizeof target, "%s/target", tmp_dir);
+    snprintf(link, sizeof link, "%s/link", tmp_dir);
+    snprintf(fifo, sizeof fifo, "%s/out-fifo", tmp_dir);
+    snprintf(fresh, sizeof fresh, "%s/fresh.json", tmp_dir);
+    ives_test_write_file(target, "keep\n", 5);
+    CHECK(symlink(target, link) == 0, "symlink: %s", strerror(errno));
+    CHECK(mkfifo(fifo, 0600) == 0, "mkfifo: %s", strerror(errno));
+    CHECK(ives_file_check_output(link, "--json", &err) < 0 && strstr(err.msg, "symbolic link"), "symlink: %s",
+          err.msg);
+    CHECK(ives_file_check_output("/dev/null", "--json", &err) < 0 && strstr(err.msg, "character device"),
+          "/dev/null: %s", err.msg);
+    CHECK(ives_file_check_output(fifo, "--json", &err) < 0 && strstr(err.msg, "FIFO"), "FIFO: %s", err.msg);
+    CHECK(ives_file_write(link, "--json", "new", &err) < 0, "written through a symlink");
+    char buf[16] = "";
+    FILE *f = fopen(target, "r");
+    CHECK(f && fgets(buf, sizeof buf, f) && strcmp(buf, "keep\n") == 0, "the symlink's target changed: '%s'", buf);
+    if (f)
+        fclose(f);
+    struct stat st;
+    CHECK(lstat(link, &st) == 0 && S_ISLNK(st.st_mode), "the symlink was replaced");
+    CHECK(ives_file_write(fresh, "--json", "{}", &err) == 0, "regular output: %s", err.msg);
+    f = fopen(fresh, "r");
+    CHECK(f && fgets(buf, sizeof buf, f) && strcmp(buf, "{}\n") == 0, "written '%s'", buf);
+    if (f)
+        fclose(f);
+    /* staged and discarded: nothing is left, the old file stays */
+    struct ives_file_staged sf;
+    CHECK(ives_file_stage(&sf, fresh, "--json", "[]", &err) == 0, "stage: %s", err.msg);
+    CHECK(access(sf.tmp, F_OK) == 0, "no staged file");
+    char staged[sizeof sf.tmp];
+    snprintf(staged, sizeof staged, "%s", sf.tmp);
+    ives_file_discard(&sf);
+    CHECK(access(staged, F_OK) != 0, "the staged file was left");
+    f = fopen(fresh, "r");
+    CHECK(f && fgets(buf, sizeof buf, f) && strcmp(buf, "{}\n") == 0, "the old file changed: '%s'", buf);
+    if (f)
+        fclose(f);
+    CHECK(ives_file_check_out_dir(link, "--out", &err) < 0 && strstr(err.msg, "symbolic link"), "--out link: %s",
+          err.msg);
+    CHECK(ives_file_check_out_dir(tmp_dir, "--out", &err) == 0, "--out folder: %s", err.msg);
+    unlink(link);
+    unlink(fifo);
+    unlink(target);
+    unlink(fresh);
+}
+
+int main(void)
+{
+    if (!ives_test_mkdtemp(tmp_dir, sizeof tmp_dir, "test_inputs")) {
+        fprintf(stderr, "mkdtemp failed\n");
+        return 1;
+    }
+    test_long_lines();
+    test_nul_and_syntax();
+    test_named_inputs();
+    test_outputs();
+    rmdir(tmp_dir);
+    return ives_test_finish("inputs");
+}
