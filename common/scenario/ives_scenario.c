@@ -188,6 +188,8 @@ static const struct cfg_key scenario_keys[] = {
        "from the plant's start announcement to the common start"),
     KD("realtime", "stale_periods", realtime.stale_periods, 2.0, 0.5, 1000.0, "periods",
        "an input older than this many producer periods, beyond its injected delay, is stale"),
+    KI("realtime", "passive_after_periods", realtime.passive_after_periods, 3, 1, 1000000, "periods",
+       "controller periods without a fresh command after which the plant applies u = 0"),
     KI("realtime", "sched_fifo", realtime.sched_fifo, 0, 0, 99, "", "SCHED_FIFO priority to ask for (0: none)"),
     KB("realtime", "lock_memory", realtime.lock_memory, 0, "lock the process's memory (mlockall)"),
 

@@ -53,6 +53,8 @@ struct ives_realtime_params {
     double start_lead_ms;     /* from the plant's start announcement to the common start, ms */
     double stale_periods;     /* an input older than this many producer periods (beyond its
                                  injected delay) is stale */
+    int passive_after_periods; /* controller periods without a fresh command before the plant
+                                 goes passive (u = 0), periods */
     int sched_fifo;           /* SCHED_FIFO priority asked for, 0: the normal scheduler */
     bool lock_memory;         /* mlockall(MCL_CURRENT | MCL_FUTURE) */
 };

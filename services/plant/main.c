@@ -11,7 +11,8 @@
  * After a deadline miss the steps whose slots went by are integrated in the
  * next slot, so that simulation time stays locked to the wall clock.
  * Every command is clamped to controller.u_max_n (plant_model.c), and in
- * real time a controller that falls silent for 3 of its periods leaves the
+ * real time a controller that falls silent for 3 of its periods
+ * (realtime.passive_after_periods) leaves the
  * plant passive (u = 0) until fresh commands return: the run goes on.
  */
 #include <math.h>
@@ -30,7 +31,7 @@ struct plant_service {
     int64_t tau_ns;              /* the loop delay of the step just integrated, -1: none */
     int64_t act_ns;              /* of it, the command's application minus its wall stamp, -1: none */
     /* real time: the watch on the commands */
-    int64_t outage_after_ns;     /* no fresh command for this long: passive (3 controller periods) */
+    int64_t outage_after_ns;     /* no fresh command for this long: passive (realtime.passive_after_periods) */
     int64_t fresh_ns;            /* when the newest command was handed over (CLOCK_MONOTONIC), -1: not yet */
     bool stepped;                /* past the step in the delay injected on the control link */
     bool lost;                   /* the controller was lost before the run: passive from its start */
@@ -59,7 +60,8 @@ static int plant_run_begin(struct ives_service_ctx *c, uint32_t run, struct ives
     v->controlled = ives_topic_in_run(c, IVES_T_CONTROL, (int)run);
     v->msg.n_rec = 0;
     v->tau_ns = v->act_ns = -1;
-    v->outage_after_ns = 3 * ives_service_period_steps(&c->s, IVES_S_CONTROLLER) * c->x.h_ns;
+    v->outage_after_ns = (int64_t)c->s.realtime.passive_after_periods *
+                         ives_service_period_steps(&c->s, IVES_S_CONTROLLER) * c->x.h_ns;
     v->fresh_ns = -1;
     v->stepped = v->lost = v->passive = false;
     if (plant_model_create(&v->m, spec->structure, &c->s.plant, &c->s.wheel, spec->uemf, c->s.srm.air_gap_m,
@@ -104,7 +106,8 @@ struct plant_inputs {
  * is not the controller's silence. Without one the plant applies u = 0,
  * the passive DVAS, until fresh commands return. The wall clock judges it,
  * not the step's simulation time, so that steps the plant integrates late
- * (after a miss of its own) do not count as the controller's silence; and
+ * (after a miss of its own) do not count as the controller's silence, nor
+ * does a silence the plant saw only because it was late itself; and
  * it is judged before the command is read, so that a command not applied
  * is not counted as a stale use either. Returns whether the step at t is
  * passive.
@@ -126,14 +129,23 @@ static bool plant_watch_commands(struct ives_service_ctx *c, uint32_t run, int64
     int64_t handed = ives_lab_rt_handed_ns(c->lab, IVES_T_CONTROL, run);
     if (handed > v->fresh_ns)
         v->fresh_ns = handed;
-    bool passive = ives_mono_ns() - v->fresh_ns >= v->outage_after_ns;
+    /* A plant that is itself late (descheduled, or catching up after a
+     * miss) cannot tell the controller's silence from its own: its receive
+     * thread stalled with it and has not handed over what arrived meanwhile.
+     * It gives the controller 2 more of its own periods then (a longer grace
+     * would hold a dead controller's last command longer). */
+    const int64_t now = ives_mono_ns();
+    const bool late = now > c->t0_ns + t + 2 * c->period_ns;
+    const int64_t silence = now - v->fresh_ns;
+    bool passive = v->passive ? silence >= v->outage_after_ns
+                              : silence >= v->outage_after_ns + (late ? 2 * c->period_ns : 0);
     if (passive && !v->passive) {
         a->outages++;
         a->outage_start_ns = t;
         a->outage_end_ns = -1;
         if (a->outages <= PLANT_OUTAGES_LOGGED)
             fprintf(stderr, "ives-plant: run %u: %s: passive (u = 0) from t = %.6f s (outage %u)%s\n",
-                    (unsigned)run, v->lost ? "the controller is lost" : "no fresh command for 3 controller periods",
+                    (unsigned)run, v->lost ? "the controller is lost" : "no fresh command for realtime.passive_after_periods controller periods",
                     t * 1e-9, (unsigned)a->outages,
                     a->outages == PLANT_OUTAGES_LOGGED ? "; later outages are counted, not logged" : "");
     } else if (!passive && v->passive) {

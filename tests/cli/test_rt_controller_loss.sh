@@ -63,7 +63,7 @@ fi
 # command applied is the u_n of the last record before it: the plant took
 # it fresh at the first step of the last stretch with that force, and by
 # the rule it may hold it for 3 controller periods from its hand-over and
-# not a step more. On the wall clock (the plant states' wall stamps: when
+# not a step more, or 2 plant periods more when the plant was late itself. On the wall clock (the plant states' wall stamps: when
 # the plant began each step and chose its command) the last step with it
 # began within 3 periods of the first, to within the few us between a
 # state's stamp and the plant's reading of its inputs (a generous margin in
@@ -91,7 +91,9 @@ held=$(awk -v a="$w_held" -v b="$w_first" 'BEGIN { if (a != "" && b != "") print
 zero=$(awk -v a="$w_zero" -v b="$w_first" 'BEGIN { if (a != "" && b != "") printf "%.3f", a - b }')
 echo "  the last command applied, u = $u_last N, from the step at $t_first s: its last step began $held ms" \
     "later (wall clock), the first at u = 0 $zero ms later; 3 controller periods are 3 ms"
-margin=1
+# 1 ms for the step's granularity, and 2 more for the grace a late plant
+# gives (services/plant/main.c, plant_watch_commands)
+margin=3
 timing_representative || margin=20
 within "$held" 0 "$(awk -v m=$margin 'BEGIN { print 3 + m }')"
 check "the last command applied was held for at most 3 controller periods (+$margin ms): $held ms" $?

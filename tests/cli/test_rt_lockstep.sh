@@ -15,6 +15,9 @@
 sets="--set run.duration_s=2.0 --set run.rms_start_s=1.0 --set run.rms_end_s=2.0 --set tables.table3_cases= \
 --set tables.fig9_case=0 --set case3.gains=$IVES_SOURCE_DIR/deploy/gains/direct-tau40.json \
 --set case4.gains=$IVES_SOURCE_DIR/deploy/gains/direct-tau15.json"
+# the exchange rule, not the passive fallback: a controller stall of 3 ms
+# (docs/reliability.md) would otherwise put u = 0 for a step or two
+rt_only="--set realtime.passive_after_periods=1000"
 "$sim" "$paper" $sets --json "$tmp/ls.json" >/dev/null 2>&1
 check "the lockstep reference" $?
 # --insecure: DDS Security doubles the messaging's CPU (docs/performance.md,
@@ -22,7 +25,7 @@ check "the lockstep reference" $?
 # a failed run in 2 tries); the agreement is the exchange rule's, which
 # security does not change (tests/cli/test_security_lab.sh runs real time
 # secure).
-"$lab" run "$paper" $sets --set run.mode=realtime --insecure --run-id rt-ls-$$ --json "$tmp/rt.json" \
+"$lab" run "$paper" $sets $rt_only --set run.mode=realtime --insecure --run-id rt-ls-$$ --json "$tmp/rt.json" \
     >"$tmp/rt.txt" 2>"$tmp/rt.err"
 rc=$?
 [ $rc -eq 0 ] || sed 's/^/     /' "$tmp/rt.err"
