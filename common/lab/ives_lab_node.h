@@ -175,8 +175,6 @@ void lab_count_seq(struct lab_input *in, uint64_t seq);
  * what names the sample in that line). */
 int lab_pin_writer(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
                    dds_instance_handle_t h, const char *what);
-/* Sorts reader's matched writers into c, believed or foreign (no log). */
-void lab_pin_classify_matched(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s);
 /* How many of reader's matched writers are service s's; *foreign: the others. */
 int lab_pin_matched_count(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
                           int *foreign);

@@ -151,11 +151,15 @@ int lab_pin_writer(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache
     return rc;
 }
 
-static void lab_pin_classify_locked(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s)
+/* Sorts reader's matched writers into c, believed or foreign, without a
+ * log line; their handles in hs (LAB_PIN_WRITERS), and how many. */
+static int lab_pin_classify_locked(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
+                                   dds_instance_handle_t *hs)
 {
-    dds_instance_handle_t hs[LAB_PIN_WRITERS];
     dds_return_t n = dds_get_matched_publications(reader, hs, LAB_PIN_WRITERS);
-    for (dds_return_t i = 0; i < n && i < LAB_PIN_WRITERS; i++) {
+    if (n > LAB_PIN_WRITERS)
+        n = LAB_PIN_WRITERS;
+    for (dds_return_t i = 0; i < n; i++) {
         if (lab_pin_find(c, hs[i]))
             continue;
         dds_guid_t g;
@@ -164,18 +168,18 @@ static void lab_pin_classify_locked(struct ives_lab *l, dds_entity_t reader, str
         if (known)
             (void)lab_pin_remember(c, hs[i], !ours);
     }
+    return n < 0 ? 0 : (int)n;
 }
 
 int lab_pin_matched_count(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
                           int *foreign)
 {
     pthread_mutex_lock(&l->pin_lock);
-    lab_pin_classify_locked(l, reader, c, s);
     dds_instance_handle_t hs[LAB_PIN_WRITERS];
-    dds_return_t n = dds_get_matched_publications(reader, hs, LAB_PIN_WRITERS);
+    int n = lab_pin_classify_locked(l, reader, c, s, hs);
     int ours = 0;
     *foreign = 0;
-    for (dds_return_t i = 0; i < n && i < LAB_PIN_WRITERS; i++) {
+    for (int i = 0; i < n; i++) {
         const struct lab_writer_seen *w = lab_pin_find(c, hs[i]);
         if (w && !w->foreign)
             ours++;
@@ -192,6 +196,12 @@ static int lab_pin_status_locked(struct ives_lab *l, int s, dds_instance_handle_
     struct lab_peer_pin *p = &l->peer_pin[s];
     if (p->pinned && p->status_writer == h)
         return 1;
+    /* a writer already found foreign and logged: no lookups for a flood of it */
+    struct lab_writer_seen *seen = lab_pin_find(&l->status_pins, h);
+    if (seen && seen->logged) {
+        l->status_pins.foreign++;
+        return 0;
+    }
     dds_guid_t g;
     bool known = lab_pin_writer_participant(l->status_reader, h, &g);
     char gs[LAB_GUID_STR] = "unknown (no longer matched)", host[64] = "unknown";
@@ -221,9 +231,7 @@ static int lab_pin_status_locked(struct ives_lab *l, int s, dds_instance_handle_
                             "pid %d on host %s (participant %s): another program uses this lab's domain and run "
                             "id (start the lab with a run id of its own, or secure it: docs/security.md)",
                             lab_service_name((enum ives_service)s), p->pid, p->host, p->guid_str, pid, host, gs);
-    struct lab_writer_seen *w = lab_pin_find(&l->status_pins, h);
-    if (!w)
-        w = lab_pin_remember(&l->status_pins, h, true);
+    struct lab_writer_seen *w = seen ? seen : lab_pin_remember(&l->status_pins, h, true);
     if (!w || !w->logged)
         fprintf(stderr, "ives-%s: ignoring a forged status (state %d) that claims to be the %s (pid %d): it comes "
                 "from participant %s on host %s (pid %d), not the %s's%s\n", lab_service_name(l->self), state,
@@ -248,6 +256,7 @@ void lab_pin_handshake_done(struct ives_lab *l)
 {
     pthread_mutex_lock(&l->pin_lock);
     l->handshake_done = true;
+    dds_instance_handle_t hs[LAB_PIN_WRITERS];
     char line[1024];
     size_t len = 0;
     for (int s = 0; s < IVES_NSERVICES && len < sizeof line; s++)
@@ -258,7 +267,8 @@ void lab_pin_handshake_done(struct ives_lab *l)
     fprintf(stderr, "ives-%s: peers pinned: %s\n", lab_service_name(l->self), line);
     for (int t = 0; t < IVES_NTOPICS; t++)
         if (l->in[t].reader > 0)
-            lab_pin_classify_locked(l, l->in[t].reader, &l->in[t].pins, (int)ives_topic_publisher((enum ives_topic)t));
+            (void)lab_pin_classify_locked(l, l->in[t].reader, &l->in[t].pins,
+                                          (int)ives_topic_publisher((enum ives_topic)t), hs);
     pthread_mutex_unlock(&l->pin_lock);
 }
 
