@@ -51,6 +51,9 @@ void ives_pace_done(struct ives_pace *p, int64_t now_ns)
             p->overrun_max_ns = over;
         /* the first slot that has not begun yet: the ones between are gone */
         int64_t ahead = (now_ns - ives_pace_slot_start(p, 0)) / p->period_ns + 1;
+        /* slots past the run's end were never owed, so they are not skipped */
+        if (ahead > p->n_slots)
+            ahead = p->n_slots;
         p->skipped += (uint64_t)(ahead - p->next);
         p->next = ahead;
     }

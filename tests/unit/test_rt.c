@@ -178,6 +178,12 @@ static void test_pace(void)
     CHECK(p.misses == 1 && p.overrun_max_ns == 1500000, "a miss, with its overrun");
     CHECK(p.next == 4 && p.skipped == 2, "goes on at slot 4, skipping 2 and 3 (next %lld, skipped %llu)",
           (long long)p.next, (unsigned long long)p.skipped);
+    /* an overrun of the run's last slots skips only the slots that exist */
+    ives_pace_init(&p, 1000000000, period, 0, 10);
+    p.k = 8;
+    ives_pace_done(&p, 1000000000 + 14500000);
+    CHECK(p.next == 10 && p.skipped == 1, "slot 8 overran to 14.5 ms: only slot 9 is skipped (next %lld, skipped %llu)",
+          (long long)p.next, (unsigned long long)p.skipped);
     /* real sleeps: 20 slots of 2 ms, absolute deadlines */
     int64_t t0 = ives_mono_ns() + 5000000;
     ives_pace_init(&p, t0, 2000000, 500000, 20);
@@ -187,7 +193,10 @@ static void test_pace(void)
         last = k;
         ives_pace_done(&p, ives_mono_ns());
     }
-    CHECK(last == 19 && p.slots + p.skipped == 20, "every slot run or skipped");
+    /* a loaded machine may skip slots, even the last one; none may be lost or counted twice */
+    CHECK(p.slots + p.skipped == 20, "every slot run or skipped (%llu run, %llu skipped)",
+          (unsigned long long)p.slots, (unsigned long long)p.skipped);
+    CHECK(last >= 0 && last <= 19 && (p.misses > 0 || last == 19), "the last slot run is 19 unless slots were missed");
     CHECK(ives_mono_ns() >= t0 + 500000 + 19 * 2000000, "the last slot came at its time");
     CHECK(p.wake.count == p.slots, "a wake-up time per slot");
 }
