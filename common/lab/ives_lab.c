@@ -871,16 +871,32 @@ int lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **
     }
 }
 
+void ives_lab_distrust(const struct ives_lab_counts *k, int n, uint64_t forged, bool realtime, char *why,
+                       size_t size)
+{
+    uint64_t foreign = forged, late = 0, lost = 0;
+    for (int t = 0; t < n; t++) {
+        foreign += k[t].foreign;
+        late += k[t].late;
+        lost += k[t].lost;
+    }
+    why[0] = '\0';
+    if (foreign)
+        snprintf(why, size, "%llu samples or statuses came from foreign writers (another program in the lab's "
+                 "domain and partition: see the foreign counts and the services' logs)", (unsigned long long)foreign);
+    else if ((late || lost) && !realtime)
+        snprintf(why, size, "in lockstep %llu samples were lost and %llu came late (at or before a sequence "
+                 "number already seen)", (unsigned long long)lost, (unsigned long long)late);
+}
+
 void lab_count_seq(struct lab_input *in, uint64_t seq)
 {
+    uint64_t gap;
     in->counts.received++;
-    if (in->seq_seen && seq <= in->last_seq) {
+    if (ives_seq_take(&in->seq, seq, &gap))
+        in->counts.lost += gap;
+    else
         in->counts.late++;
-        return;
-    }
-    in->counts.lost += in->seq_seen ? seq - in->last_seq - 1 : seq;
-    in->seq_seen = true;
-    in->last_seq = seq;
 }
 
 int ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, const void *sample,

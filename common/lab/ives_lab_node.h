@@ -15,6 +15,7 @@
 #include "ives.h"
 #include "ives_lab.h"
 #include "ives_lab_qos.h"
+#include "ives_seq.h"
 
 /* Liveliness lease of every writer. A writer that is not alive for
  * LAB_DEAD_NS in a row is taken for dead: a process that was killed is then
@@ -94,8 +95,7 @@ struct lab_input {
     struct lab_item *q;    /* lockstep: samples not yet asked for, in arrival order */
     size_t q_len, q_cap;
     struct lab_pool pool;
-    bool seq_seen;
-    uint64_t last_seq;
+    struct ives_seq seq;   /* from 0: lockstep sees every sample of its writer */
     struct ives_lab_counts counts;
     struct lab_pin_cache pins;
 };

@@ -49,6 +49,7 @@
 #include "ives_pace.h"
 #include "ives_rng.h"
 #include "ives_scenario.h"
+#include "ives_seq.h"
 
 /* Samples held for their injected delay, per link, at most: beyond, the
  * oldest held sample is dropped and counted as lost. */
@@ -83,8 +84,7 @@ struct rt_input {
     struct rt_held *held;            /* sorted by release time */
     size_t n_held, cap_held;
     struct lab_pool pool;
-    bool seq_seen;
-    uint64_t last_seq;
+    struct ives_seq seq;             /* from the first number seen: a run's start sample went the lockstep way */
     /* shared under lab_rt.lock */
     bool have;                       /* newest: a sample handed over */
     struct rt_held newest;
@@ -202,11 +202,8 @@ static int rt_take_topic(struct ives_lab *l, enum ives_topic t, struct ives_err 
             goto out_return_loan;
         }
         pthread_mutex_lock(&rt->lock);
-        uint64_t gap = in->seq_seen && h.seq > in->last_seq ? h.seq - in->last_seq - 1 : 0;
-        if (!in->seq_seen || h.seq > in->last_seq) {
-            in->seq_seen = true;
-            in->last_seq = h.seq;
-        }
+        uint64_t gap;
+        ives_seq_take(&in->seq, h.seq, &gap);
         bool current = h.run_index == rt->run && h.t_ns > 0;
         if (current) {
             in->received++;
@@ -333,6 +330,7 @@ int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, struct 
         struct rt_input *in = &rt->in[t];
         in->active = l->in[t].reader > 0 && l->self != IVES_S_RECORDER;
         in->lat = s->latency.link[t];
+        in->seq.from_first = true;
         int64_t period = ives_service_period_steps(s, ives_topic_publisher((enum ives_topic)t)) * h_ns;
         in->period_bound_ns = (int64_t)llround(s->realtime.stale_periods * (double)period);
         if (l->in[t].reader > 0 && l->self == IVES_S_RECORDER) {

@@ -135,26 +135,13 @@ static void recorder_print_counts(const struct ives_service_ctx *c, FILE *out)
     fprintf(out, "\n");
 }
 
-/* Why a run's results cannot be trusted, or "" when they can: a foreign
- * writer spoke in the lab (in either mode), or, in lockstep, where every
- * sample arrives once and in order, a sample was lost or came late. */
+/* Why a run's results cannot be trusted, or "" when they can. */
 static void recorder_distrust(const struct ives_service_ctx *c, char *why, size_t size)
 {
-    uint64_t foreign = ives_lab_forged_statuses(c->lab), late = 0, lost = 0;
-    for (int t = 0; t < IVES_NTOPICS; t++) {
-        struct ives_lab_counts k;
-        ives_lab_counts(c->lab, (enum ives_topic)t, &k);
-        foreign += k.foreign;
-        late += k.late;
-        lost += k.lost;
-    }
-    why[0] = '\0';
-    if (foreign)
-        snprintf(why, size, "%llu samples or statuses came from foreign writers (another program in the lab's "
-                 "domain and partition: see the foreign counts and the services' logs)", (unsigned long long)foreign);
-    else if ((late || lost) && !c->realtime)
-        snprintf(why, size, "in lockstep %llu samples were lost and %llu came late (at or before a sequence "
-                 "number already seen)", (unsigned long long)lost, (unsigned long long)late);
+    struct ives_lab_counts k[IVES_NTOPICS];
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        ives_lab_counts(c->lab, (enum ives_topic)t, &k[t]);
+    ives_lab_distrust(k, IVES_NTOPICS, ives_lab_forged_statuses(c->lab), c->realtime, why, size);
 }
 
 static int recorder_finish_topics(struct recorder *r, struct ives_err *err)

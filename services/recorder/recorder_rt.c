@@ -15,6 +15,7 @@
 
 #include "ives_clock.h"
 #include "ives_hist.h"
+#include "ives_seq.h"
 #include "recorder.h"
 
 /* After the last statistics of a run, how long the topics must be quiet. */
@@ -33,8 +34,7 @@ struct recorder_deferred {
 struct recorder_rt {
     struct recorder_deferred deferred[RECORDER_DEFER_MAX];
     int n_deferred;
-    bool seq_seen[IVES_NTOPICS];
-    uint64_t last_seq[IVES_NTOPICS];
+    struct ives_seq seq[IVES_NTOPICS];   /* from the first number seen */
     bool stats_from[IVES_NSERVICES];
 };
 
@@ -100,12 +100,9 @@ static int recorder_rt_sample(struct recorder *r, struct recorder_rt *q, struct 
                               struct ives_err *err)
 {
     struct ives_rt_link *l = &rt->link[t];
-    if (q->seq_seen[t] && seq > q->last_seq[t] + 1)
-        l->recorder_lost += seq - q->last_seq[t] - 1;
-    if (!q->seq_seen[t] || seq > q->last_seq[t]) {
-        q->seq_seen[t] = true;
-        q->last_seq[t] = seq;
-    }
+    uint64_t gap;
+    ives_seq_take(&q->seq[t], seq, &gap);
+    l->recorder_lost += gap;
     l->recorder_received++;
     if (meta->wall_ns > 0)
         ives_hist_add(&l->recorder, meta->arrival_ns - meta->wall_ns);
@@ -225,6 +222,8 @@ int recorder_run_realtime(struct ives_service_ctx *c, struct recorder *r, struct
     struct recorder_rt *q = calloc(1, sizeof *q);
     if (!q)
         return ives_err_set(err, "out of memory");
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        q->seq[t].from_first = true;
     int rc = 0;
     for (uint32_t run = 0; rc == 0 && run < (uint32_t)c->n_runs; run++)
         rc = recorder_rt_one_run(c, r, q, run, err);

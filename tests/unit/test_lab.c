@@ -9,13 +9,17 @@
  * samples, or an account of the commands the plant cannot have kept, is
  * refused with a message naming the field, while a clean one
  * round-trips exactly; and that the scenario hash follows the values and the
- * contents of the files they name. Units: ns (stamps), SI payloads.
+ * contents of the files they name; that sequence numbers give the lost and
+ * late samples, and that a lost, late or foreign sample makes a lockstep
+ * run untrusted (a lost or late one is survivable in real time, a foreign
+ * one never). Units: ns (stamps), SI payloads.
  */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "ives_lab_topics.h"
+#include "ives_seq.h"
 #include "ives_service.h"
 #include "ives_test.h"
 
@@ -200,6 +204,56 @@ static void test_scenario_hash(void)
     remove(dir);
 }
 
+static void test_sequence_accounting(void)
+{
+    /* lockstep: counted from 0, so even a lost first sample shows */
+    struct ives_seq s = {0};
+    const uint64_t seqs[] = {1, 2, 5, 4, 5, 6};
+    const bool fresh[] = {true, true, true, false, false, true};
+    const uint64_t gaps[] = {1, 0, 2, 0, 0, 0};
+    uint64_t lost = 0, late = 0;
+    for (size_t i = 0; i < sizeof seqs / sizeof seqs[0]; i++) {
+        uint64_t gap = 99;
+        bool f = ives_seq_take(&s, seqs[i], &gap);
+        CHECK(f == fresh[i] && gap == gaps[i], "seq %llu: %s with a gap of %llu (want %s, %llu)",
+              (unsigned long long)seqs[i], f ? "new" : "late", (unsigned long long)gap, fresh[i] ? "new" : "late",
+              (unsigned long long)gaps[i]);
+        lost += gap;
+        late += !f;
+    }
+    CHECK(lost == 3 && late == 2 && s.next == 7, "0, 3 and 4 lost; 4 and 5 late; 7 expected next");
+    /* real time: from the first number seen (a run's start went elsewhere) */
+    struct ives_seq r = {.from_first = true};
+    uint64_t gap = 99;
+    CHECK(ives_seq_take(&r, 40, &gap) && gap == 0, "the first number seen sets the base");
+    CHECK(ives_seq_take(&r, 42, &gap) && gap == 1, "then 41 is lost");
+    CHECK(!ives_seq_take(&r, 40, &gap) && gap == 0 && r.next == 43, "and 40 again is late, the highest kept");
+
+    char why[256];
+    struct ives_lab_counts k[3] = {{.received = 10}, {.received = 10}, {.received = 10}};
+    ives_lab_distrust(k, 3, 0, false, why, sizeof why);
+    CHECK(why[0] == '\0', "clean counts are trusted in lockstep");
+    ives_lab_distrust(k, 3, 0, true, why, sizeof why);
+    CHECK(why[0] == '\0', "and in real time");
+    k[2].late = 1;
+    ives_lab_distrust(k, 3, 0, false, why, sizeof why);
+    CHECK(strstr(why, "lockstep 0 samples were lost and 1 came late"), "one late sample: lockstep untrusted (%s)", why);
+    k[2].late = 0;
+    k[1].lost = 2;
+    ives_lab_distrust(k, 3, 0, false, why, sizeof why);
+    CHECK(strstr(why, "2 samples were lost"), "two lost samples: lockstep untrusted (%s)", why);
+    ives_lab_distrust(k, 3, 0, true, why, sizeof why);
+    CHECK(why[0] == '\0', "lost samples are survivable in real time (%s)", why);
+    k[0].foreign = 5;
+    ives_lab_distrust(k, 3, 0, true, why, sizeof why);
+    CHECK(strstr(why, "5 samples or statuses came from foreign writers"), "foreign samples: untrusted in real time (%s)",
+          why);
+    k[0].foreign = 0;
+    k[1].lost = 0;
+    ives_lab_distrust(k, 3, 1, false, why, sizeof why);
+    CHECK(strstr(why, "1 samples or statuses came from foreign writers"), "one forged status: untrusted (%s)", why);
+}
+
 int main(void)
 {
     test_tables();
@@ -209,5 +263,6 @@ int main(void)
     test_plant_checks();
     test_road_checks();
     test_scenario_hash();
+    test_sequence_accounting();
     return ives_test_finish("test_lab");
 }
