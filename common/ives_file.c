@@ -48,14 +48,13 @@ static int file_refuse_size(const char *path, const char *what, size_t max, stru
 
 int ives_file_open_input(const char *path, const char *what, size_t max, struct ives_err *err)
 {
-    char w[96];
     int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
     if (fd < 0)
         return ives_err_set(err, "%s: cannot open%s%s: %s", path, what ? " " : "", what ? what : "",
                             strerror(errno));
     struct stat st;
     if (fstat(fd, &st) != 0) {
-        ives_err_set(err, "%s: cannot stat %s: %s", path, file_what(what, w, sizeof w), strerror(errno));
+        ives_err_set(err, "%s: cannot stat%s%s: %s", path, what ? " " : "", what ? what : "", strerror(errno));
         goto out_close_fd;
     }
     if (!S_ISREG(st.st_mode)) {
@@ -164,8 +163,7 @@ void ives_file_parent(const char *path, char *buf, size_t len)
     }
 }
 
-/* The target alone: absent, or a regular file that is not a symlink. */
-static int file_check_target(const char *path, const char *opt, struct ives_err *err)
+int ives_file_check_target(const char *path, const char *opt, struct ives_err *err)
 {
     struct stat st;
     if (lstat(path, &st) != 0) {
@@ -190,11 +188,10 @@ int ives_file_check_output(const char *path, const char *opt, struct ives_err *e
     ives_file_parent(path, dir, sizeof dir);
     if (access(dir, W_OK) != 0)
         return ives_err_set(err, "%s %s: cannot write into %s: %s", opt, path, dir, strerror(errno));
-    return file_check_target(path, opt, err);
+    return ives_file_check_target(path, opt, err);
 }
 
-/* Writes all of [text, text + len) to fd. */
-static int file_write_all(int fd, const char *text, size_t len)
+int ives_file_write_all(int fd, const char *text, size_t len)
 {
     size_t done = 0;
     while (done < len) {
@@ -226,7 +223,7 @@ int ives_file_stage(struct ives_file_staged *f, const char *path, const char *op
         f->tmp[0] = '\0';
         return -1;
     }
-    if (file_write_all(fd, text, strlen(text)) < 0 || file_write_all(fd, "\n", 1) < 0) {
+    if (ives_file_write_all(fd, text, strlen(text)) < 0 || ives_file_write_all(fd, "\n", 1) < 0) {
         ives_err_set(err, "%s %s: write failed: %s", opt, f->tmp, strerror(errno));
         close(fd);
         ives_file_discard(f);
@@ -245,7 +242,7 @@ int ives_file_commit(struct ives_file_staged *f, const char *opt, struct ives_er
     if (!f->tmp[0])
         return 0;
     /* what stood at the target may have changed while the run went on */
-    if (file_check_target(f->path, opt, err) < 0) {
+    if (ives_file_check_target(f->path, opt, err) < 0) {
         ives_file_discard(f);
         return -1;
     }

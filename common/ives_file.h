@@ -48,6 +48,11 @@ void ives_file_parent(const char *path, char *buf, size_t len);
 /* Checks an output before any work: path is absent or a regular file (not
  * a symlink), and its folder is writable. opt names it ("--json"). */
 int ives_file_check_output(const char *path, const char *opt, struct ives_err *err);
+/* The target alone: absent, or a regular file that is not a symlink. */
+int ives_file_check_target(const char *path, const char *opt, struct ives_err *err);
+/* Writes all of [text, text + len) to fd, again after EINTR; -1 with errno
+ * (ENOSPC for a write of nothing). */
+int ives_file_write_all(int fd, const char *text, size_t len);
 
 /* A file written next to its target and renamed into place. */
 struct ives_file_staged {

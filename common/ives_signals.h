@@ -31,7 +31,8 @@
  * to the stamp of the state that carries it (cumulative, so that a lost
  * sample loses nothing). The plant clamps every command to
  * controller.u_max_n (docs/model.md, "The actuator limit"); in real time,
- * with no fresh command for 3 controller periods it applies u = 0, the
+ * with no fresh command for realtime.passive_after_periods controller
+ * periods (default 3) it applies u = 0, the
  * passive DVAS, until fresh commands return (docs/architecture.md, "Real
  * time": losing the controller).
  */

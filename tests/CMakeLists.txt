@@ -21,11 +21,13 @@ else()
   set(IVES_SANITIZED 0)
 endif()
 file(GLOB IVES_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.sh)
+# The secure lab's default PKI (deploy/ives-lab) is made once per build
+# tree, in its test-cache/, not in the user's own cache.
 foreach(src ${IVES_CLI_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_test(NAME cli_${name} COMMAND sh ${src})
   set_tests_properties(cli_${name} PROPERTIES TIMEOUT 300
-    ENVIRONMENT "IVES_SOURCE_DIR=${PROJECT_SOURCE_DIR};IVES_BIN=${CMAKE_BINARY_DIR}/bin;IVES_SANITIZED=${IVES_SANITIZED}")
+    ENVIRONMENT "IVES_SOURCE_DIR=${PROJECT_SOURCE_DIR};IVES_BIN=${CMAKE_BINARY_DIR}/bin;IVES_SANITIZED=${IVES_SANITIZED};XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache")
   # Real-time runs measure wall-clock timing: they run alone, not beside
   # other tests on the same cores.
   if(name MATCHES "^test_rt_|^test_netem")

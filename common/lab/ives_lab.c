@@ -682,15 +682,37 @@ int lab_writer_state(struct ives_lab *l, enum ives_topic t, bool *matched, bool 
 {
     dds_liveliness_changed_status_t ls;
     dds_subscription_matched_status_t sm;
-    DDS_CHECK(dds_get_liveliness_changed_status(l->in[t].reader, &ls), "liveliness status");
-    DDS_CHECK(dds_get_subscription_matched_status(l->in[t].reader, &sm), "matched status");
-    /* an intruder's writer must not keep a dead publisher looking alive */
-    int foreign = 0;
-    int ours = lab_pin_matched_count(l, l->in[t].reader, &l->in[t].pins, (int)ives_topic_table[t].publisher,
-                                     &foreign);
-    *matched = sm.current_count > 0 && ours > 0;
-    *alive = (int)ls.alive_count > foreign;
+    struct lab_input *in = &l->in[t];
+    DDS_CHECK(dds_get_liveliness_changed_status(in->reader, &ls), "liveliness status");
+    DDS_CHECK(dds_get_subscription_matched_status(in->reader, &sm), "matched status");
+    /* the matched writers are sorted again only when they changed (reading
+     * the status resets its changes; nothing else reads it after the
+     * handshake) */
+    if (!in->writers_sorted || sm.total_count_change != 0 || sm.current_count_change != 0) {
+        in->writers_ours = lab_pin_matched_count(l, in->reader, &in->pins, (int)ives_topic_table[t].publisher,
+                                                 ives_topic_table[t].name, &in->writers_foreign);
+        in->writers_sorted = true;
+    }
+    *matched = sm.current_count > 0 && in->writers_ours > 0;
+    /* an intruder's writer must not keep a dead publisher looking alive (one
+     * that is there at all makes the run untrusted: ives_lab_foreign_writers) */
+    *alive = (int)ls.alive_count > in->writers_foreign;
     return 0;
+}
+
+bool lab_publisher_hidden(const struct ives_lab *l, enum ives_topic t)
+{
+    return l->in[t].writers_foreign > 0;
+}
+
+int lab_hidden_publisher_err(const struct ives_lab *l, enum ives_topic t, struct ives_err *err)
+{
+    const struct ives_topic_info *ti = &ives_topic_table[t];
+    int n = l->in[t].writers_foreign;
+    return ives_err_set(err, "cannot tell whether the %s lives: %d foreign %s writer%s matched beside its own "
+                        "(another program in the lab's domain and partition, logged above), and Cyclone DDS counts "
+                        "the alive writers, not which; fewer have been alive than that for %g s",
+                        lab_service_name(ti->publisher), n, ti->name, n == 1 ? " is" : "s are", LAB_DEAD_NS * 1e-9);
 }
 
 int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int64_t t_ns,
@@ -758,6 +780,8 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
                 return ives_err_set(err, "lost the %s: its %s writer is gone while the %s waits for "
                                     "run %u at t = %.6f s", lab_services[ti->publisher].name, ti->name,
                                     lab_services[l->self].name, (unsigned)run_index, t_ns * 1e-9);
+            if (now - dead_since > LAB_DEAD_NS * 1e-9 && matched && lab_publisher_hidden(l, t))
+                return lab_hidden_publisher_err(l, t, err);
             if (now - dead_since > LAB_DEAD_NS * 1e-9)
                 return ives_err_set(err, "lost the %s: its %s writer has not been alive for %g s "
                                     "(lease %g s) while the %s waits for run %u at t = %.6f s",
@@ -871,8 +895,8 @@ int lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **
     }
 }
 
-void ives_lab_distrust(const struct ives_lab_counts *k, int n, uint64_t forged, bool realtime, char *why,
-                       size_t size)
+void ives_lab_distrust(const struct ives_lab_counts *k, int n, uint64_t forged, uint64_t foreign_writers,
+                       bool realtime, char *why, size_t size)
 {
     uint64_t foreign = forged, late = 0, lost = 0;
     for (int t = 0; t < n; t++) {
@@ -881,9 +905,10 @@ void ives_lab_distrust(const struct ives_lab_counts *k, int n, uint64_t forged, 
         lost += k[t].lost;
     }
     why[0] = '\0';
-    if (foreign)
-        snprintf(why, size, "%llu samples or statuses came from foreign writers (another program in the lab's "
-                 "domain and partition: see the foreign counts and the services' logs)", (unsigned long long)foreign);
+    if (foreign || foreign_writers)
+        snprintf(why, size, "foreign writers were in the lab: %llu met, %llu samples or statuses from them dropped "
+                 "(another program in the lab's domain and partition: see the foreign counts and the services' "
+                 "logs)", (unsigned long long)foreign_writers, (unsigned long long)foreign);
     else if ((late || lost) && !realtime)
         snprintf(why, size, "in lockstep %llu samples were lost and %llu came late (at or before a sequence "
                  "number already seen)", (unsigned long long)lost, (unsigned long long)late);

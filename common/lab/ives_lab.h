@@ -254,12 +254,16 @@ void ives_lab_counts(struct ives_lab *l, enum ives_topic t, struct ives_lab_coun
 /* Statuses and run statistics ignored because a foreign writer sent them
  * (a forged FAILED, DONE or STOPPED, ...). */
 uint64_t ives_lab_forged_statuses(struct ives_lab *l);
+/* The foreign writers this process's readers have met on any topic, whether
+ * they sent anything or not (the ones matched now are sorted first). */
+uint64_t ives_lab_foreign_writers(struct ives_lab *l);
 /* Why a run's results cannot be trusted, in why ("" when they can), from
- * the counts of its n topics and its forged statuses: a foreign writer spoke
- * (in either mode), or, in lockstep, where every sample arrives once and in
- * order, a sample was lost or came late. */
-void ives_lab_distrust(const struct ives_lab_counts *k, int n, uint64_t forged, bool realtime, char *why,
-                       size_t size);
+ * the counts of its n topics, its forged statuses and the foreign writers
+ * met: a foreign writer was there (in either mode: even a silent one can
+ * make a live publisher look dead), or, in lockstep, where every sample
+ * arrives once and in order, a sample was lost or came late. */
+void ives_lab_distrust(const struct ives_lab_counts *k, int n, uint64_t forged, uint64_t foreign_writers,
+                       bool realtime, char *why, size_t size);
 
 /* How a service ends, as it tells the others. */
 enum ives_lab_end { IVES_LAB_END_DONE, IVES_LAB_END_FAILED, IVES_LAB_END_STOPPED };

@@ -66,7 +66,10 @@ void lab_pool_put(struct lab_pool *p, void *mem);
 void lab_pool_free(struct lab_pool *p);
 
 /* Pinned writers (ives_lab_pin.c): the writers a reader has met, each
- * believed or foreign, and the samples of foreign ones it dropped. */
+ * believed or foreign, the foreign ones met and the samples of foreign ones
+ * it dropped. Writers no longer matched make room when the cache is full;
+ * beyond LAB_PIN_WRITERS matched at once, foreign writers are judged on
+ * each sample and logged once for all. */
 #define LAB_PIN_WRITERS 16
 #define LAB_GUID_STR 40
 struct lab_writer_seen {
@@ -77,7 +80,9 @@ struct lab_writer_seen {
 struct lab_pin_cache {
     struct lab_writer_seen w[LAB_PIN_WRITERS];
     int n;
-    uint64_t foreign;
+    bool overflow_logged;
+    uint64_t foreign;          /* samples (statuses) dropped */
+    uint64_t foreign_writers;  /* foreign writers met, whether they sent or not */
 };
 /* A peer service, pinned at the handshake to the participant whose status
  * first spoke for it. */
@@ -98,6 +103,10 @@ struct lab_input {
     struct ives_seq seq;   /* from 0: lockstep sees every sample of its writer */
     struct ives_lab_counts counts;
     struct lab_pin_cache pins;
+    /* its matched writers, the publisher's and foreign ones, as last sorted
+     * (lab_writer_state: again only when the matched set changed) */
+    bool writers_sorted;
+    int writers_ours, writers_foreign;
 };
 
 struct lab_output {
@@ -150,6 +159,11 @@ int lab_status_put(struct ives_lab *l, ives_ServiceState state, int64_t start_ns
 int lab_poll_status(struct ives_lab *l, struct ives_err *err);
 /* Whether topic t's writer is still matched, and whether it is alive. */
 int lab_writer_state(struct ives_lab *l, enum ives_topic t, bool *matched, bool *alive, struct ives_err *err);
+/* Whether foreign writers are matched beside topic t's own, so that its
+ * publisher, matched but not alive, may only look dead; and then the error
+ * that says so (-1), which blames no peer. */
+bool lab_publisher_hidden(const struct ives_lab *l, enum ives_topic t);
+int lab_hidden_publisher_err(const struct ives_lab *l, enum ives_topic t, struct ives_err *err);
 /* The lab's header of an arrived sample. */
 struct lab_header {
     uint32_t run_index;
@@ -175,9 +189,11 @@ void lab_count_seq(struct lab_input *in, uint64_t seq);
  * what names the sample in that line). */
 int lab_pin_writer(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
                    dds_instance_handle_t h, const char *what);
-/* How many of reader's matched writers are service s's; *foreign: the others. */
+/* How many of reader's matched writers are service s's; *foreign: the
+ * others (a new one is counted and logged as lab_pin_writer does; what
+ * names its topic). */
 int lab_pin_matched_count(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
-                          int *foreign);
+                          const char *what, int *foreign);
 /* Whether a status claiming to be service s (from handle h, declaring
  * claimed_pid) is believed: before the handshake its participant is pinned;
  * after it, or from a process lying about its pid, it is ignored, counted
@@ -188,7 +204,6 @@ int lab_pin_status(struct ives_lab *l, int s, dds_instance_handle_t h, int claim
 /* The end of the handshake: no new peer is believed from now on, and the
  * inputs' matched writers are sorted. */
 void lab_pin_handshake_done(struct ives_lab *l);
-void lab_pin_guid_str(const dds_guid_t *g, char out[LAB_GUID_STR]);
 /* c's count of dropped samples, read under the lock. */
 uint64_t lab_pin_foreign(struct ives_lab *l, const struct lab_pin_cache *c);
 

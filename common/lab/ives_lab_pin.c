@@ -26,7 +26,7 @@
 #include "ives.h"
 #include "ives_lab_node.h"
 
-void lab_pin_guid_str(const dds_guid_t *g, char out[LAB_GUID_STR])
+static void lab_pin_guid_str(const dds_guid_t *g, char out[LAB_GUID_STR])
 {
     const unsigned char *v = (const unsigned char *)g->v;
     snprintf(out, LAB_GUID_STR, "%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x", v[0],
@@ -99,36 +99,51 @@ static struct lab_writer_seen *lab_pin_find(struct lab_pin_cache *c, dds_instanc
     return NULL;
 }
 
-static struct lab_writer_seen *lab_pin_remember(struct lab_pin_cache *c, dds_instance_handle_t h, bool foreign)
+/* Room for one more writer in c: made, when c is full, by forgetting the
+ * writers reader no longer matches (their counts stay). */
+static bool lab_pin_room(dds_entity_t reader, struct lab_pin_cache *c)
 {
-    if (c->n >= LAB_PIN_WRITERS)
+    if (c->n < LAB_PIN_WRITERS)
+        return true;
+    dds_instance_handle_t hs[LAB_PIN_WRITERS];
+    dds_return_t n = dds_get_matched_publications(reader, hs, LAB_PIN_WRITERS);
+    int kept = 0;
+    for (int i = 0; i < c->n; i++) {
+        bool matched = false;
+        for (dds_return_t j = 0; j < n && j < LAB_PIN_WRITERS; j++)
+            matched |= hs[j] == c->w[i].handle;
+        if (matched)
+            c->w[kept++] = c->w[i];
+    }
+    c->n = kept;
+    return c->n < LAB_PIN_WRITERS;
+}
+
+/* Remembers writer h, a foreign one counted as met; NULL when LAB_PIN_WRITERS
+ * writers are matched at once. */
+static struct lab_writer_seen *lab_pin_remember(dds_entity_t reader, struct lab_pin_cache *c,
+                                                dds_instance_handle_t h, bool foreign)
+{
+    if (!lab_pin_room(reader, c)) {
+        c->foreign_writers += foreign && !c->overflow_logged; /* the first of those it cannot hold */
         return NULL;
+    }
+    c->foreign_writers += foreign;
     c->w[c->n] = (struct lab_writer_seen){.handle = h, .foreign = foreign, .logged = false};
     return &c->w[c->n++];
 }
 
-static int lab_pin_writer_locked(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
-                                 dds_instance_handle_t h, const char *what)
+/* The one line of a foreign writer (w NULL: the cache is full, and the
+ * line is printed once for all the writers it cannot hold). */
+static void lab_pin_log_foreign(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c,
+                                struct lab_writer_seen *w, dds_instance_handle_t h, int s, const char *what)
 {
-    struct lab_writer_seen *w = lab_pin_find(c, h);
+    if (w ? w->logged : c->overflow_logged)
+        return;
     dds_guid_t g;
-    bool known = false;
-    if (!w) {
-        bool ours = lab_pin_belongs(l, reader, h, s, &g, &known);
-        w = lab_pin_remember(c, h, !ours);
-        if (ours)
-            return 1;
-    } else if (!w->foreign) {
-        return 1;
-    } else if (!w->logged) {
-        known = lab_pin_writer_participant(reader, h, &g); /* sorted at the handshake, not yet logged */
-    }
-    c->foreign++;
-    if (w && w->logged)
-        return 0;
     char gs[LAB_GUID_STR] = "unknown (no longer matched)", host[64] = "unknown";
     int pid = -1;
-    if (known) {
+    if (lab_pin_writer_participant(reader, h, &g)) {
         lab_pin_guid_str(&g, gs);
         lab_pin_participant_info(l, &g, host, sizeof host, &pid);
     }
@@ -136,9 +151,30 @@ static int lab_pin_writer_locked(struct ives_lab *l, dds_entity_t reader, struct
             "not the %s's pinned at the start; it is counted as foreign%s\n",
             lab_service_name(l->self), what, gs, host, pid,
             s >= 0 && s < IVES_NSERVICES ? lab_service_name((enum ives_service)s) : "lab",
-            w ? ", and its further samples are dropped silently" : "");
+            w ? ", and its further samples are dropped silently"
+              : "; more writers are matched than can be told apart: no further foreign writer is logged");
     if (w)
         w->logged = true;
+    else
+        c->overflow_logged = true;
+}
+
+static int lab_pin_writer_locked(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
+                                 dds_instance_handle_t h, const char *what)
+{
+    struct lab_writer_seen *w = lab_pin_find(c, h);
+    if (w && !w->foreign)
+        return 1;
+    if (!w) {
+        dds_guid_t g;
+        bool known;
+        bool ours = lab_pin_belongs(l, reader, h, s, &g, &known);
+        w = lab_pin_remember(reader, c, h, !ours);
+        if (ours)
+            return 1;
+    }
+    c->foreign++;
+    lab_pin_log_foreign(l, reader, c, w, h, s, what);
     return 0;
 }
 
@@ -151,10 +187,12 @@ int lab_pin_writer(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache
     return rc;
 }
 
-/* Sorts reader's matched writers into c, believed or foreign, without a
- * log line; their handles in hs (LAB_PIN_WRITERS), and how many. */
+/* Sorts reader's matched writers into c, believed or foreign (a foreign
+ * writer met here, silent so far, is counted and logged all the same: its
+ * liveliness alone can make a live publisher look dead); their handles in
+ * hs (LAB_PIN_WRITERS), and how many. */
 static int lab_pin_classify_locked(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
-                                   dds_instance_handle_t *hs)
+                                   const char *what, dds_instance_handle_t *hs)
 {
     dds_return_t n = dds_get_matched_publications(reader, hs, LAB_PIN_WRITERS);
     if (n > LAB_PIN_WRITERS)
@@ -165,18 +203,21 @@ static int lab_pin_classify_locked(struct ives_lab *l, dds_entity_t reader, stru
         dds_guid_t g;
         bool known;
         bool ours = lab_pin_belongs(l, reader, hs[i], s, &g, &known);
-        if (known)
-            (void)lab_pin_remember(c, hs[i], !ours);
+        if (!known)
+            continue; /* no longer matched */
+        struct lab_writer_seen *w = lab_pin_remember(reader, c, hs[i], !ours);
+        if (!ours)
+            lab_pin_log_foreign(l, reader, c, w, hs[i], s, what);
     }
     return n < 0 ? 0 : (int)n;
 }
 
 int lab_pin_matched_count(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c, int s,
-                          int *foreign)
+                          const char *what, int *foreign)
 {
     pthread_mutex_lock(&l->pin_lock);
     dds_instance_handle_t hs[LAB_PIN_WRITERS];
-    int n = lab_pin_classify_locked(l, reader, c, s, hs);
+    int n = lab_pin_classify_locked(l, reader, c, s, what, hs);
     int ours = 0;
     *foreign = 0;
     for (int i = 0; i < n; i++) {
@@ -231,14 +272,16 @@ static int lab_pin_status_locked(struct ives_lab *l, int s, dds_instance_handle_
                             "pid %d on host %s (participant %s): another program uses this lab's domain and run "
                             "id (start the lab with a run id of its own, or secure it: docs/security.md)",
                             lab_service_name((enum ives_service)s), p->pid, p->host, p->guid_str, pid, host, gs);
-    struct lab_writer_seen *w = seen ? seen : lab_pin_remember(&l->status_pins, h, true);
-    if (!w || !w->logged)
+    struct lab_writer_seen *w = seen ? seen : lab_pin_remember(l->status_reader, &l->status_pins, h, true);
+    if (w ? !w->logged : !l->status_pins.overflow_logged)
         fprintf(stderr, "ives-%s: ignoring a forged status (state %d) that claims to be the %s (pid %d): it comes "
                 "from participant %s on host %s (pid %d), not the %s's%s\n", lab_service_name(l->self), state,
                 lab_service_name((enum ives_service)s), claimed_pid, gs, host, pid,
                 lab_service_name((enum ives_service)s), p->pinned ? " pinned at the start" : "");
     if (w)
         w->logged = true;
+    else
+        l->status_pins.overflow_logged = true;
     l->status_pins.foreign++;
     return 0;
 }
@@ -268,7 +311,8 @@ void lab_pin_handshake_done(struct ives_lab *l)
     for (int t = 0; t < IVES_NTOPICS; t++)
         if (l->in[t].reader > 0)
             (void)lab_pin_classify_locked(l, l->in[t].reader, &l->in[t].pins,
-                                          (int)ives_topic_publisher((enum ives_topic)t), hs);
+                                          (int)ives_topic_publisher((enum ives_topic)t),
+                                          ives_topic_name((enum ives_topic)t), hs);
     pthread_mutex_unlock(&l->pin_lock);
 }
 
@@ -276,6 +320,23 @@ uint64_t ives_lab_forged_statuses(struct ives_lab *l)
 {
     pthread_mutex_lock(&l->pin_lock);
     uint64_t n = l->status_pins.foreign + l->stats_pins.foreign;
+    pthread_mutex_unlock(&l->pin_lock);
+    return n;
+}
+
+uint64_t ives_lab_foreign_writers(struct ives_lab *l)
+{
+    pthread_mutex_lock(&l->pin_lock);
+    dds_instance_handle_t hs[LAB_PIN_WRITERS];
+    uint64_t n = l->status_pins.foreign_writers + l->stats_pins.foreign_writers;
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        if (l->in[t].reader <= 0)
+            continue;
+        (void)lab_pin_classify_locked(l, l->in[t].reader, &l->in[t].pins,
+                                      (int)ives_topic_publisher((enum ives_topic)t),
+                                      ives_topic_name((enum ives_topic)t), hs);
+        n += l->in[t].pins.foreign_writers;
+    }
     pthread_mutex_unlock(&l->pin_lock);
     return n;
 }

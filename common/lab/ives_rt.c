@@ -425,6 +425,19 @@ int ives_lab_rt_run_begin(struct ives_lab *l, uint32_t run, double extra_control
     return 0;
 }
 
+/* The newest sample handed over becomes the reader's own copy, with all
+ * that judges it (its stamp, and the delay injected on it for the staleness
+ * bound). Under lab_rt.lock. */
+static void rt_copy_newest(struct rt_input *in, const struct ives_topic_info *ti)
+{
+    memcpy(in->copy, in->newest.mem, ti->mem_size);
+    in->copy_seq = in->newest.seq;
+    in->copy_valid = true;
+    in->copy_meta = in->newest.meta;
+    in->copy_t_ns = in->newest.t_ns;
+    in->copy_inject_ns = in->newest.inject_ns;
+}
+
 int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const void **sample,
                       struct ives_lab_meta *meta, struct ives_err *err)
 {
@@ -439,11 +452,7 @@ int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const
         pthread_mutex_lock(&rt->lock);
         bool got = in->have && in->newest.run_index == run && in->newest.t_ns == 0;
         if (got) {
-            memcpy(in->copy, in->newest.mem, ti->mem_size);
-            in->copy_seq = in->newest.seq;
-            in->copy_valid = true;
-            in->copy_meta = in->newest.meta;
-            in->copy_t_ns = 0;
+            rt_copy_newest(in, ti);
             if (meta)
                 *meta = in->newest.meta;
         } else if (!rt->failed) {
@@ -480,6 +489,8 @@ int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const
         if (!matched || !alive) {
             if (dead_since < 0)
                 dead_since = now;
+            else if (now - dead_since > LAB_DEAD_NS * 1e-9 && matched && lab_publisher_hidden(l, t))
+                return lab_hidden_publisher_err(l, t, err);
             else if (now - dead_since > LAB_DEAD_NS * 1e-9)
                 return ives_err_set(err, "lost the %s: its %s writer is %s while the %s waits for the start "
                                     "of run %u", lab_service_name(ti->publisher), ti->name,
@@ -512,14 +523,8 @@ int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int6
         pthread_mutex_unlock(&rt->lock);
         return IVES_LAB_NONE;
     }
-    if (!next_run && (!in->copy_valid || in->copy_seq != in->newest.seq)) {
-        memcpy(in->copy, in->newest.mem, ti->mem_size);
-        in->copy_seq = in->newest.seq;
-        in->copy_valid = true;
-        in->copy_meta = in->newest.meta;
-        in->copy_t_ns = in->newest.t_ns;
-        in->copy_inject_ns = in->newest.inject_ns;
-    }
+    if (!next_run && (!in->copy_valid || in->copy_seq != in->newest.seq))
+        rt_copy_newest(in, ti);
     age = t_now_ns - in->copy_t_ns;
     /* the bound is the producer's periods beyond the delay injected on this
      * very sample: a jitter draw or a step in the delay is not staleness */
@@ -574,6 +579,17 @@ static int rt_watch_writers(struct ives_lab *l, bool survivable_only, struct ive
         }
         if (now - rt->dead_since_ns[t] <= LAB_DEAD_NS)
             continue;
+        if (matched && lab_publisher_hidden(l, (enum ives_topic)t)) {
+            /* the peer may live: not blamed, and not waited for either (the
+             * run is not trusted: ives_lab_foreign_writers) */
+            lab_hidden_publisher_err(l, (enum ives_topic)t, err);
+            if (!rt_survivable((enum ives_topic)t))
+                return -1;
+            rt->lost[pub] = true;
+            fprintf(stderr, "ives-%s: %s; going on without it in real time: the plant runs passive (u = 0)\n",
+                    lab_service_name(l->self), err->msg);
+            continue;
+        }
         if (!rt_survivable((enum ives_topic)t))
             return ives_err_set(err, "lost the %s: its %s writer has been %s for %g s (lease %g s)",
                                 lab_service_name(pub), ives_topic_table[t].name, matched ? "not alive" : "gone",

@@ -40,12 +40,17 @@ int ives_latency_active(const struct ives_link_latency *l, double extra_delay_ms
            l->step_ms > 0.0;
 }
 
+double ives_latency_base_ms(const struct ives_link_latency *l, double extra_delay_ms, int64_t t_ns)
+{
+    return l->delay_ms + extra_delay_ms + (t_ns >= l->step_at_ns ? l->step_ms : 0.0);
+}
+
 int64_t ives_latency_draw(const struct ives_link_latency *l, double extra_delay_ms, int64_t t_ns, struct ives_rng *rng)
 {
     /* the loss draw first, so that the delay stream does not depend on it */
     if (l->loss_pct > 0.0 && ives_rng_uniform(rng) * 100.0 < l->loss_pct)
         return -1;
-    double d = l->delay_ms + extra_delay_ms + (t_ns >= l->step_at_ns ? l->step_ms : 0.0);
+    double d = ives_latency_base_ms(l, extra_delay_ms, t_ns);
     switch (l->jitter) {
     case IVES_JITTER_UNIFORM:
         d += l->jitter_ms * ives_rng_uniform(rng);

@@ -23,6 +23,10 @@ int ives_latency_parse_jitter(const char *text, int *kind, double *ms, struct iv
 /* Whether the link injects anything at all. */
 int ives_latency_active(const struct ives_link_latency *l, double extra_delay_ms);
 
+/* The delay the link injects on a sample stamped t_ns before any jitter,
+ * ms: its fixed delay, extra_delay_ms, and its step once t_ns reaches it. */
+double ives_latency_base_ms(const struct ives_link_latency *l, double extra_delay_ms, int64_t t_ns);
+
 /* The injected delay of a sample stamped t_ns, ns (>= 0): the fixed delay
  * plus extra_delay_ms (a run's tau on the control link), plus the step from
  * its time on, plus a jitter draw, clipped at 0; or -1 when the sample is to

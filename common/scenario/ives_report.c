@@ -636,10 +636,8 @@ static int move_files(const char *src, const char *dst, bool move, struct ives_e
             rc = -1;
             break;
         }
-        struct stat st;
-        if (!move && lstat(b, &st) == 0 && !S_ISREG(st.st_mode)) {
-            rc = ives_err_set(err, "--out %s: %s is %s; refused (results go to regular files only)", dst, b,
-                              ives_file_kind((unsigned)st.st_mode));
+        if (!move && ives_file_check_target(b, "--out", err) < 0) {
+            rc = -1;
             break;
         }
         if (move && rename(a, b) != 0) {
@@ -698,39 +696,34 @@ int ives_report_save(struct ives_report_out *o, const char *json, const struct i
                      const struct ives_run_result *runs, int n_runs, struct ives_err *err)
 {
     struct ives_file_staged jf = {.tmp = ""};
-    bool out = o->staging[0] != '\0';
-    if (out && write_plots(o->staging, s, runs, n_runs, err) < 0)
-        goto out_abort;
-    if (json && report_json_stage(&jf, json, s, runs, n_runs, err) < 0)
-        goto out_abort;
+    if ((o->staging[0] && write_plots(o->staging, s, runs, n_runs, err) < 0) ||
+        (json && report_json_stage(&jf, json, s, runs, n_runs, err) < 0)) {
+        ives_file_discard(&jf);
+        ives_report_out_abort(o);
+        return -1;
+    }
+    return ives_report_commit(o, &jf, err);
+}
+
+int ives_report_commit(struct ives_report_out *o, struct ives_file_staged *json, struct ives_err *err)
+{
+    bool out = o->staging[0] != '\0', has_json = json->tmp[0] != '\0';
     /* every part is written: check every target, then rename them all */
     if (out && move_files(o->staging, o->dir, false, err) < 0)
         goto out_abort;
-    if (json && ives_file_commit(&jf, "--json", err) < 0)
+    if (ives_file_commit(json, "--json", err) < 0)
         goto out_abort;
     if (out && move_files(o->staging, o->dir, true, err) < 0) {
-        if (json)
-            unlink(json); /* the JSON of a run whose --out failed is not left as if all went well */
+        if (has_json)
+            unlink(json->path); /* the JSON of a run whose --out failed is not left as if all went well */
         goto out_abort;
     }
     o->staging[0] = '\0';
     return 0;
 out_abort:
-    ives_file_discard(&jf);
+    ives_file_discard(json);
     ives_report_out_abort(o);
     return -1;
-}
-
-int ives_report_out_commit(struct ives_report_out *o, struct ives_err *err)
-{
-    if (!o->staging[0])
-        return 0;
-    if (move_files(o->staging, o->dir, false, err) < 0 || move_files(o->staging, o->dir, true, err) < 0) {
-        ives_report_out_abort(o);
-        return -1;
-    }
-    o->staging[0] = '\0';
-    return 0;
 }
 
 void ives_report_out_abort(struct ives_report_out *o)
@@ -748,8 +741,9 @@ int ives_report_check_paths(const char *json, const char *outdir, struct ives_er
         struct stat st;
         if (ives_file_check_out_dir(outdir, "--out", err) < 0)
             return -1;
+        /* ives_file_check_out_dir refused anything but a folder */
         if (stat(outdir, &st) == 0) {
-            if (!S_ISDIR(st.st_mode) || access(outdir, W_OK) != 0)
+            if (access(outdir, W_OK) != 0)
                 return ives_err_set(err, "--out %s: not a writable folder", outdir);
         } else {
             /* created at the end, with its missing parents: the nearest

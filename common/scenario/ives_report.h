@@ -11,6 +11,7 @@
 #include <stdio.h>
 
 #include "ives_err.h"
+#include "ives_file.h"
 #include "ives_run_result.h"
 #include "ives_scenario.h"
 
@@ -53,16 +54,17 @@ const char *ives_report_out_staging(const struct ives_report_out *o);
 /*
  * Everything a run writes, put into place together: the gnuplot figures
  * into the staging folder and the JSON (json NULL: none) beside its target,
- * then, once all is written and every target is checked (a regular file or
- * nothing), the JSON and every --out file renamed into place. On failure
- * nothing new is left: no JSON, no staging folder (an --out move that fails
- * after the JSON's rename removes the JSON again).
+ * then ives_report_commit. On failure no JSON and no staging folder is left.
  */
 int ives_report_save(struct ives_report_out *o, const char *json, const struct ives_scenario *s,
                      const struct ives_run_result *runs, int n_runs, struct ives_err *err);
-/* Only the move of the staged files into place (targets checked first), for
- * writers with files of their own (ives-sweep-report). */
-int ives_report_out_commit(struct ives_report_out *o, struct ives_err *err);
+/* Once everything is written: every target checked (a regular file or
+ * nothing), then the staged JSON (json->tmp "": none) and every --out file
+ * renamed into place. On failure the staged files are removed and a JSON
+ * already renamed is removed again; --out files already moved when a later
+ * move fails (a target changed within the moves) stay in DIR. For writers
+ * with files of their own too (ives-sweep-report). */
+int ives_report_commit(struct ives_report_out *o, struct ives_file_staged *json, struct ives_err *err);
 void ives_report_out_abort(struct ives_report_out *o);
 
 /* Runs gnuplot on dir/script, in dir; fails naming the script and the exit. */

@@ -20,6 +20,7 @@
 #include <stdlib.h>
 
 #include "ives_clock.h"
+#include "ives_latency.h"
 #include "ives_service.h"
 #include "plant_model.h"
 
@@ -99,8 +100,8 @@ struct plant_inputs {
 };
 
 /*
- * Real time: a command is fresh when it was handed over within the last 3
- * controller periods. The first ones are awaited from the run's start, and
+ * Real time: a command is fresh when it was handed over within the last
+ * realtime.passive_after_periods (default 3) controller periods. The first ones are awaited from the run's start, and
  * after a step in the delay injected on the control link from the step's
  * instant, each plus the delay injected then: a delay the scenario asks for
  * is not the controller's silence. Without one the plant applies u = 0,
@@ -117,12 +118,14 @@ static bool plant_watch_commands(struct ives_service_ctx *c, uint32_t run, int64
     struct plant_service *v = &plant_service;
     struct ives_actuation *a = &v->out;
     const struct ives_link_latency *lat = &c->s.latency.link[IVES_LINK_CONTROL];
-    const double d_ms = lat->delay_ms + c->specs[run].tau_ms;
+    const double tau_ms = c->specs[run].tau_ms;
     if (v->fresh_ns < 0)
-        v->fresh_ns = v->lost ? c->t0_ns - v->outage_after_ns : c->t0_ns + (int64_t)llround(d_ms * 1e6);
+        v->fresh_ns = v->lost ? c->t0_ns - v->outage_after_ns
+                              : c->t0_ns + (int64_t)llround(ives_latency_base_ms(lat, tau_ms, 0) * 1e6);
     if (!v->stepped && lat->step_ms > 0.0 && t >= lat->step_at_ns) {
         v->stepped = true;
-        int64_t awaited = c->t0_ns + lat->step_at_ns + (int64_t)llround((d_ms + lat->step_ms) * 1e6);
+        int64_t awaited = c->t0_ns + lat->step_at_ns +
+                          (int64_t)llround(ives_latency_base_ms(lat, tau_ms, lat->step_at_ns) * 1e6);
         if (!v->lost && awaited > v->fresh_ns)
             v->fresh_ns = awaited;
     }

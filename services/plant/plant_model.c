@@ -71,8 +71,7 @@ struct plant_model {
      * (INFINITY: none), and the commands are counted, each sample once. */
     double u_max_n;
     uint64_t applied, clamped;
-    bool have_cmd;
-    int64_t cmd_t_ns;  /* stamp of the last command applied */
+    int64_t cmd_t_ns;  /* stamp of the last command applied (INT64_MIN: none yet) */
 
     /* Inputs held during the current step (valid only inside plant_step). */
     const struct ives_srm_block *srm;
@@ -453,6 +452,7 @@ int plant_model_create(struct plant_model **out, enum plant_structure s,
     if (!m)
         return ives_err_set(err, "plant: out of memory");
     m->structure = s;
+    m->cmd_t_ns = INT64_MIN;
     m->p = *p;
     m->w = *w;
     m->uemf = uemf;
@@ -683,8 +683,7 @@ int plant_step(struct plant_model *m, const struct ives_srm_block *srm,
     bool clamp = fabs(u) > m->u_max_n;
     if (clamp)
         u = copysign(m->u_max_n, u);
-    if (ctrl && m->structure == PLANT_ASS_DVAS && (!m->have_cmd || ctrl->t_ns != m->cmd_t_ns)) {
-        m->have_cmd = true;
+    if (ctrl && m->structure == PLANT_ASS_DVAS && ctrl->t_ns != m->cmd_t_ns) {
         m->cmd_t_ns = ctrl->t_ns;
         m->applied++;
         if (clamp)

@@ -141,7 +141,8 @@ static void recorder_distrust(const struct ives_service_ctx *c, char *why, size_
     struct ives_lab_counts k[IVES_NTOPICS];
     for (int t = 0; t < IVES_NTOPICS; t++)
         ives_lab_counts(c->lab, (enum ives_topic)t, &k[t]);
-    ives_lab_distrust(k, IVES_NTOPICS, ives_lab_forged_statuses(c->lab), c->realtime, why, size);
+    ives_lab_distrust(k, IVES_NTOPICS, ives_lab_forged_statuses(c->lab), ives_lab_foreign_writers(c->lab),
+                      c->realtime, why, size);
 }
 
 static int recorder_finish_topics(struct recorder *r, struct ives_err *err)
@@ -184,7 +185,7 @@ static int recorder_run(struct ives_service_ctx *c, struct ives_err *err)
     fprintf(stderr, "ives-recorder: %g s simulated in %.3f s after the start handshake: %.2f x real "
             "time, %.1f us per exchange step (%lld steps)\n", sim_s, wall, sim_s / wall,
             wall / (double)(c->n_runs * c->x.n_steps) * 1e6, (long long)(c->n_runs * c->x.n_steps));
-    char distrust[256];
+    char distrust[320];
     recorder_distrust(c, distrust, sizeof distrust);
     const char *verdict = "NOT TRUSTED";
     if (!distrust[0] && r->incomplete) {

@@ -13,6 +13,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "ives_file.h"
+
 static const char *const recorder_csv_header[IVES_NTOPICS] = {
     [IVES_T_PLANT_STATE] = "run_index,t_s,x_m,v_mps,omega_radps,z_t_m,zdot_t_mps,ecc_m,"
                            "x22_1,x22_2,x22_3,x22_4,x22_5,x22_6,x22_7,x22_8,x22_9,records,"
@@ -29,16 +31,9 @@ static const char *const recorder_csv_header[IVES_NTOPICS] = {
 /* Writes what topic t holds: whole rows only, as they were appended. */
 static int csv_flush(struct recorder_csv *c, int t, struct ives_err *err)
 {
-    size_t done = 0;
-    while (done < c->used[t]) {
-        ssize_t w = write(c->fd[t], c->buf[t] + done, c->used[t] - done);
-        if (w < 0 && errno == EINTR)
-            continue;
-        if (w <= 0)
-            return ives_err_set(err, "%s/%s.csv: write failed: %s", c->dir, ives_topic_name((enum ives_topic)t),
-                                w < 0 ? strerror(errno) : "nothing written");
-        done += (size_t)w;
-    }
+    if (ives_file_write_all(c->fd[t], c->buf[t], c->used[t]) < 0)
+        return ives_err_set(err, "%s/%s.csv: write failed: %s", c->dir, ives_topic_name((enum ives_topic)t),
+                            strerror(errno));
     c->used[t] = 0;
     return 0;
 }

@@ -319,13 +319,8 @@ int main(int argc, char **argv)
         goto out_error;
     if (json && sweep_json(w, json, &jf, &err) < 0)
         goto out_error;
-    if (ives_file_commit(&jf, "--json", &err) < 0)
+    if (ives_report_commit(&out, &jf, &err) < 0)
         goto out_error;
-    if (ives_report_out_commit(&out, &err) < 0) {
-        if (json)
-            unlink(json);
-        goto out_error;
-    }
     sweep_print(w, stdout);
     rc = 0;
     goto out_free;

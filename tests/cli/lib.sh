@@ -83,36 +83,36 @@ log_wait() {
 
 # log_pid FILE SERVICE: the process id SERVICE logged in its start line
 log_pid() {
-    sed -n "s/^ives-$2: .* pid \([0-9]*\):.*/\1/p" "$1"
+    sed -n "s/^ives-$2: .* pid \([0-9]*\):.*/\1/p" "$1" 2>/dev/null
 }
 
-# lab_wait_running RUN_ID SERVICES...: waits (up to 120 s) until each
+# lab_domain ERRFILE: the DDS domain ives-lab says (on stderr) it runs on
+lab_domain() {
+    sed -n 's/.* on DDS domain \([0-9]*\),.*/\1/p' "$1" | head -n 1
+}
+
+# lab_wait_running RUN_ID SERVICES...: waits (up to 120 s each) until each
 # service started by lab_start has passed the start handshake
 lab_wait_running() {
     _id=$1; shift
-    for _i in $(seq 1 1200); do
-        _ready=1
-        for _s in "$@"; do
-            grep -q "ready; running" "$tmp/$_id.$_s.log" 2>/dev/null || _ready=0
-        done
-        [ $_ready -eq 1 ] && return 0
-        sleep 0.1
+    for _s in "$@"; do
+        log_wait "$tmp/$_id.$_s.log" "ready; running" || return 1
     done
-    return 1
 }
 
 # --- real time (tests/cli/test_rt_*.sh) ------------------------------------
 # The short scenario in real time: 1 s runs, RMS over 0.3-1 s.
-rt_sets="--set run.mode=realtime --set run.duration_s=1.0 --set run.rms_start_s=0.3 --set run.rms_end_s=1.0 \
+rt_scenario="--set run.mode=realtime --set run.duration_s=1.0 --set run.rms_start_s=0.3 --set run.rms_end_s=1.0 \
 --set tables.table3_cases= --set tables.fig9_case=0"
 
 # The real-time tests run the lab as users do, under DDS Security, except in
 # a sanitizer build: there the sanitizers' cost on the encryption overloads
 # two cores until the recorder loses samples, which tests the machine, not
-# the lab (the security tests cover the secure lab in both builds).
+# the lab. So the secure lab is tested in lockstep in both builds, and in
+# real time in the plain build only.
 rt_security=""
 [ "${IVES_SANITIZED:-0}" = 0 ] || rt_security="--insecure"
-rt_sets="$rt_sets $rt_security"
+rt_sets="$rt_scenario $rt_security"
 
 # Case 4 with the direct design for 15 ms (330 ms of margin beyond its own
 # delay) rather than the paper's K_t (9.6 ms): the tests of the real-time

@@ -14,8 +14,8 @@ wait "$pid3"
 check "run with seed 3 exits 0" $?
 wait "$pid4"
 check "run with seed 4 exits 0" $?
-d3=$(sed -n 's/.*on DDS domain \([0-9]*\).*/\1/p' "$tmp/lab3.err")
-d4=$(sed -n 's/.*on DDS domain \([0-9]*\).*/\1/p' "$tmp/lab4.err")
+d3=$(lab_domain "$tmp/lab3.err")
+d4=$(lab_domain "$tmp/lab4.err")
 [ -n "$d3" ] && [ -n "$d4" ] && [ "$d3" != "$d4" ]
 check "the two runs got different domains ($d3, $d4)" $?
 for seed in 3 4; do

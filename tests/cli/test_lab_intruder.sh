@@ -6,7 +6,9 @@
 # real peer blamed: its samples are dropped and counted as foreign, it is
 # logged once with its GUID and host, the printed case 3 equals the clean
 # reference (ives-sim) as printed, and the run is still not trusted: the
-# table ends with NOT TRUSTED, no JSON is written and ives-lab exits 1.
+# table ends with NOT TRUSTED, no JSON is written and ives-lab exits 1. An
+# ives_control writer that never writes and lets its liveliness lapse (it
+# could make the live controller look dead) makes the run NOT TRUSTED too.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 intruder="$IVES_BIN/ives-intruder"
 sets="--set run.duration_s=8.0 --set run.rms_start_s=1.0 --set run.rms_end_s=8.0 --set tables.table2_cases=3 \
@@ -25,11 +27,9 @@ attack() {
     "$lab" run "$paper" $sets --insecure --run-id "$_id" --logs "$tmp/$_id.logs" --json "$tmp/$_id.json" \
         >"$tmp/$_id.txt" 2>"$tmp/$_id.err" &
     _lab=$!
-    for _i in $(seq 1 600); do
-        grep -q "ready; running" "$tmp/$_id.logs/plant.log" 2>/dev/null && break
-        sleep 0.1
-    done
-    _d=$(sed -n 's/.* on DDS domain \([0-9]*\),.*/\1/p' "$tmp/$_id.err" | head -n 1)
+    log_wait "$tmp/$_id.logs/plant.log" "ready; running" "$_lab" ||
+        { echo "     the plant never ran"; wait $_lab; return 99; }
+    _d=$(lab_domain "$tmp/$_id.err")
     "$intruder" --domain "$_d" --partition "$_id" --run-id "$_id" --seconds 4 "$@" >"$tmp/$_id.intruder" 2>&1
     wait $_lab
     _rc=$?
@@ -61,9 +61,35 @@ rc=$?
 grep -q "^NOT TRUSTED: " "$tmp/forge-s-$$.txt"; check "NOT TRUSTED, the tables printed" $?
 grep -q "intruder: wrote [1-9]" "$tmp/forge-s-$$.intruder"
 check "the intruder did write NaN commands: $(grep "wrote" "$tmp/forge-s-$$.intruder")" $?
-! grep -E "plant \(pid 4242\) (failed|was)|another scenario|not finite|NaN" "$tmp/forge-s-$$.err" "$tmp/forge-s-$$.logs/"*.log
-check "no real peer is blamed, and nothing stopped on the NaN or the hash" $?
+grep -E "plant \(pid 4242\) (failed|was)|another scenario|not finite|NaN" "$tmp/forge-s-$$.err" "$tmp/forge-s-$$.logs/"*.log
+[ $? -eq 1 ]; check "no real peer is blamed, and nothing stopped on the NaN or the hash (grep found nothing, and read every log)" $?
 grep -q "ignoring a forged status (state [0-9]*) that claims to be the plant (pid 4242)" "$tmp/forge-s-$$.logs/controller.log"
 check "the forged status is ignored and logged" $?
 [ -z "$(lab_leftovers forge-s-$$)" ]; check "nothing left running" $?
+
+# 3. a silent ives_control writer, there from before the start to the end
+_id=silent-$$
+"$lab" run "$paper" $sets --insecure --run-id "$_id" --logs "$tmp/$_id.logs" --json "$tmp/$_id.json" \
+    >"$tmp/$_id.txt" 2>"$tmp/$_id.err" &
+lab_pid=$!
+log_wait "$tmp/$_id.err" "on DDS domain" "$lab_pid"
+"$intruder" --domain "$(lab_domain "$tmp/$_id.err")" --partition "$_id" --run-id "$_id" --seconds 600 \
+    --silent-control >"$tmp/$_id.intruder" 2>&1 &
+ipid=$!
+wait $lab_pid
+rc=$?
+kill -TERM $ipid
+wait $ipid
+ist=$?
+cat "$tmp/$_id.intruder"
+[ $ist -eq 0 ]; check "the silent writer was matched by the lab's readers (exit $ist)" $?
+[ $rc -eq 1 ] && grep -q "^NOT TRUSTED: foreign writers were in the lab: [1-9][0-9]* met, 0 samples" "$tmp/$_id.txt"
+check "ives-lab exits 1 (exit $rc), NOT TRUSTED: a foreign writer met, no sample from it" $?
+[ ! -e "$tmp/$_id.json" ]; check "no JSON is written" $?
+line=$(grep -m 1 "^3 " "$tmp/$_id.txt")
+[ -n "$line" ] && [ "$line" = "$(grep -m 1 "^3 " "$tmp/ref.txt")" ]
+check "case 3 printed as the clean reference prints it" $?
+grep -E "lost the controller" "$tmp/$_id.err" "$tmp/$_id.txt" "$tmp/$_id.logs/"*.log
+[ $? -eq 1 ]; check "the live controller is not taken for lost" $?
+[ -z "$(lab_leftovers "$_id")" ]; check "nothing left running" $?
 finish

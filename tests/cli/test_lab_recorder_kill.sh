@@ -17,7 +17,7 @@ for i in $(seq 1 1200); do
     [ "$bytes" -gt 600000 ] && break
     sleep 0.1
 done
-rec=$(sed -n 's/^ives-recorder: .* pid \([0-9]*\):.*/\1/p' "$tmp/rk/logs/recorder.log" 2>/dev/null)
+rec=$(log_pid "$tmp/rk/logs/recorder.log" recorder)
 [ -n "$rec" ] && [ "$bytes" -gt 600000 ]
 check_run "the recorder (pid $rec) has written $bytes bytes of rows" $? "$tmp/rk.err"
 [ -n "$rec" ] && kill -9 "$rec"

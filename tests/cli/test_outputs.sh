@@ -52,7 +52,7 @@ mkdir -p "$tmp/bad/fig11.png"
 timeout 60 "$sim" "$paper" $short --set tables.fig9_case=1 --json "$tmp/late.json" --out "$tmp/bad" \
     >"$tmp/stdout" 2>"$tmp/stderr"
 rc=$?
-[ $rc -eq 1 ] && grep -qF -- "--out $tmp/bad: $tmp/bad/fig11.png is a folder; refused" "$tmp/stderr" &&
+[ $rc -eq 1 ] && grep -qF -- "--out $tmp/bad/fig11.png: is a folder; refused" "$tmp/stderr" &&
     [ ! -e "$tmp/late.json" ] && [ -z "$(ls -A "$tmp/bad" | grep -v '^fig11.png$')" ]
 check "an --out that fails at the end leaves no JSON and no partial files (exit $rc): $(head -c 200 "$tmp/stderr")" $?
 ls "$tmp" | grep -q 'late.json.tmp'

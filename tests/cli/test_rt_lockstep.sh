@@ -27,9 +27,7 @@ check "the lockstep reference" $?
 # secure).
 "$lab" run "$paper" $sets $rt_only --set run.mode=realtime --insecure --run-id rt-ls-$$ --json "$tmp/rt.json" \
     >"$tmp/rt.txt" 2>"$tmp/rt.err"
-rc=$?
-[ $rc -eq 0 ] || sed 's/^/     /' "$tmp/rt.err"
-check "the real-time run of cases 1-4 exits 0" $rc
+check_run "the real-time run of cases 1-4 exits 0" $? "$tmp/rt.err"
 bound=0.05
 timing_representative || bound=0.15
 for c in 1 2 3 4; do

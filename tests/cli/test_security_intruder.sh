@@ -2,8 +2,10 @@
 # ives-intruder in the lab's domain and partition for the whole run:
 #   - one without a certificate discovers no writer of the lab and receives
 #     nothing, its forged status matches no reader, and the lab's JSON equals
-#     that of a secure run without it (the same intruder against an insecure
-#     lab does receive: the check can fail); nor does one that holds the
+#     that of a run without it (ives-sim's, which test_security_lab.sh shows
+#     a secure lab's to be) (the same intruder against an insecure
+#     lab does receive, and its forged status makes that run NOT TRUSTED:
+#     the check can fail); nor does one that holds the
 #     road's identity from another lab's CA;
 #   - one holding the road's valid certificate is refused an ives_control
 #     writer (exit 3) by the road's permissions, and the lab's JSON is again
@@ -17,9 +19,8 @@ sets="--set run.duration_s=1.0 --set run.rms_start_s=0.3 --set run.rms_end_s=1.0
 # other security test's
 d=$((120 + $$ % 38))
 
-"$lab" run "$paper" $sets --pki "$tmp/pki" --domain "$d" --run-id sec-ref-$$ --json "$tmp/ref.json" \
-    >"$tmp/ref.txt" 2>"$tmp/ref.err"
-check_run "a secure lab run" $? "$tmp/ref.err"
+"$sim" "$paper" $sets --json "$tmp/ref.json" >"$tmp/ref.txt" 2>&1
+check "the reference run (ives-sim)" $?
 
 # listen_during NAME ENV LAB_OPTIONS...: ives-intruder listens, and forges
 # the plant's FAILED, from before the lab starts until it has ended; its
@@ -50,10 +51,9 @@ check "its forged status matches no reader (exit 4)" $?
 cmp "$tmp/ref.json" "$tmp/listen.json"
 check "the lab's JSON is unchanged" $?
 
-# the road's identity from another lab's CA
-"$IVES_SOURCE_DIR/deploy/ives-pki" "$tmp/other" 2>/dev/null
+# the road's identity from another lab's CA (ives-lab env makes the PKI)
 "$lab" env road --pki "$tmp/other" >"$tmp/other.env"
-check "ives-lab env gives the road's identity" $?
+check "ives-lab env gives the road's identity from another CA" $?
 listen_during foreign "$tmp/other.env" --pki "$tmp/pki"
 check_run "the secure lab run beside it exits 0" $_lab_st "$tmp/foreign.err"
 cat "$tmp/foreign.intruder"
@@ -64,8 +64,11 @@ cmp "$tmp/ref.json" "$tmp/foreign.json"
 check "the lab's JSON is unchanged" $?
 
 listen_during open "" --insecure
+[ $_lab_st -eq 1 ] && grep -q "^NOT TRUSTED: foreign writers were in the lab: [1-9][0-9]* met" "$tmp/open.txt"
+check "the insecure lab sees its forged status: NOT TRUSTED, exit 1 (exit $_lab_st)" $?
 cat "$tmp/open.intruder"
-awk '/received plant_state/ { w = $5; p = $9; sub(/,/, "", p); exit !(w + 0 > 0 && p + 0 > 0) }' "$tmp/open.intruder"
+awk '/received plant_state/ { found = 1; w = $5; p = $9; sub(/,/, "", p); ok = w + 0 > 0 && p + 0 > 0; exit }
+    END { exit !(found && ok) }' "$tmp/open.intruder"
 check "against an insecure lab the same intruder discovers writers and receives plant states" $?
 
 # the road's own certificate and permissions (ives-lab env)

@@ -1,7 +1,7 @@
 # deploy/ives-lab under DDS Security (docs/security.md): secure by default,
 # with a PKI made on first use in the per-user folder; its JSON is byte-
 # identical to the insecure lab's and to ives-sim's; --insecure says so in
-# the first line on stderr (run and sweep); a secure real-time run gets every
+# the first line on stderr (run and sweep); a secure real-time run (plain build) gets every
 # service's statistics over ives_run_stats; a PKI whose permissions no longer
 # match the executables' topics is refused when named with --pki, and made
 # anew when it is the default one; bad combinations are refused (exit 2).
@@ -41,10 +41,11 @@ st=$?
 check "sweep takes --insecure, and says so first" $?
 
 # real time: the run statistics, a topic of that mode only, are granted too
-# (nothing here is timed: deadline misses on a busy machine do not matter)
-"$lab" run "$paper" $rt_sets --set tables.table2_cases=4 $rt_case4 --domain "$d" --run-id rt-$$ \
+# (nothing here is timed: deadline misses on a busy machine do not matter;
+# a sanitizer build runs it --insecure, lib.sh says why)
+"$lab" run "$paper" $rt_scenario $rt_security --set tables.table2_cases=4 $rt_case4 --domain "$d" --run-id rt-$$ \
     --json "$tmp/rt.json" >/dev/null 2>"$tmp/rt.err"
-check_run "a secure real-time run exits 0" $? "$tmp/rt.err"
+check_run "a ${rt_security:+sanitizer build's --insecure (not secure) }real-time run exits 0" $? "$tmp/rt.err"
 n=$(jq_num "$tmp/rt.json" '[.runs[0].realtime.services[] | select(.periods > 0)] | length')
 [ "$n" = 5 ]; check "with the statistics of all 5 periodic services ($n)" $?
 

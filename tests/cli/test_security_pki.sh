@@ -4,10 +4,12 @@
 # makes a new one; the governance and every permissions document verify
 # against the CA (and not against another CA); every permissions document
 # grants exactly the topics its service prints (--print-topics): the road
-# may publish ives_road_window and not ives_control.
+# may publish ives_road_window and not ives_control; ives-lab repairs an
+# interrupted remake (a CA key without its certificate) in its default
+# folder only.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 pki="$IVES_SOURCE_DIR/deploy/ives-pki"
-services="road srm tire controller plant recorder"
+services=$lab_services
 
 "$pki" "$tmp/pki" >"$tmp/make.out" 2>"$tmp/make.err"
 check_run "ives-pki makes a PKI" $? "$tmp/make.err"
@@ -51,7 +53,9 @@ for s in $services; do
     openssl verify -CAfile "$tmp/pki/ca.pem" "$tmp/pki/$s.pem" >/dev/null 2>&1 || { echo "  $s.pem"; bad=1; }
 done
 check "governance and permissions are signed by the CA, certificates issued by it" $bad
-"$pki" "$tmp/other" >/dev/null 2>&1
+# another CA, its permissions pinned to one partition and domain
+"$pki" "$tmp/other" --partition run-7 --domain 42 >/dev/null 2>"$tmp/other.err"
+check_run "ives-pki makes another PKI" $? "$tmp/other.err"
 ! openssl smime -verify -in "$tmp/pki/road.permissions.p7s" -CAfile "$tmp/other/ca.pem" -out /dev/null 2>/dev/null
 check "the road's permissions do not verify against another CA" $?
 
@@ -95,10 +99,21 @@ check "the controller may publish ives_control (the check can see it)" $?
 grep -q "<default>DENY</default>" "$tmp/pki/road.permissions.xml"
 check "anything else is denied" $?
 
-"$pki" "$tmp/pinned" --partition run-7 --domain 42 >/dev/null 2>&1 &&
-    grep -q "<partition>run-7</partition>" "$tmp/pinned/plant.permissions.xml" &&
-    grep -q "<min>42</min><max>42</max>" "$tmp/pinned/plant.permissions.xml"
+grep -q "<partition>run-7</partition>" "$tmp/other/plant.permissions.xml" &&
+    grep -q "<min>42</min><max>42</max>" "$tmp/other/plant.permissions.xml"
 check "--partition and --domain pin the permissions" $?
+
+# an interrupted --force: the CA key is there, its certificate is not
+mkdir -p "$tmp/cache/ives-lab"
+cp -a "$tmp/pki" "$tmp/cache/ives-lab/pki" && cp -a "$tmp/pki" "$tmp/named"
+rm -f "$tmp/cache/ives-lab/pki/ca.pem" "$tmp/named/ca.pem"
+XDG_CACHE_HOME="$tmp/cache" "$lab" env road >/dev/null 2>"$tmp/repair.err"
+check_run "ives-lab repairs its default folder" $? "$tmp/repair.err"
+[ -s "$tmp/cache/ives-lab/pki/ca.pem" ] && ! cmp -s "$tmp/pki/ca.key" "$tmp/cache/ives-lab/pki/ca.key"
+check "with a new CA" $?
+"$lab" env road --pki "$tmp/named" >/dev/null 2>"$tmp/named.err"; st=$?
+[ $st -eq 1 ] && grep -q "already holds a CA" "$tmp/named.err" && cmp -s "$tmp/pki/ca.key" "$tmp/named/ca.key"
+check "a folder named with --pki is refused (exit 1) and left alone" $?
 
 "$pki" >/dev/null 2>&1; st=$?
 [ $st -eq 2 ]; check "no folder: exit 2" $?

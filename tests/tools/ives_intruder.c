@@ -2,13 +2,15 @@
  * ives-intruder: a test tool that plays the extra program on the lab's host
  * of issue 11 (docs/security.md): it joins a lab's DDS domain and partition
  * and listens, publishes its own ives_control stamped ahead of the real
- * controller's, or forges a service's status. It is no service: it takes
+ * controller's, forges a service's status, or keeps an ives_control writer
+ * that never writes and lets its liveliness lapse (so that a lab that
+ * counted alive writers would take its live controller for dead). It is no service: it takes
  * no scenario, and its security, if any, comes only from CYCLONEDDS_URI
  * (a participant without a certificate, or one holding a lab identity).
  *
  *   ives-intruder --domain N --partition RUN_ID --run-id RUN_ID [--seconds S]
  *                 [--listen] [--publish-control U_N [--nan] [--hash HEX]]
- *                 [--forge-status SERVICE:STATE]
+ *                 [--forge-status SERVICE:STATE] [--silent-control]
  *
  * It stays S s (a forge alone: 1 s after it was written), or until SIGTERM
  * or SIGINT, which end it as S s would: a test can keep it listening for
@@ -16,7 +18,8 @@
  *
  * Exit status: 0 done; 1 a DDS error; 2 a bad command line; 3 the control
  * writer, or a write, was refused; 4 nothing to act on within S s (no
- * ives_plant_state sample to copy, no status reader to forge to).
+ * ives_plant_state sample to copy, no status reader to forge to, no
+ * ives_control reader matched by the silent writer).
  */
 #include <inttypes.h>
 #include <math.h>
@@ -26,10 +29,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "dds/dds.h"
 #include "ives.h"
+#include "ives_clock.h"
 #include "ives_lab.h"
 #include "ives_lab_qos.h"
 
@@ -64,6 +67,7 @@ struct intruder_opts {
     bool have_hash;
     uint64_t hash;
     bool forge;
+    bool silent;
     char forge_service[16];
     ives_ServiceState forge_state;
 };
@@ -79,6 +83,7 @@ struct intruder {
     uint64_t plant_hash;
     uint64_t control_seq;
     bool forged;
+    int silent_matched;                       /* most readers the silent writer matched */
 };
 
 static void intruder_usage(FILE *out)
@@ -93,24 +98,12 @@ static void intruder_usage(FILE *out)
             "      --hash HEX            this scenario hash instead of the plant state's\n"
             "  --forge-status SERVICE:STATE  write one ives_status of SERVICE in STATE (FAILED, DONE,\n"
             "                            STOPPED), pid 4242, once a status reader matched\n"
+            "  --silent-control          an ives_control writer with manual liveliness (lease 0.5 s)\n"
+            "                            that never writes nor asserts it, until S s pass\n"
             "  --seconds S               how long it stays, s (default 5); SIGTERM or SIGINT end it\n"
             "                            as if S s had passed\n"
             "Security comes only from CYCLONEDDS_URI. Exit status: 0 done, 1 DDS error, 2 bad\n"
             "command line, 3 writer refused, 4 nothing to act on within S s.\n");
-}
-
-static double intruder_now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-static int64_t intruder_mono_ns(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
 /* SERVICE:STATE of --forge-status; false when it is not one. */
@@ -156,6 +149,10 @@ static int intruder_parse(struct intruder_opts *o, int argc, char **argv)
         }
         if (strcmp(a, "--listen") == 0) {
             o->listen = true;
+            continue;
+        }
+        if (strcmp(a, "--silent-control") == 0) {
+            o->silent = true;
             continue;
         }
         if (strcmp(a, "--nan") == 0) {
@@ -215,8 +212,13 @@ static int intruder_parse(struct intruder_opts *o, int argc, char **argv)
         }
     }
     const char *missing = o->domain < 0 ? "--domain" : !o->partition ? "--partition" : !o->run_id ? "--run-id"
-                          : !(o->listen || o->publish || o->forge) ? "a mode (--listen, --publish-control, --forge-status)"
+                          : !(o->listen || o->publish || o->forge || o->silent)
+                              ? "a mode (--listen, --publish-control, --forge-status, --silent-control)"
                           : NULL;
+    if (o->publish && o->silent) {
+        fprintf(stderr, "ives-intruder: --publish-control and --silent-control exclude each other\n");
+        return INTRUDER_USAGE;
+    }
     if (!missing && (o->nan || o->have_hash) && !o->publish)
         missing = "--publish-control (for --nan and --hash)";
     if (missing) {
@@ -273,7 +275,7 @@ static int intruder_write_control(struct intruder *x, const ives_PlantState *ps)
     c.t_ns = ps->t_ns + INTRUDER_AHEAD_NS;
     c.seq = x->control_seq;
     c.scenario_hash = x->o.have_hash ? x->o.hash : x->plant_hash;
-    c.wall_ns = intruder_mono_ns();
+    c.wall_ns = ives_mono_ns();
     c.u_n = x->o.nan ? NAN : x->o.u_n;
     c.u_raw_n = c.u_n;
     c.tau_sched_ms = -1.0;
@@ -431,9 +433,13 @@ static int intruder_setup(struct intruder *x)
     }
     /* The control writer first: a refusal by access control is the answer,
      * whatever else happens. */
-    if (x->o.publish) {
-        x->control_writer = intruder_writer(x, &ives_Control_desc, ives_topic_name(IVES_T_CONTROL),
-                                            lab_qos(DDS_HISTORY_KEEP_ALL, 0, DDS_DURABILITY_VOLATILE));
+    if (x->o.publish || x->o.silent) {
+        dds_qos_t *q = lab_qos(DDS_HISTORY_KEEP_ALL, 0, DDS_DURABILITY_VOLATILE);
+        /* stronger than the readers' automatic liveliness, and a shorter
+         * lease, so that they match it; never asserted, it lapses */
+        if (x->o.silent)
+            dds_qset_liveliness(q, DDS_LIVELINESS_MANUAL_BY_TOPIC, DDS_MSECS(500));
+        x->control_writer = intruder_writer(x, &ives_Control_desc, ives_topic_name(IVES_T_CONTROL), q);
         if (x->control_writer < 0) {
             printf("intruder: writer refused: %s\n", dds_strretcode(x->control_writer));
             return INTRUDER_REFUSED;
@@ -469,10 +475,10 @@ static int intruder_setup(struct intruder *x)
 /* The modes, until S s pass (a forge alone: 1 s after it was written). */
 static int intruder_run(struct intruder *x)
 {
-    const double t0 = intruder_now_s(), end = t0 + x->o.seconds;
+    const double t0 = ives_clock_s(), end = t0 + x->o.seconds;
     double forge_end = 0.0;
     for (;;) {
-        double now = intruder_now_s();
+        double now = ives_clock_s();
         bool only_forge = !x->o.listen && !x->o.publish;
         if (intruder_stop || now >= end || (only_forge && x->forged && now >= forge_end))
             break;
@@ -484,22 +490,36 @@ static int intruder_run(struct intruder *x)
         int got = intruder_take(x);
         if (got != 0)
             return got;
+        if (x->o.silent) {
+            dds_return_t readers = intruder_foreign_readers(x, x->control_writer);
+            if (readers < 0) {
+                fprintf(stderr, "ives-intruder: matched readers: %s\n", dds_strretcode(readers));
+                return INTRUDER_DDS;
+            }
+            if (readers > x->silent_matched)
+                x->silent_matched = (int)readers;
+        }
         if (x->o.forge && !x->forged) {
             if ((got = intruder_forge(x)) != 0)
                 return got;
             if (x->forged) {
                 /* the participant stays a moment, so that the sample is delivered */
-                forge_end = intruder_now_s() + 1.0;
+                forge_end = ives_clock_s() + 1.0;
                 if (forge_end > end)
                     forge_end = end;
             }
         }
     }
     int rc = 0;
-    const double stayed = intruder_now_s() - t0;
+    const double stayed = ives_clock_s() - t0;
     if (x->o.forge && !x->forged) {
         printf("intruder: no ives_status reader matched within %.1f s\n", stayed);
         rc = INTRUDER_NOTHING;
+    }
+    if (x->o.silent) {
+        printf("intruder: a silent ives_control writer, matched by up to %d reader(s)\n", x->silent_matched);
+        if (x->silent_matched == 0)
+            rc = INTRUDER_NOTHING;
     }
     if (x->o.publish) {
         if (!x->have_plant) {

@@ -76,17 +76,15 @@ static void test_long_lines(void)
           "error after a long comment: %s", err.msg);
     free(t);
     /* 4096 bytes is the longest line; one more is refused, naming it */
-    t = long_comment(4095, "", &len);
-    CHECK(t && load_text(&s, t, len, &err) == 0, "a 4096-byte line: %s", err.msg);
-    free(t);
-    t = long_comment(4096, "", &len);
-    CHECK(t && load_text(&s, t, len, &err) < 0 && strstr(err.msg, "t.ini:2: line longer than 4096"),
-          "a 4097-byte line: %s", err.msg);
-    free(t);
-    t = long_comment(4999, "", &len);
-    CHECK(t && load_text(&s, t, len, &err) < 0 && strstr(err.msg, "t.ini:2: line longer than 4096"),
-          "a 5000-byte line: %s", err.msg);
-    free(t);
+    const size_t comments[] = {4095, 4096, 4999};
+    for (size_t i = 0; i < sizeof comments / sizeof comments[0]; i++) {
+        const bool fits = comments[i] < 4096;
+        t = long_comment(comments[i], "", &len);
+        int rc = t ? load_text(&s, t, len, &err) : -1;
+        CHECK(t && (fits ? rc == 0 : rc < 0 && strstr(err.msg, "t.ini:2: line longer than 4096")),
+              "a %zu-byte line: %s", comments[i] + 1, rc == 0 ? "read" : err.msg);
+        free(t);
+    }
     /* a value longer than a value can be is refused, not cut */
     char big[3000];
     int n = snprintf(big, sizeof big, "[tables]\ntable3_tau_ms = 0");

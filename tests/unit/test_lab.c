@@ -12,7 +12,7 @@
  * contents of the files they name; that sequence numbers give the lost and
  * late samples, and that a lost, late or foreign sample makes a lockstep
  * run untrusted (a lost or late one is survivable in real time, a foreign
- * one never). Units: ns (stamps), SI payloads.
+ * one, or a foreign writer that sent nothing, never). Units: ns (stamps), SI payloads.
  */
 #include <math.h>
 #include <stdio.h>
@@ -231,27 +231,30 @@ static void test_sequence_accounting(void)
 
     char why[256];
     struct ives_lab_counts k[3] = {{.received = 10}, {.received = 10}, {.received = 10}};
-    ives_lab_distrust(k, 3, 0, false, why, sizeof why);
+    ives_lab_distrust(k, 3, 0, 0, false, why, sizeof why);
     CHECK(why[0] == '\0', "clean counts are trusted in lockstep");
-    ives_lab_distrust(k, 3, 0, true, why, sizeof why);
+    ives_lab_distrust(k, 3, 0, 0, true, why, sizeof why);
     CHECK(why[0] == '\0', "and in real time");
     k[2].late = 1;
-    ives_lab_distrust(k, 3, 0, false, why, sizeof why);
+    ives_lab_distrust(k, 3, 0, 0, false, why, sizeof why);
     CHECK(strstr(why, "lockstep 0 samples were lost and 1 came late"), "one late sample: lockstep untrusted (%s)", why);
     k[2].late = 0;
     k[1].lost = 2;
-    ives_lab_distrust(k, 3, 0, false, why, sizeof why);
+    ives_lab_distrust(k, 3, 0, 0, false, why, sizeof why);
     CHECK(strstr(why, "2 samples were lost"), "two lost samples: lockstep untrusted (%s)", why);
-    ives_lab_distrust(k, 3, 0, true, why, sizeof why);
+    ives_lab_distrust(k, 3, 0, 0, true, why, sizeof why);
     CHECK(why[0] == '\0', "lost samples are survivable in real time (%s)", why);
     k[0].foreign = 5;
-    ives_lab_distrust(k, 3, 0, true, why, sizeof why);
-    CHECK(strstr(why, "5 samples or statuses came from foreign writers"), "foreign samples: untrusted in real time (%s)",
-          why);
+    ives_lab_distrust(k, 3, 0, 0, true, why, sizeof why);
+    CHECK(strstr(why, "foreign writers were in the lab: 0 met, 5 samples or statuses from them dropped"),
+          "foreign samples: untrusted in real time (%s)", why);
     k[0].foreign = 0;
     k[1].lost = 0;
-    ives_lab_distrust(k, 3, 1, false, why, sizeof why);
-    CHECK(strstr(why, "1 samples or statuses came from foreign writers"), "one forged status: untrusted (%s)", why);
+    ives_lab_distrust(k, 3, 1, 0, false, why, sizeof why);
+    CHECK(strstr(why, "0 met, 1 samples or statuses from them dropped"), "one forged status: untrusted (%s)", why);
+    ives_lab_distrust(k, 3, 0, 1, true, why, sizeof why);
+    CHECK(strstr(why, "1 met, 0 samples or statuses from them dropped"),
+          "a foreign writer that sent nothing: untrusted, in real time too (%s)", why);
 }
 
 int main(void)

@@ -44,6 +44,18 @@ static double static_load(enum plant_structure s, const struct plant_params *p)
     return ives_static_load(&sc, s);
 }
 
+/* A plant of structure s at its static load, the SRM's 0.8 mm air gap and
+ * speed v0, from t = 0; NULL after a failed check. */
+static struct plant_model *test_plant_create(enum plant_structure s, const struct plant_params *p,
+                                             const struct wheel_params *w, bool uemf, double v0)
+{
+    struct ives_err err;
+    struct plant_model *m = NULL;
+    CHECK(plant_model_create(&m, s, p, w, uemf, 0.8e-3, static_load(s, p), v0, 0, &err) == 0,
+          "plant_model_create: %s", err.msg);
+    return m;
+}
+
 /* A tyre block of a linear contact spring k_c about equilibrium, for [t0, t0 + span]. */
 static void linear_tire_block(struct ives_tire_block *b, int64_t t0_ns, double span_s, double load,
                               double k_c)
@@ -132,12 +144,10 @@ static double simulate_mode(enum plant_structure s, const struct plant_params *p
     const int n = plant_dof(s);
     struct wheel_params w = default_wheel();
     struct ives_err err;
-    struct plant_model *m = NULL;
     double load = static_load(s, p);
-    if (plant_model_create(&m, s, p, &w, uemf, 0.8e-3, load, 40.0, 0, &err) < 0) {
-        CHECK(0, "plant_model_create: %s", err.msg);
+    struct plant_model *m = test_plant_create(s, p, &w, uemf, 40.0);
+    if (!m)
         return -1.0;
-    }
     double z[NDOF_MAX], zd[NDOF_MAX] = {0};
     double scale = 0.0;
     for (int j = 0; j < n; j++)
@@ -285,8 +295,7 @@ static void test_rest_and_decay(enum plant_structure s)
     const int n = plant_dof(s);
     double load = static_load(s, &p);
     struct ives_err err;
-    struct plant_model *m = NULL;
-    CHECK(plant_model_create(&m, s, &p, &w, true, 0.8e-3, load, 40.0, 0, &err) == 0, "create: %s", err.msg);
+    struct plant_model *m = test_plant_create(s, &p, &w, true, 40.0);
     if (!m)
         return;
     /* rest: zero input (contact at its static load, no UEMF numerators, no control) */
@@ -310,7 +319,9 @@ static void test_rest_and_decay(enum plant_structure s)
     plant_model_free(m);
 
     /* decay: lift the body 1 cm, release, energy (with the contact spring) falls */
-    CHECK(plant_model_create(&m, s, &p, &w, false, 0.8e-3, load, 40.0, 0, &err) == 0, "create: %s", err.msg);
+    m = test_plant_create(s, &p, &w, false, 40.0);
+    if (!m)
+        return;
     double mass[NDOF_MAX * NDOF_MAX], stiff[NDOF_MAX * NDOF_MAX], damp[NDOF_MAX * NDOF_MAX];
     plant_linear_matrices(s, &p, mass, stiff, damp);
     stiff[plant_tire_dof(s) * n + plant_tire_dof(s)] += K_CONTACT;
@@ -364,8 +375,7 @@ static void test_eq23_matches_rhs(void)
     }
     /* the plant integrated over a short step from that state, by finite difference */
     struct ives_err err;
-    struct plant_model *m = NULL;
-    CHECK(plant_model_create(&m, s, &p, &w, false, 0.8e-3, load, 40.0, 0, &err) == 0, "create: %s", err.msg);
+    struct plant_model *m = test_plant_create(s, &p, &w, false, 40.0);
     if (!m)
         return;
     plant_model_set_vertical(m, z, zd, &err);
@@ -415,8 +425,7 @@ static void test_wheel_rotation(void)
 
     for (int variant = 0; variant < 3; variant++) {
         struct ives_err err;
-        struct plant_model *m = NULL;
-        CHECK(plant_model_create(&m, s, &p, &w, false, 0.8e-3, load, v0, 0, &err) == 0, "create: %s", err.msg);
+        struct plant_model *m = test_plant_create(s, &p, &w, false, v0);
         if (!m)
             return;
         struct ives_plant_state st0, st;
@@ -487,8 +496,7 @@ static void test_actuator_limit(void)
     struct wheel_params w = default_wheel();
     double load = static_load(s, &p);
     struct ives_err err;
-    struct plant_model *m = NULL;
-    CHECK(plant_model_create(&m, s, &p, &w, false, 0.8e-3, load, 40.0, 0, &err) == 0, "create: %s", err.msg);
+    struct plant_model *m = test_plant_create(s, &p, &w, false, 40.0);
     if (!m)
         return;
     plant_model_limit_control(m, 2500.0);
