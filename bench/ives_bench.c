@@ -10,7 +10,7 @@
 
 #include "ives_args.h"
 #include "ives_clock.h"
-#include "ives_gains.h"
+#include "ives_prepare.h"
 #include "ives_scenario.h"
 #include "road_model.h"
 #include "sim_runner.h"
@@ -47,8 +47,8 @@ int main(int argc, char **argv)
     }
     struct ives_run_spec specs[IVES_MAX_RUNS];
     struct controller_gains gains[IVES_NCASES];
-    int n = ives_scenario_runs(&s, specs, IVES_MAX_RUNS, &err);
-    if (n < 0 || ives_gains_load_cases(&s, gains, &err) < 0) {
+    int n = ives_scenario_prepare(&s, specs, NULL, gains, &err);
+    if (n < 0) {
         fprintf(stderr, "ives-bench: %s\n", err.msg);
         goto out_free_scenario;
     }

@@ -10,13 +10,13 @@
 #include <ctype.h>
 #include <errno.h>
 #include <limits.h>
-#include <math.h>
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 
 #include "ives_file.h"
+#include "ives_num.h"
 
 struct cfg_parse_ctx {
     const struct cfg_table *t;
@@ -63,28 +63,6 @@ static const char *trim(char *s)
     while (e > s && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r' || e[-1] == '\n'))
         *--e = '\0';
     return s;
-}
-
-/* Strict number parsing: the whole text, finite. */
-static int parse_double(const char *text, double *out, const char **why)
-{
-    char *end = NULL;
-    if (*text == '\0') {
-        *why = "is empty";
-        return -1;
-    }
-    errno = 0;
-    double v = strtod(text, &end);
-    if (end == text || *end != '\0') {
-        *why = "is not a number";
-        return -1;
-    }
-    if (!isfinite(v) || errno == ERANGE) {
-        *why = "is not a finite number";
-        return -1;
-    }
-    *out = v;
-    return 0;
 }
 
 static int parse_int(const char *text, long *out, const char **why)
@@ -181,7 +159,7 @@ static int cfg_store_keyed_paths(const struct cfg_key *k, char *field, const cha
         *colon = '\0';
         const char *num = trim(tok), *path = trim(colon + 1);
         double x;
-        if (parse_double(num, &x, &why) < 0) {
+        if (ives_num_parse(num, &x, &why) < 0) {
             ives_err_set(err, "%s: item '%s:%s': '%s' %s", where, num, path, num, why);
             goto out_free_list;
         }
@@ -223,7 +201,7 @@ static int cfg_store(const struct cfg_key *k, void *base, const char *value_in,
     switch (k->type) {
     case CFG_DOUBLE: {
         double v;
-        if (parse_double(value, &v, &why) < 0)
+        if (ives_num_parse(value, &v, &why) < 0)
             return ives_err_set(err, "%s: value '%s' %s", where, value, why);
         if (check_range(k, v, where, value, err) < 0)
             return -1;
@@ -289,7 +267,7 @@ static int cfg_store(const struct cfg_key *k, void *base, const char *value_in,
                 return ives_err_set(err, "%s: more than %d items", where, CFG_LIST_MAX);
             if (k->type == CFG_DOUBLE_LIST) {
                 double v;
-                if (parse_double(item, &v, &why) < 0)
+                if (ives_num_parse(item, &v, &why) < 0)
                     return ives_err_set(err, "%s: item '%s' %s", where, item, why);
                 if (check_range(k, v, where, item, err) < 0)
                     return -1;

@@ -147,6 +147,47 @@ int ives_file_check_input(const char *path, const char *what, struct ives_err *e
     return 0;
 }
 
+int ives_file_check_not_input(const char *path, const char *opt, const struct ives_file_input *in, int n,
+                              struct ives_err *err)
+{
+    struct stat out;
+    /* absent: nothing to replace; any other failure is the output checks' to report */
+    if (stat(path, &out) != 0)
+        return 0;
+    for (int i = 0; i < n; i++) {
+        struct stat st;
+        if (!in[i].path || !in[i].path[0] || stat(in[i].path, &st) != 0)
+            continue;
+        if (st.st_dev == out.st_dev && st.st_ino == out.st_ino) {
+            int same = strcmp(in[i].path, path) == 0;
+            return ives_err_set(err, "%s %s: is the run's input %s (same file%s%s); refused (an output never "
+                                "replaces an input)", opt, path, in[i].what, same ? "" : " as ",
+                                same ? "" : in[i].path);
+        }
+    }
+    return 0;
+}
+
+int ives_file_close_stream(FILE *fp, const char *path, struct ives_err *err)
+{
+    /* a write that failed earlier, when fprintf flushed the buffer, left
+     * only the error flag; the flush here meets the same cause again (a
+     * full disk stays full) and says which */
+    int failed = ferror(fp) != 0;
+    errno = 0;
+    if (fflush(fp) != 0)
+        failed = 1;
+    int e = errno;
+    if (fclose(fp) != 0) {
+        failed = 1;
+        if (!e)
+            e = errno;
+    }
+    if (!failed)
+        return 0;
+    return ives_err_set(err, "%s: write failed: %s", path, e ? strerror(e) : "an earlier write to it failed");
+}
+
 void ives_file_parent(const char *path, char *buf, size_t len)
 {
     const char *slash = strrchr(path, '/');
@@ -224,13 +265,13 @@ int ives_file_stage(struct ives_file_staged *f, const char *path, const char *op
         return -1;
     }
     if (ives_file_write_all(fd, text, strlen(text)) < 0 || ives_file_write_all(fd, "\n", 1) < 0) {
-        ives_err_set(err, "%s %s: write failed: %s", opt, f->tmp, strerror(errno));
+        ives_err_set(err, "%s %s: write failed: %s", opt, path, strerror(errno));
         close(fd);
         ives_file_discard(f);
         return -1;
     }
     if (close(fd) != 0) {
-        ives_err_set(err, "%s %s: write failed: %s", opt, f->tmp, strerror(errno));
+        ives_err_set(err, "%s %s: write failed: %s", opt, path, strerror(errno));
         ives_file_discard(f);
         return -1;
     }

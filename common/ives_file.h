@@ -17,6 +17,7 @@
 #define IVES_FILE_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "ives_err.h"
 
@@ -41,6 +42,26 @@ int ives_file_read_input(const char *path, const char *what, size_t max, char **
 /* Whether an input, if it exists, is a regular file (stat only, nothing is
  * opened): 0 when it is, or when it does not exist (its loader says so). */
 int ives_file_check_input(const char *path, const char *what, struct ives_err *err);
+
+/* One file a run reads, and what it is to the run in messages: "scenario
+ * file", "case4.gains", ... */
+struct ives_file_input {
+    const char *path;
+    char what[64];
+};
+
+/* Refuses an output that would replace one of the run's inputs: path (the
+ * --json file, the --out folder or a file in it; opt names it) is the same
+ * file as in[i], by device and inode, so another spelling of the path or a
+ * hard link is caught too. 0 when it is none of them, or does not exist;
+ * an input that does not exist is its loader's to report. */
+int ives_file_check_not_input(const char *path, const char *opt, const struct ives_file_input *in, int n,
+                              struct ives_err *err);
+
+/* Closes an output stream written through stdio: -1 naming path and the
+ * reason (strerror: "No space left on device") when a write to it failed,
+ * in its buffer, in a flush or at the close. */
+int ives_file_close_stream(FILE *fp, const char *path, struct ives_err *err);
 
 /* The folder a path lives in ("." for a bare name, "/" at the root), into buf. */
 void ives_file_parent(const char *path, char *buf, size_t len);

@@ -43,6 +43,7 @@ struct ives_actuation {
     int64_t outage_start_ns;   /* simulation time the last outage began, ns; -1: none */
     int64_t outage_end_ns;     /* simulation time it ended (control resumed), ns; -1: none, or it lasts */
     int64_t passive_ns;        /* simulation time run passive in all, ns */
+    uint64_t stale;            /* real time: commands refused as older than their bound, each once */
 };
 
 /* Published by the plant at every base step: its state at t_ns. */

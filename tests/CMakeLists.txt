@@ -33,8 +33,16 @@ foreach(src ${IVES_CLI_TESTS})
   if(name MATCHES "^test_rt_|^test_netem")
     set_tests_properties(cli_${name} PROPERTIES RUN_SERIAL TRUE)
   endif()
-  # 77: this host cannot run it (deploy/ives-netem: no netem, no namespaces)
-  if(name STREQUAL "test_netem")
+  # The direct design (NLopt over simulated seeds) reproduced bit for bit:
+  # 270 s in the plain build on this 2-core machine beside the suite, and
+  # past 300 s under the sanitizers
+  if(name STREQUAL "test_direct")
+    set_tests_properties(cli_${name} PROPERTIES TIMEOUT 1500)
+  endif()
+  # 77: this host cannot run it (deploy/ives-netem: no netem, no
+  # namespaces), or could not keep real time in 3 runs (tests/cli/lib.sh,
+  # rt_try)
+  if(name MATCHES "^test_rt_|^test_netem")
     set_tests_properties(cli_${name} PROPERTIES SKIP_RETURN_CODE 77)
   endif()
 endforeach()

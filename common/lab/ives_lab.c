@@ -25,6 +25,7 @@
 #include "ives_array.h"
 #include "ives_clock.h"
 #include "ives_lab_node.h"
+#include "ives_num.h"
 #include "ives_lab_topics.h"
 #include "ives_scenario.h"
 
@@ -109,6 +110,27 @@ bool ives_service_writes(enum ives_service s, enum ives_topic t)
     return (lab_services[s].writes & BIT(t)) != 0;
 }
 
+bool ives_link_is_physics(enum ives_topic t, enum ives_service consumer)
+{
+    /* Not the control loop (state to controller, command to plant), where
+     * latency belongs; nor the plant's position to the road, which only
+     * places the road's window, and whose staleness shows downstream (a
+     * window that does not reach the tyre's block: the tyre holds its last
+     * block, which goes stale at the plant); nor the recorder, which only
+     * watches. */
+    switch (t) {
+    case IVES_T_ROAD_WINDOW:
+        return consumer == IVES_S_TIRE;
+    case IVES_T_PLANT_STATE:
+        return consumer == IVES_S_SRM || consumer == IVES_S_TIRE;
+    case IVES_T_SRM_BLOCK:
+    case IVES_T_TIRE_BLOCK:
+        return consumer == IVES_S_PLANT;
+    default:
+        return false;
+    }
+}
+
 /* The topics every service has besides the service table's: its status,
  * and in real time the run statistics, written by every periodic service
  * and read by the recorder (lab_create_endpoints). */
@@ -180,8 +202,11 @@ int ives_lab_parse_opt(struct ives_lab_opts *o, int argc, char **argv, int *i, s
             return ives_err_set(err, "--domain %s: expected an integer from 0 to 232", v);
         o->domain = (int)d;
     } else {
-        double t = strtod(v, &end);
-        if (!end || *end || !ives_finite(t) || t <= 0.0 || t > 86400.0)
+        double t = 0.0;
+        const char *why = NULL;
+        if (ives_num_parse(v, &t, &why) < 0)
+            return ives_err_set(err, "--timeout %s: value %s; expected seconds in (0, 86400]", v, why);
+        if (t <= 0.0 || t > 86400.0)
             return ives_err_set(err, "--timeout %s: expected seconds in (0, 86400]", v);
         o->timeout_s = t;
     }
@@ -247,7 +272,7 @@ bool lab_signal_follows(void)
 
 /* Every lab writer and reader is reliable and automatic-liveliness; the data
  * topics keep all in lockstep and a bounded last N in real time (volatile),
- * the status keeps its last (transient-local). */
+ * the status writer keeps its last and its reader all (transient-local). */
 dds_qos_t *lab_qos(dds_history_kind_t history, int32_t depth, dds_durability_kind_t durability)
 {
     dds_qos_t *q = dds_create_qos();
@@ -256,6 +281,12 @@ dds_qos_t *lab_qos(dds_history_kind_t history, int32_t depth, dds_durability_kin
     dds_qset_durability(q, durability);
     dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, LAB_LEASE_NS);
     return q;
+}
+
+dds_qos_t *lab_status_qos(bool reader)
+{
+    return reader ? lab_qos(DDS_HISTORY_KEEP_ALL, 0, DDS_DURABILITY_TRANSIENT_LOCAL)
+                  : lab_qos(DDS_HISTORY_KEEP_LAST, 1, DDS_DURABILITY_TRANSIENT_LOCAL);
 }
 
 int lab_status_put(struct ives_lab *l, ives_ServiceState state, int64_t start_ns, const char *message,
@@ -289,13 +320,15 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
     l->guard = dds_create_guardcondition(l->participant);
     DDS_CHECK(l->guard, "dds_create_guardcondition");
 
-    dds_qos_t *sq = lab_qos(DDS_HISTORY_KEEP_LAST, 1, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qos_t *sq = lab_status_qos(false);
     l->status_topic = dds_create_topic(l->participant, &ives_Status_desc, lab_status_topic, sq, NULL);
     if (l->status_topic < 0) {
         dds_delete_qos(sq);
         DDS_CHECK(l->status_topic, "dds_create_topic ives_status");
     }
     l->status_writer = dds_create_writer(l->publisher, l->status_topic, sq, NULL);
+    dds_delete_qos(sq);
+    sq = lab_status_qos(true);
     l->status_reader = dds_create_reader(l->subscriber, l->status_topic, sq, NULL);
     dds_delete_qos(sq);
     DDS_CHECK(l->status_writer, "dds_create_writer ives_status");
@@ -401,6 +434,73 @@ static void lab_free_memory(struct ives_lab *l)
     free(l);
 }
 
+/*
+ * Cyclone DDS matches a remote secure participant only against a local one
+ * (proxy_participant_has_pp_match), and this process's participant exists
+ * for it only once the security plugins have validated its identity and
+ * permissions: tens of ms after the domain's sockets began to receive. The
+ * lab's processes start together, so their peers' announcements (SPDP) come
+ * in that window, and Cyclone drops each with the warning "Remote secure
+ * participant GUID not allowed"; the peer's next announcement goes through
+ * authentication as any does. Read as the refusal of an intruder, those warnings mislead.
+ * So while the participant is being created, and only then, they are
+ * collected and logged after it as one line that says what they are
+ * (docs/security.md). Every other message goes out as Cyclone's own sink
+ * writes it, and a trace file, if configured, still gets them all.
+ */
+#define LAB_EARLY_MAX 16
+static struct {
+    pthread_mutex_t lock;
+    int n;                                 /* announcements dropped */
+    char guid[LAB_EARLY_MAX][LAB_GUID_STR]; /* the first ones' senders */
+} lab_early = {.lock = PTHREAD_MUTEX_INITIALIZER};
+
+static void lab_early_sink(void *user, const dds_log_data_t *d)
+{
+    static const char head[] = "Remote secure participant ", tail[] = " not allowed";
+    const size_t hl = sizeof head - 1, tl = sizeof tail - 1;
+    unsigned g[4];
+    (void)user;
+    if (d->priority == DDS_LC_WARNING && d->size > hl + tl && strncmp(d->message, head, hl) == 0 &&
+        memcmp(d->message + d->size - tl, tail, tl) == 0 &&
+        sscanf(d->message + hl, "%x:%x:%x:%x", &g[0], &g[1], &g[2], &g[3]) == 4) {
+        pthread_mutex_lock(&lab_early.lock);
+        /* as the peers pinned are logged (ives_lab_pin.c), to compare */
+        if (lab_early.n < LAB_EARLY_MAX)
+            snprintf(lab_early.guid[lab_early.n], LAB_GUID_STR, "%08x:%08x:%08x:%08x", g[0], g[1], g[2], g[3]);
+        lab_early.n++;
+        pthread_mutex_unlock(&lab_early.lock);
+        return;
+    }
+    /* Cyclone's default sink: its header, the message and the newline */
+    (void)fwrite(d->message - d->hdrsize, 1, d->hdrsize + d->size + 1, stderr);
+    (void)fflush(stderr);
+}
+
+/* dds_create_participant, with the early announcements' warnings collected
+ * (lab_early_sink) and then logged as what they are. */
+static dds_entity_t lab_create_participant(const struct ives_lab *l, dds_domainid_t domain)
+{
+    lab_early.n = 0;
+    dds_set_log_sink(lab_early_sink, NULL);
+    dds_entity_t pp = dds_create_participant(domain, NULL, NULL);
+    /* no thread is in lab_early_sink once this returns */
+    dds_set_log_sink(NULL, NULL);
+    if (lab_early.n > 0) {
+        char list[LAB_EARLY_MAX * (LAB_GUID_STR + 2)] = "";
+        for (int i = 0, len = 0; i < lab_early.n && i < LAB_EARLY_MAX; i++)
+            len += snprintf(list + len, sizeof list - (size_t)len, "%s%s", i ? ", " : "", lab_early.guid[i]);
+        fprintf(stderr, "ives-%s: before this process had its participant, Cyclone DDS refused %d announcement%s "
+                "of secure participants, as it does while it has no local participant to match them with "
+                "(\"Remote secure participant ... not allowed\"): %s%s. This says nothing of them: each goes "
+                "through authentication at its next announcement (docs/security.md); compare with the peers "
+                "pinned\n",
+                lab_services[l->self].name, lab_early.n, lab_early.n == 1 ? "" : "s", list,
+                lab_early.n > LAB_EARLY_MAX ? ", ..." : "");
+    }
+    return pp;
+}
+
 int ives_lab_open(struct ives_lab **out, enum ives_service self, const struct ives_lab_opts *o,
                   uint64_t scenario_hash, bool realtime, struct ives_err *err)
 {
@@ -415,12 +515,16 @@ int ives_lab_open(struct ives_lab **out, enum ives_service self, const struct iv
     for (int s = 0; s < IVES_NSERVICES; s++)
         l->peer_state[s] = -1;
     pthread_mutex_init(&l->pin_lock, NULL);
-    l->participant = dds_create_participant(o->domain < 0 ? DDS_DOMAIN_DEFAULT : (dds_domainid_t)o->domain,
-                                            NULL, NULL);
+    l->participant = lab_create_participant(l, o->domain < 0 ? DDS_DOMAIN_DEFAULT : (dds_domainid_t)o->domain);
     if (l->participant < 0) {
         ives_err_set(err, "dds_create_participant (domain %d): %s", o->domain,
                      dds_strretcode(l->participant));
         goto out_free_lab;
+    }
+    dds_return_t grc = dds_get_guid(l->participant, &l->self_guid);
+    if (grc < 0) {
+        ives_err_set(err, "dds_get_guid: %s", dds_strretcode(grc));
+        goto out_delete_participant;
     }
     if (lab_create_endpoints(l, err) < 0)
         goto out_delete_participant;
@@ -459,9 +563,15 @@ void ives_lab_log_start(const struct ives_lab *l, FILE *out, const char *rate)
     fflush(out);
 }
 
+/* Batches of 8 statuses one look takes at most: the reader keeps every
+ * sample (lab_status_qos), so a flood of another program's statuses must
+ * not hold the process here; what is left waits for the next look, which
+ * the read condition makes come at once. */
+#define LAB_STATUS_BATCHES 64
+
 int lab_poll_status(struct ives_lab *l, struct ives_err *err)
 {
-    for (;;) {
+    for (int batch = 0; batch < LAB_STATUS_BATCHES; batch++) {
         void *ptrs[8] = {NULL};
         dds_sample_info_t info[8];
         dds_return_t n = dds_take(l->status_reader, ptrs, info, 8, 8);
@@ -502,6 +612,10 @@ int lab_poll_status(struct ives_lab *l, struct ives_err *err)
         }
         dds_return_loan(l->status_reader, ptrs, n);
     }
+    /* a foreign writer counts whether it sent a status or not, as on the
+     * data topics (docs/reliability.md, "Fault model") */
+    if (l->handshake_done && lab_pin_sort_lab_writers(l, true, err) < 0)
+        return -1;
     for (int s = 0; s < IVES_NSERVICES; s++) {
         /* A peer that stopped because of another passes that one's message on:
          * report the first failure, not the chain. */
@@ -589,10 +703,28 @@ int ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
             if (len >= sizeof missing)
                 len = sizeof missing - 1;
         }
-        if (all_ready) {
-            lab_pin_handshake_done(l);
-            return 0;
+        /* The counts above take any matched reader for a peer's, a foreign
+         * one too. The data are volatile: a peer's reader that its writer
+         * matches only after the first sample misses it, and the lab stalls.
+         * Every peer is pinned now, so count their readers alone. */
+        for (int t = 0; t < IVES_NTOPICS && all_ready; t++) {
+            if (l->out[t].writer <= 0)
+                continue;
+            int ours = lab_pin_lab_readers(l, l->out[t].writer);
+            if (ours < 0)
+                return ives_err_set(err, "the readers matched on %s: %s", ives_topic_table[t].name,
+                                    dds_strretcode(ours));
+            int want = lab_readers_of((enum ives_topic)t);
+            if (ours < want) {
+                all_ready = false;
+                len += (size_t)snprintf(missing + len, sizeof missing - len, "%s%s readers of the peers %d of %d",
+                                        len ? ", " : "", ives_topic_table[t].name, ours, want);
+                if (len >= sizeof missing)
+                    len = sizeof missing - 1;
+            }
         }
+        if (all_ready)
+            return lab_pin_handshake_done(l, err);
         if (ives_clock_s() > deadline)
             return ives_err_set(err, "start: after %g s still waiting for %s (is every service "
                                 "running, with the same --run-id and domain?)", l->o.timeout_s, missing);

@@ -80,6 +80,11 @@ enum ives_service ives_topic_publisher(enum ives_topic t);
 /* Whether service s reads / writes topic t. */
 bool ives_service_reads(enum ives_service s, enum ives_topic t);
 bool ives_service_writes(enum ives_service s, enum ives_topic t);
+/* Whether topic t read by consumer is a physics link: a coupling inside the
+ * one car (road -> tire, plant -> srm and tire, srm and tire -> plant),
+ * which in reality has no latency; its staleness in real time is a physics
+ * outage, and the run is not trusted. */
+bool ives_link_is_physics(enum ives_topic t, enum ives_service consumer);
 
 /* Prints every topic service s publishes and subscribes, in both modes, one
  * "publish TOPIC" or "subscribe TOPIC" a line: the DDS permissions it needs
@@ -183,7 +188,11 @@ int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const
  * next call for t; once the next run's samples arrive, the last one of run),
  * or IVES_LAB_NONE when none of run has come. *stale (may be NULL) tells whether it
  * is older, at simulation time t_now_ns, than the staleness bound of its
- * link; a stale use is counted, and logged once per episode. */
+ * link (a command's age from the state it was computed from); a stale use
+ * is counted, and logged once per episode. On a physics link, a stale
+ * stretch of more than realtime.max_stale_periods consecutive periods of
+ * its producer is a physics outage, logged and counted in the run's
+ * statistics, dated from the instant the input went stale. */
 int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
                        const void **sample, struct ives_lab_meta *meta, bool *stale, struct ives_err *err);
 /* The start barrier of a run: announces SERVICE_ARMED and waits for the
@@ -201,9 +210,13 @@ int ives_lab_rt_check(struct ives_lab *l, struct ives_err *err);
  * start barrier and the recorder no longer wait for it, and the plant's
  * first control sample of a run (ives_lab_rt_first) is IVES_LAB_NONE. */
 bool ives_lab_rt_lost(const struct ives_lab *l, enum ives_service s);
-/* When the newest sample of topic t of run (or of a later run) was handed
- * over, CLOCK_MONOTONIC ns; -1: none yet. It does not count as a use. */
-int64_t ives_lab_rt_handed_ns(struct ives_lab *l, enum ives_topic t, uint32_t run);
+/* What ives_lab_rt_latest would hand over now, without taking it or counting
+ * it as a use: its stamps (meta: release_ns, when it was handed over), its
+ * own stamp, and whether it is stale at t_now_ns (a command's age runs from
+ * the state it was computed from). 0, or IVES_LAB_NONE when none of run has
+ * come. */
+int ives_lab_rt_peek(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
+                     struct ives_lab_meta *meta, int64_t *stamp_ns, bool *stale, struct ives_err *err);
 /* Sends the run's statistics (pacing from pace, the plant's tau, may be NULL). */
 int ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace *pace,
                         const struct ives_hist *tau, const struct ives_hist *tau_sched, struct ives_err *err);
@@ -212,6 +225,9 @@ int ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace
 struct ives_lab_input_stats {
     bool present;
     uint64_t received, lost, injected_lost, stale, reordered;
+    uint32_t outages;                  /* physics outages (a physics link only) */
+    int64_t outage_start_ns, outage_ns; /* the longest: its start (-1: none) and length, simulation time */
+    int64_t outage_total_ns;           /* all of them */
     struct ives_hist *arrival, *release;
 };
 struct ives_lab_run_stats {

@@ -76,6 +76,7 @@ struct lab_writer_seen {
     dds_instance_handle_t handle;
     bool foreign;
     bool logged;
+    bool status_logged;   /* ives_status: its first forged status logged (it may have been logged as matched first) */
 };
 struct lab_pin_cache {
     struct lab_writer_seen w[LAB_PIN_WRITERS];
@@ -120,6 +121,7 @@ struct lab_rt;             /* real-time reception (ives_rt.c) */
 
 struct ives_lab {
     enum ives_service self;
+    dds_guid_t self_guid;                  /* its participant's: its own status writer is no peer's */
     struct ives_lab_opts o;
     uint64_t hash;
     bool realtime;                         /* run.mode = realtime: the QoS and reception differ */
@@ -202,8 +204,18 @@ int lab_pin_matched_count(struct ives_lab *l, dds_entity_t reader, struct lab_pi
 int lab_pin_status(struct ives_lab *l, int s, dds_instance_handle_t h, int claimed_pid, int state,
                    struct ives_err *err);
 /* The end of the handshake: no new peer is believed from now on, and the
- * inputs' matched writers are sorted. */
-void lab_pin_handshake_done(struct ives_lab *l);
+ * matched writers of the inputs, the status and the run statistics are
+ * sorted. 0, or -1. */
+int lab_pin_handshake_done(struct ives_lab *l, struct ives_err *err);
+/* After the handshake: sorts the writers matched on the status and
+ * run-statistics readers (changed_only: on a reader whose matched set
+ * changed since the last look). One of a participant that is neither this
+ * process's nor a pinned peer's is foreign: counted as met and logged once,
+ * whether it sent anything or not, as the data readers' are. 0, or -1. */
+int lab_pin_sort_lab_writers(struct ives_lab *l, bool changed_only, struct ives_err *err);
+/* How many of writer's matched readers belong to this process or to a
+ * pinned peer (a foreign reader is matched as any is); or a DDS error. */
+int lab_pin_lab_readers(struct ives_lab *l, dds_entity_t writer);
 /* c's count of dropped samples, read under the lock. */
 uint64_t lab_pin_foreign(struct ives_lab *l, const struct lab_pin_cache *c);
 

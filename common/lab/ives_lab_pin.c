@@ -16,6 +16,7 @@
  * In real time the receive thread judges samples while the main thread
  * looks at liveliness: one lock (pin_lock) guards the caches.
  */
+#include <limits.h>
 #include <inttypes.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -56,8 +57,12 @@ static void lab_pin_participant_info(struct ives_lab *l, const dds_guid_t *guid,
             snprintf(host, host_size, "%s", value);
         dds_free(value);
         value = NULL;
-        if (dds_qget_prop(p->qos, "__Pid", &value) && value)
-            *pid = atoi(value);
+        if (dds_qget_prop(p->qos, "__Pid", &value) && value) {
+            /* another process's word: a pid, or nothing */
+            char *end = NULL;
+            long v = strtol(value, &end, 10);
+            *pid = end != value && *end == '\0' && v > 0 && v <= INT_MAX ? (int)v : 0;
+        }
         dds_free(value);
     }
     if (n > 0)
@@ -151,8 +156,9 @@ static void lab_pin_log_foreign(struct ives_lab *l, dds_entity_t reader, struct 
             "not the %s's pinned at the start; it is counted as foreign%s\n",
             lab_service_name(l->self), what, gs, host, pid,
             s >= 0 && s < IVES_NSERVICES ? lab_service_name((enum ives_service)s) : "lab",
-            w ? ", and its further samples are dropped silently"
-              : "; more writers are matched than can be told apart: no further foreign writer is logged");
+            !w ? "; more writers are matched than can be told apart: no further foreign writer is logged"
+            : c == &l->status_pins ? ", and its statuses are ignored (the first one logged)"
+                                   : ", and its further samples are dropped silently");
     if (w)
         w->logged = true;
     else
@@ -231,15 +237,96 @@ int lab_pin_matched_count(struct ives_lab *l, dds_entity_t reader, struct lab_pi
     return ours;
 }
 
+/* Whether participant g is this process's or a peer's pinned at the handshake. */
+static bool lab_pin_of_lab(const struct ives_lab *l, const dds_guid_t *g)
+{
+    if (lab_pin_same(g, &l->self_guid))
+        return true;
+    for (int s = 0; s < IVES_NSERVICES; s++)
+        if (l->peer_pin[s].pinned && lab_pin_same(g, &l->peer_pin[s].guid))
+            return true;
+    return false;
+}
+
+/* The status and run-statistics readers' counterpart of
+ * lab_pin_classify_locked: every process writes the status, so a writer is
+ * foreign when its participant is none of the lab's. The lab's own are not
+ * remembered: which service a sample of theirs may speak for is judged on
+ * the sample (lab_pin_status, lab_pin_writer), as before. */
+static dds_return_t lab_pin_sort_lab_locked(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c,
+                                            const char *what)
+{
+    if (reader <= 0 || !l->handshake_done)
+        return 0;
+    dds_instance_handle_t hs[LAB_PIN_WRITERS];
+    dds_return_t n = dds_get_matched_publications(reader, hs, LAB_PIN_WRITERS);
+    for (dds_return_t i = 0; i < n && i < LAB_PIN_WRITERS; i++) {
+        dds_guid_t g;
+        if (lab_pin_find(c, hs[i]) || !lab_pin_writer_participant(reader, hs[i], &g) || lab_pin_of_lab(l, &g))
+            continue;
+        struct lab_writer_seen *w = lab_pin_remember(reader, c, hs[i], true);
+        lab_pin_log_foreign(l, reader, c, w, hs[i], -1, what);
+    }
+    return n < 0 ? n : 0;
+}
+
+int lab_pin_sort_lab_writers(struct ives_lab *l, bool changed_only, struct ives_err *err)
+{
+    const struct {
+        dds_entity_t reader;
+        struct lab_pin_cache *c;
+        const char *what;
+    } rs[] = {{l->status_reader, &l->status_pins, "ives_status"}, {l->stats_reader, &l->stats_pins, "ives_run_stats"}};
+    for (size_t i = 0; i < sizeof rs / sizeof rs[0]; i++) {
+        if (rs[i].reader <= 0)
+            continue;
+        if (changed_only) {
+            /* reading it resets its changes: after the handshake nothing else reads it */
+            dds_subscription_matched_status_t sm;
+            DDS_CHECK(dds_get_subscription_matched_status(rs[i].reader, &sm), "matched status");
+            if (sm.total_count_change == 0 && sm.current_count_change == 0)
+                continue;
+        }
+        pthread_mutex_lock(&l->pin_lock);
+        dds_return_t rc = lab_pin_sort_lab_locked(l, rs[i].reader, rs[i].c, rs[i].what);
+        pthread_mutex_unlock(&l->pin_lock);
+        if (rc < 0)
+            return ives_err_set(err, "the writers matched on %s: %s", rs[i].what, dds_strretcode(rc));
+    }
+    return 0;
+}
+
+int lab_pin_lab_readers(struct ives_lab *l, dds_entity_t writer)
+{
+    /* room for the lab's readers of any topic and many a foreign one: beyond
+     * it, some of the lab's may go uncounted, which only delays the start */
+    dds_instance_handle_t hs[4 * LAB_PIN_WRITERS];
+    const dds_return_t cap = (dds_return_t)(sizeof hs / sizeof hs[0]);
+    dds_return_t n = dds_get_matched_subscriptions(writer, hs, (size_t)cap);
+    if (n < 0)
+        return (int)n;
+    int ours = 0;
+    pthread_mutex_lock(&l->pin_lock);
+    for (dds_return_t i = 0; i < n && i < cap; i++) {
+        dds_builtintopic_endpoint_t *ep = dds_get_matched_subscription_data(writer, hs[i]);
+        if (!ep)
+            continue; /* no longer matched */
+        ours += lab_pin_of_lab(l, &ep->participant_key);
+        dds_builtintopic_free_endpoint(ep);
+    }
+    pthread_mutex_unlock(&l->pin_lock);
+    return ours;
+}
+
 static int lab_pin_status_locked(struct ives_lab *l, int s, dds_instance_handle_t h, int claimed_pid, int state,
                                  struct ives_err *err)
 {
     struct lab_peer_pin *p = &l->peer_pin[s];
     if (p->pinned && p->status_writer == h)
         return 1;
-    /* a writer already found foreign and logged: no lookups for a flood of it */
+    /* a writer whose forged status was logged: no lookups for a flood of it */
     struct lab_writer_seen *seen = lab_pin_find(&l->status_pins, h);
-    if (seen && seen->logged) {
+    if (seen && seen->status_logged) {
         l->status_pins.foreign++;
         return 0;
     }
@@ -273,13 +360,13 @@ static int lab_pin_status_locked(struct ives_lab *l, int s, dds_instance_handle_
                             "id (start the lab with a run id of its own, or secure it: docs/security.md)",
                             lab_service_name((enum ives_service)s), p->pid, p->host, p->guid_str, pid, host, gs);
     struct lab_writer_seen *w = seen ? seen : lab_pin_remember(l->status_reader, &l->status_pins, h, true);
-    if (w ? !w->logged : !l->status_pins.overflow_logged)
+    if (w ? !w->status_logged : !l->status_pins.overflow_logged)
         fprintf(stderr, "ives-%s: ignoring a forged status (state %d) that claims to be the %s (pid %d): it comes "
                 "from participant %s on host %s (pid %d), not the %s's%s\n", lab_service_name(l->self), state,
                 lab_service_name((enum ives_service)s), claimed_pid, gs, host, pid,
                 lab_service_name((enum ives_service)s), p->pinned ? " pinned at the start" : "");
     if (w)
-        w->logged = true;
+        w->logged = w->status_logged = true;
     else
         l->status_pins.overflow_logged = true;
     l->status_pins.foreign++;
@@ -295,7 +382,7 @@ int lab_pin_status(struct ives_lab *l, int s, dds_instance_handle_t h, int claim
     return rc;
 }
 
-void lab_pin_handshake_done(struct ives_lab *l)
+int lab_pin_handshake_done(struct ives_lab *l, struct ives_err *err)
 {
     pthread_mutex_lock(&l->pin_lock);
     l->handshake_done = true;
@@ -314,6 +401,7 @@ void lab_pin_handshake_done(struct ives_lab *l)
                                           (int)ives_topic_publisher((enum ives_topic)t),
                                           ives_topic_name((enum ives_topic)t), hs);
     pthread_mutex_unlock(&l->pin_lock);
+    return lab_pin_sort_lab_writers(l, false, err);
 }
 
 uint64_t ives_lab_forged_statuses(struct ives_lab *l)
@@ -328,7 +416,18 @@ uint64_t ives_lab_foreign_writers(struct ives_lab *l)
 {
     pthread_mutex_lock(&l->pin_lock);
     dds_instance_handle_t hs[LAB_PIN_WRITERS];
-    uint64_t n = l->status_pins.foreign_writers + l->stats_pins.foreign_writers;
+    /* A foreign writer that sent no status, or whose status is not taken
+     * yet, is only matched: look at the matched writers here too, not only
+     * at what was received. A reader that cannot be looked at cannot vouch
+     * for the run. */
+    uint64_t unsorted = 0;
+    if (lab_pin_sort_lab_locked(l, l->status_reader, &l->status_pins, "ives_status") < 0 ||
+        lab_pin_sort_lab_locked(l, l->stats_reader, &l->stats_pins, "ives_run_stats") < 0) {
+        fprintf(stderr, "ives-%s: cannot list the writers matched on the status or run statistics: counted as a "
+                "foreign one\n", lab_service_name(l->self));
+        unsorted = 1;
+    }
+    uint64_t n = unsorted + l->status_pins.foreign_writers + l->stats_pins.foreign_writers;
     for (int t = 0; t < IVES_NTOPICS; t++) {
         if (l->in[t].reader <= 0)
             continue;

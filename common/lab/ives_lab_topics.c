@@ -72,7 +72,8 @@ static int plant_to_mem(const void *idl, void *mem, struct ives_err *err)
         return -1;
     o->st.act = (struct ives_actuation){.applied = m->commands_applied, .clamped = m->commands_clamped,
                                         .outages = m->outages, .outage_start_ns = m->outage_start_ns,
-                                        .outage_end_ns = m->outage_end_ns, .passive_ns = m->passive_ns};
+                                        .outage_end_ns = m->outage_end_ns, .passive_ns = m->passive_ns,
+                                        .stale = m->commands_stale};
     if (plant_check_actuation(&o->st.act, err) < 0)
         return -1;
     o->n_rec = (int)m->records._length;
@@ -111,6 +112,7 @@ static void plant_to_idl(const void *mem, void *idl, void *scratch)
     m->outage_start_ns = o->st.act.outage_start_ns;
     m->outage_end_ns = o->st.act.outage_end_ns;
     m->passive_ns = o->st.act.passive_ns;
+    m->commands_stale = o->st.act.stale;
     for (int i = 0; i < o->n_rec; i++) {
         const struct ives_plant_record *r = &o->rec[i];
         buf[i] = (ives_PlantRecord){

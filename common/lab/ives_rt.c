@@ -10,7 +10,12 @@
  *    with which every run starts as in lockstep, are not delayed.
  *  - Reading. A service takes the newest sample when its period comes, and
  *    never waits for one; the age of what it gets, against the staleness
- *    bound of its link, is counted.
+ *    bound of its link, is counted. A command's age runs from the state it
+ *    was computed from. On a physics link (the couplings inside the car:
+ *    road -> tire, plant -> srm and tire, srm and tire -> plant), an input
+ *    stale for more than realtime.max_stale_periods consecutive periods of
+ *    its producer is a physics outage: its windows go into the statistics,
+ *    and the recorder does not trust the run.
  *  - The start of a run: every service announces ARMED once its samples
  *    stamped 0 are out; the plant then chooses the common start and
  *    announces it (START, with the instant).
@@ -54,6 +59,8 @@
 /* Samples held for their injected delay, per link, at most: beyond, the
  * oldest held sample is dropped and counted as lost. */
 #define RT_PENDING_MAX 4096
+/* Physics outages logged per input and run; later ones are counted only. */
+#define RT_OUTAGES_LOGGED 10
 /* Status, liveliness and receive errors are looked at this often while running. */
 #define RT_CHECK_NS DDS_MSECS(20)
 
@@ -79,6 +86,9 @@ struct rt_input {
     struct ives_link_latency lat;    /* injected on this link */
     double extra_ms;                 /* the run's tau, on the control link */
     int64_t period_bound_ns;         /* realtime.stale_periods of the producer's period */
+    bool physics;                    /* a coupling inside the car: its staleness is a physics outage */
+    int64_t outage_bound_ns;         /* realtime.max_stale_periods of the producer's period: stale
+                                        for longer is a physics outage */
     struct ives_rng rng;
     /* the receive thread's own */
     struct rt_held *held;            /* sorted by release time */
@@ -91,6 +101,12 @@ struct rt_input {
     uint64_t received, lost, injected_lost, stale, reordered;
     struct ives_hist arrival, release;
     bool stale_episode;              /* in a stale episode: logged at its start */
+    /* physics outages of the run (the reading thread's, read at the run's end under the lock) */
+    bool in_outage;
+    int64_t outage_from_ns;          /* simulation time the current one began */
+    int64_t last_use_ns;             /* simulation time of the last use */
+    uint32_t outages;
+    int64_t outage_start_ns, outage_ns, outage_total_ns; /* the longest: its start and length; all */
     /* the service's copy */
     void *copy;
     uint64_t copy_seq;
@@ -333,6 +349,8 @@ int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, struct 
         in->seq.from_first = true;
         int64_t period = ives_service_period_steps(s, ives_topic_publisher((enum ives_topic)t)) * h_ns;
         in->period_bound_ns = (int64_t)llround(s->realtime.stale_periods * (double)period);
+        in->physics = in->active && ives_link_is_physics((enum ives_topic)t, l->self);
+        in->outage_bound_ns = (int64_t)s->realtime.max_stale_periods * period;
         if (l->in[t].reader > 0 && l->self == IVES_S_RECORDER) {
             rt->mem[t] = malloc(ives_topic_table[t].mem_size);
             if (!rt->mem[t])
@@ -413,6 +431,10 @@ int ives_lab_rt_run_begin(struct ives_lab *l, uint32_t run, double extra_control
         ives_hist_reset(&in->arrival);
         ives_hist_reset(&in->release);
         in->stale_episode = false;
+        in->in_outage = false;
+        in->outages = 0;
+        in->outage_start_ns = -1;
+        in->outage_ns = in->outage_total_ns = in->last_use_ns = 0;
         in->copy_valid = false;
         in->extra_ms = t == IVES_T_CONTROL ? extra_control_ms : 0.0;
         ives_rng_seed(&in->rng, ives_latency_seed(rt->s, t, (int)l->self, run));
@@ -504,6 +526,107 @@ int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const
     }
 }
 
+/* What a reader would be handed for run at simulation time t_now_ns:
+ * the newest sample, or its own copy (the last of its run) once the next
+ * run's samples have come; how old it is, and its staleness bound. A
+ * command's age runs from the state it was computed from (its ref_t_ns),
+ * any other sample's from its own stamp; the bound is the producer's
+ * realtime.stale_periods beyond the delay injected on this very sample, so
+ * that a jitter draw or a step in the delay is not staleness. Under the
+ * lock; false when none of run has come. */
+struct rt_view {
+    const struct rt_held *newest;    /* NULL: the reader's copy */
+    struct ives_lab_meta meta;
+    int64_t t_ns, inject_ns, age_ns, bound_ns;
+};
+static bool rt_view(const struct rt_input *in, uint32_t run, int64_t t_now_ns, struct rt_view *v)
+{
+    /* a reader late in its run (the plant catching up at a run's end) may
+     * already see the next run's first samples: it keeps the last sample of
+     * its own run, held as any other */
+    bool next_run = in->have && in->newest.run_index > run && in->copy_valid;
+    if (!next_run && (!in->have || in->newest.run_index != run))
+        return false;
+    bool copy = next_run || (in->copy_valid && in->copy_seq == in->newest.seq);
+    v->newest = copy ? NULL : &in->newest;
+    v->meta = copy ? in->copy_meta : in->newest.meta;
+    v->t_ns = copy ? in->copy_t_ns : in->newest.t_ns;
+    v->inject_ns = copy ? in->copy_inject_ns : in->newest.inject_ns;
+    v->age_ns = t_now_ns - (v->meta.ref_t_ns >= 0 ? v->meta.ref_t_ns : v->t_ns);
+    v->bound_ns = in->period_bound_ns + v->inject_ns;
+    return true;
+}
+
+int ives_lab_rt_peek(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
+                     struct ives_lab_meta *meta, int64_t *stamp_ns, bool *stale, struct ives_err *err)
+{
+    struct lab_rt *rt = l->rt;
+    struct rt_input *in = &rt->in[t];
+    if (!in->active)
+        return ives_err_set(err, "the %s does not read %s", lab_service_name(l->self), ives_topic_table[t].name);
+    struct rt_view v;
+    pthread_mutex_lock(&rt->lock);
+    bool got = rt_view(in, run, t_now_ns, &v);
+    pthread_mutex_unlock(&rt->lock);
+    if (!got)
+        return IVES_LAB_NONE;
+    if (meta)
+        *meta = v.meta;
+    if (stamp_ns)
+        *stamp_ns = v.t_ns;
+    if (stale)
+        *stale = v.age_ns > v.bound_ns;
+    return 0;
+}
+
+/* The end of the current physics outage at t_end_ns: the longest of the
+ * run is kept (a short one on a loaded machine must not hide a long one). */
+static void rt_physics_end(struct rt_input *in, int64_t t_end_ns)
+{
+    int64_t len = t_end_ns - in->outage_from_ns;
+    if (in->outage_start_ns < 0 || len > in->outage_ns) {
+        in->outage_start_ns = in->outage_from_ns;
+        in->outage_ns = len;
+    }
+    in->outage_total_ns += len;
+    in->in_outage = false;
+}
+
+/* A physics input's use at t_now_ns with the given age: begins or ends a
+ * physics outage. The input is stale past its staleness bound (the
+ * producer's realtime.stale_periods beyond the injected delay); an outage
+ * is a stale stretch longer than realtime.max_stale_periods consecutive
+ * periods of its producer, and it is dated from the instant the input went
+ * stale. Under the lock; returns 1 when one began, -1 when one ended, 0
+ * otherwise. */
+static int rt_physics_use(struct rt_input *in, int64_t t_now_ns, int64_t stamp_ns, int64_t age_ns, int64_t inject_ns)
+{
+    int64_t stale_at = stamp_ns + in->period_bound_ns + inject_ns;
+    bool out = age_ns > in->period_bound_ns + in->outage_bound_ns + inject_ns;
+    int change = 0;
+    if (out && !in->in_outage) {
+        in->in_outage = true;
+        in->outage_from_ns = stale_at;
+        if (in->outage_from_ns > t_now_ns)
+            in->outage_from_ns = t_now_ns;
+        in->outages++;
+        change = 1;
+    } else if (!out && in->in_outage) {
+        rt_physics_end(in, t_now_ns);
+        change = -1;
+    }
+    in->last_use_ns = t_now_ns;
+    return change;
+}
+
+/* The end of a run for the physics outages: one still going lasts to the
+ * last use. Under the lock. */
+static void rt_physics_close(struct rt_input *in)
+{
+    if (in->in_outage)
+        rt_physics_end(in, in->last_use_ns);
+}
+
 int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
                        const void **sample, struct ives_lab_meta *meta, bool *stale, struct ives_err *err)
 {
@@ -513,33 +636,48 @@ int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int6
     if (!in->active)
         return ives_err_set(err, "the %s does not read %s", lab_service_name(l->self), ti->name);
     bool begins = false, old = false;
-    int64_t age = 0;
+    int outage = 0;
+    struct rt_view v;
     pthread_mutex_lock(&rt->lock);
-    /* a reader late in its run (the plant catching up at a run's end) may
-     * already see the next run's first samples: it keeps the last sample of
-     * its own run, held as any other */
-    bool next_run = in->have && in->newest.run_index > run && in->copy_valid;
-    if (!next_run && (!in->have || in->newest.run_index != run)) {
+    if (!rt_view(in, run, t_now_ns, &v)) {
         pthread_mutex_unlock(&rt->lock);
         return IVES_LAB_NONE;
     }
-    if (!next_run && (!in->copy_valid || in->copy_seq != in->newest.seq))
+    if (v.newest)
         rt_copy_newest(in, ti);
-    age = t_now_ns - in->copy_t_ns;
-    /* the bound is the producer's periods beyond the delay injected on this
-     * very sample: a jitter draw or a step in the delay is not staleness */
-    int64_t bound = in->period_bound_ns + in->copy_inject_ns;
-    old = age > bound;
+    old = v.age_ns > v.bound_ns;
     if (old) {
         in->stale++;
         begins = !in->stale_episode;
     }
     in->stale_episode = old;
+    if (in->physics)
+        outage = rt_physics_use(in, t_now_ns, v.meta.ref_t_ns >= 0 ? v.meta.ref_t_ns : v.t_ns, v.age_ns,
+                                v.inject_ns);
+    int64_t outage_from = in->outage_from_ns;
+    uint32_t outages = in->outages;
     pthread_mutex_unlock(&rt->lock);
+    if (outages > RT_OUTAGES_LOGGED)
+        outage = 0;
+    const char *from = v.meta.ref_t_ns >= 0 ? "computed from the state stamped" : "stamped";
+    int64_t stamp = v.meta.ref_t_ns >= 0 ? v.meta.ref_t_ns : v.t_ns;
+    if (outage > 0)
+        fprintf(stderr, "ives-%s: PHYSICS OUTAGE on %s (%s -> %s), stale from t = %.6f s: at t = %.6f s the "
+                "newest, %s %.6f s, is %.3f ms old, stale for more than realtime.max_stale_periods = %lld periods "
+                "of the %s (%.3f ms)%s\n",
+                lab_service_name(l->self), ti->name, lab_service_name(ti->publisher), lab_service_name(l->self),
+                outage_from * 1e-9, t_now_ns * 1e-9, from, stamp * 1e-9, v.age_ns * 1e-6,
+                (long long)rt->s->realtime.max_stale_periods, lab_service_name(ti->publisher),
+                in->outage_bound_ns * 1e-6,
+                outages == RT_OUTAGES_LOGGED ? "; later ones are counted, not logged" : "");
+    else if (outage < 0)
+        fprintf(stderr, "ives-%s: physics outage on %s ends at t = %.6f s, after %.3f s\n", lab_service_name(l->self),
+                ti->name, t_now_ns * 1e-9, (t_now_ns - outage_from) * 1e-9);
     if (begins)
-        fprintf(stderr, "ives-%s: stale %s at t = %.6f s: the newest, stamped %.6f s, is %.3f ms old "
-                "(bound %.3f ms); holding it\n", lab_service_name(l->self), ti->name, t_now_ns * 1e-9,
-                in->copy_t_ns * 1e-9, age * 1e-6, bound * 1e-6);
+        fprintf(stderr, "ives-%s: stale %s at t = %.6f s: the newest, %s %.6f s, is %.3f ms old "
+                "(bound %.3f ms)%s\n", lab_service_name(l->self), ti->name, t_now_ns * 1e-9, from,
+                stamp * 1e-9, v.age_ns * 1e-6, v.bound_ns * 1e-6,
+                t == IVES_T_CONTROL ? "; not applied" : "; holding it");
     *sample = in->copy;
     if (meta)
         *meta = in->copy_meta;
@@ -606,17 +744,6 @@ static int rt_watch_writers(struct ives_lab *l, bool survivable_only, struct ive
 bool ives_lab_rt_lost(const struct ives_lab *l, enum ives_service s)
 {
     return l->rt && s < IVES_NSERVICES && l->rt->lost[s];
-}
-
-int64_t ives_lab_rt_handed_ns(struct ives_lab *l, enum ives_topic t, uint32_t run)
-{
-    struct lab_rt *rt = l->rt;
-    struct rt_input *in = &rt->in[t];
-    pthread_mutex_lock(&rt->lock);
-    /* one of a later run is as much a proof of life as one of this run */
-    int64_t ns = in->have && in->newest.run_index >= run ? in->newest.meta.release_ns : -1;
-    pthread_mutex_unlock(&rt->lock);
-    return ns;
 }
 
 int ives_lab_rt_check(struct ives_lab *l, struct ives_err *err)
@@ -776,14 +903,17 @@ int ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace
     uint32_t n_in = 0;
     pthread_mutex_lock(&rt->lock);
     for (int t = 0; t < IVES_NTOPICS; t++) {
-        const struct rt_input *in = &rt->in[t];
+        struct rt_input *in = &rt->in[t];
         if (!in->active)
             continue;
+        rt_physics_close(in);
         snap[2 * n_in] = in->arrival;
         snap[2 * n_in + 1] = in->release;
         inputs[n_in] = (ives_InputStats){.topic = (uint32_t)t, .received = in->received, .lost = in->lost,
                                          .injected_lost = in->injected_lost, .stale = in->stale,
-                                         .reordered = in->reordered};
+                                         .reordered = in->reordered, .outages = in->outages,
+                                         .outage_start_ns = in->outage_start_ns, .outage_ns = in->outage_ns,
+                                         .outage_total_ns = in->outage_total_ns};
         n_in++;
     }
     pthread_mutex_unlock(&rt->lock);
@@ -846,6 +976,17 @@ static int rt_decode_stats(struct lab_rt *rt, const ives_RunStats *st, struct iv
         d->injected_lost = s->injected_lost;
         d->stale = s->stale;
         d->reordered = s->reordered;
+        /* an account of outages the sender can have kept */
+        if (s->outages == 0 ? s->outage_start_ns != -1 || s->outage_ns != 0 || s->outage_total_ns != 0
+                            : s->outage_start_ns < 0 || s->outage_ns < 0 || s->outage_total_ns < s->outage_ns)
+            return ives_err_set(err, "%s: input %u: outages %u, outage_start_ns %lld, outage_ns %lld, "
+                                "outage_total_ns %lld: not an account of outages", what, (unsigned)s->topic,
+                                (unsigned)s->outages, (long long)s->outage_start_ns, (long long)s->outage_ns,
+                                (long long)s->outage_total_ns);
+        d->outages = s->outages;
+        d->outage_start_ns = s->outage_start_ns;
+        d->outage_ns = s->outage_ns;
+        d->outage_total_ns = s->outage_total_ns;
         d->arrival = &rt->stats_hist[3 + 2 * s->topic];
         d->release = &rt->stats_hist[4 + 2 * s->topic];
         if (rt_hist_from_idl(&s->arrival, d->arrival, what, err) < 0 ||

@@ -11,6 +11,7 @@
 #include "ives_args.h"
 #include "ives_clock.h"
 #include "ives_pace.h"
+#include "ives_prepare.h"
 
 int64_t ives_topic_period_ns(const struct ives_scenario *s, enum ives_topic t)
 {
@@ -215,8 +216,9 @@ int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         return 1;
     }
-    c->n_runs = ives_scenario_runs(&c->s, c->specs, IVES_MAX_RUNS, &err);
-    if (c->n_runs < 0 || ives_scenario_hash(&c->s, &hash, &err) < 0) {
+    /* the checks ives-sim --print-scenario makes for deploy/ives-lab */
+    c->n_runs = ives_scenario_prepare(&c->s, c->specs, &hash, NULL, &err);
+    if (c->n_runs < 0) {
         fprintf(stderr, "%s: %s\n", prog, err.msg);
         goto out_free_scenario;
     }

@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ives_num.h"
+
 int ives_latency_parse_jitter(const char *text, int *kind, double *ms, struct ives_err *err)
 {
     static const struct {
@@ -22,11 +24,11 @@ int ives_latency_parse_jitter(const char *text, int *kind, double *ms, struct iv
     for (size_t i = 0; colon && i < sizeof kinds / sizeof kinds[0]; i++) {
         if (strlen(kinds[i].name) != (size_t)(colon - text) || strncmp(text, kinds[i].name, strlen(kinds[i].name)) != 0)
             continue;
-        char *end = NULL;
-        double v = strtod(colon + 1, &end);
-        if (end == colon + 1 || *end != '\0' || !isfinite(v) || !(v > 0.0) || v > 1000.0)
-            return ives_err_set(err, "'%s': the %s jitter needs a number of ms in (0, 1000] after the colon",
-                                text, kinds[i].name);
+        double v = 0.0;
+        const char *why = NULL;
+        if (ives_num_parse(colon + 1, &v, &why) < 0 || !(v > 0.0) || v > 1000.0)
+            return ives_err_set(err, "'%s': the %s jitter needs a number of ms in (0, 1000] after the colon%s%s",
+                                text, kinds[i].name, why ? "; it " : "", why ? why : "");
         *kind = kinds[i].kind;
         *ms = v;
         return 0;

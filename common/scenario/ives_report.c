@@ -85,8 +85,41 @@ static bool report_passive(const struct ives_run_result *r)
     return r->rt && r->rt->outages > 0;
 }
 
-void ives_report_outages(FILE *out, const struct ives_run_result *runs, int n_runs)
+void ives_report_outages(FILE *out, const struct ives_scenario *s, const struct ives_run_result *runs, int n_runs)
 {
+    /* what makes a real-time run untrusted comes first of all */
+    bool untrusted = false;
+    for (int i = 0; i < n_runs; i++) {
+        const struct ives_run_result *r = &runs[i];
+        if (!r->rt)
+            continue;
+        /* the longest first, then the others in the table's order */
+        const int longest = ives_rt_longest_outage(r->rt);
+        for (int j = -1; longest >= 0 && j < r->rt->n_uses; j++) {
+            int k = j < 0 ? longest : j;
+            const struct ives_rt_use *u = &r->rt->use[k];
+            if ((j >= 0 && k == longest) || !u->physics || !u->outages)
+                continue;
+            fprintf(out, "PHYSICS OUTAGE, run %d (case %d, %s, tau %g ms): %s (%s -> %s) stale from t = %.3f s "
+                    "for %.3f s (the longest); %u outage%s, %.3f s in all\n", i + 1, r->spec.case_no, r->controller,
+                    r->spec.tau_ms, u->topic, u->publisher, u->consumer, u->outage_start_s, u->outage_s,
+                    (unsigned)u->outages, u->outages == 1 ? "" : "s", u->outage_total_s);
+            untrusted = true;
+        }
+        for (int k = 0; k < r->rt->n_services; k++) {
+            const struct ives_rt_service *v = &r->rt->service[k];
+            double pct = ives_rt_miss_pct(v);
+            if (pct <= s->realtime.max_miss_pct)
+                continue;
+            fprintf(out, "REAL TIME NOT KEPT, run %d (case %d, %s, tau %g ms): the %s missed %.2f %% of its periods "
+                    "(%llu of %llu; realtime.max_miss_pct = %g)\n", i + 1, r->spec.case_no, r->controller,
+                    r->spec.tau_ms, v->name, pct, (unsigned long long)(v->misses + v->skipped),
+                    (unsigned long long)(v->slots + v->skipped), s->realtime.max_miss_pct);
+            untrusted = true;
+        }
+    }
+    if (untrusted)
+        fprintf(out, "(these runs' physics did not run as one car in real time: their results are not trusted)\n\n");
     bool any = false;
     for (int i = 0; i < n_runs; i++) {
         const struct ives_run_result *r = &runs[i];
@@ -243,6 +276,19 @@ static void report_json_ms(cJSON *parent, const char *key, const struct ives_his
     cJSON_AddNumberToObject(o, "count", (double)h->count);
 }
 
+/* A new object in array, naming a link's use: topic, publisher, consumer. */
+static cJSON *report_json_use(cJSON *array, const struct ives_rt_use *u)
+{
+    cJSON *x = cJSON_CreateObject();
+    if (!x)
+        return NULL;
+    cJSON_AddItemToArray(array, x);
+    cJSON_AddStringToObject(x, "topic", u->topic);
+    cJSON_AddStringToObject(x, "publisher", u->publisher);
+    cJSON_AddStringToObject(x, "consumer", u->consumer);
+    return x;
+}
+
 /* The "realtime" object of a run: tau_ms, and per topic and service. */
 static void report_json_realtime(cJSON *run, const struct ives_rt_result *rt)
 {
@@ -290,6 +336,28 @@ static void report_json_realtime(cJSON *run, const struct ives_rt_result *rt)
                 cJSON_AddNumberToObject(w, "end_s", rt->window[i].end_s);
         }
     }
+    cJSON_AddNumberToObject(o, "commands_stale", (double)rt->commands_stale);
+    /* a run written as results had none (it would not be trusted): the
+     * array says that they were looked for */
+    cJSON *po = cJSON_AddArrayToObject(o, "physics_outages");
+    cJSON *uses = cJSON_AddArrayToObject(o, "uses");
+    for (int i = 0; i < rt->n_uses && uses && po; i++) {
+        const struct ives_rt_use *u = &rt->use[i];
+        cJSON *x = report_json_use(uses, u);
+        if (!x)
+            break;
+        cJSON_AddBoolToObject(x, "physics", u->physics);
+        cJSON_AddNumberToObject(x, "stale", (double)u->stale);
+        if (!u->outages)
+            continue;
+        cJSON *w = report_json_use(po, u);
+        if (!w)
+            break;
+        cJSON_AddNumberToObject(w, "count", u->outages);
+        cJSON_AddNumberToObject(w, "longest_start_s", u->outage_start_s);
+        cJSON_AddNumberToObject(w, "longest_s", u->outage_s);
+        cJSON_AddNumberToObject(w, "total_s", u->outage_total_s);
+    }
     cJSON *svc = cJSON_AddObjectToObject(o, "services");
     for (int i = 0; i < rt->n_services && svc; i++) {
         const struct ives_rt_service *v = &rt->service[i];
@@ -299,28 +367,48 @@ static void report_json_realtime(cJSON *run, const struct ives_rt_result *rt)
         cJSON_AddNumberToObject(x, "periods", (double)v->slots);
         cJSON_AddNumberToObject(x, "deadline_misses", (double)v->misses);
         cJSON_AddNumberToObject(x, "skipped", (double)v->skipped);
+        cJSON_AddNumberToObject(x, "missed_pct", ives_rt_miss_pct(v));
         cJSON_AddNumberToObject(x, "overrun_max_ms", v->overrun_max_ns * 1e-6);
         report_json_ms(x, "wake_ms", &v->wake, false, false);
         cJSON_AddStringToObject(x, "scheduling", v->sched);
     }
 }
 
-/* The deadline misses of a run, and who missed them, in words. */
+/* The periods a run's services missed (overran or skipped), each as a
+ * share of its periods, in words; and in all. */
 static uint64_t report_rt_misses(const struct ives_rt_result *rt, char *who, size_t len)
 {
     uint64_t n = 0;
     size_t used = 0;
     who[0] = '\0';
     for (int i = 0; i < rt->n_services; i++) {
-        if (!rt->service[i].misses)
-            continue;
-        n += rt->service[i].misses;
-        int w = snprintf(who + used, len - used, "%s%s %llu", used ? ", " : "", rt->service[i].name,
-                         (unsigned long long)rt->service[i].misses);
+        const struct ives_rt_service *v = &rt->service[i];
+        n += v->misses + v->skipped;
+        int w = snprintf(who + used, len - used, "%s%s %llu of %llu (%.2f %%)", used ? ", " : "", v->name,
+                         (unsigned long long)(v->misses + v->skipped), (unsigned long long)(v->slots + v->skipped),
+                         ives_rt_miss_pct(v));
         if (w > 0 && (size_t)w < len - used)
             used += (size_t)w;
     }
     return n;
+}
+
+/* A run's stale uses per link (consumer by consumer), and the commands
+ * the plant refused, in words. */
+static void report_rt_stale(const struct ives_rt_result *rt, char *buf, size_t len)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < rt->n_uses; i++) {
+        const struct ives_rt_use *u = &rt->use[i];
+        int w = snprintf(buf + used, len - used, "%s%s -> %s %llu", used ? ", " : "", u->topic, u->consumer,
+                         (unsigned long long)u->stale);
+        if (w > 0 && (size_t)w < len - used)
+            used += (size_t)w;
+    }
+    if (used < len)
+        snprintf(buf + used, len - used, "%scommands refused as stale %llu", used ? "; " : "",
+                 (unsigned long long)rt->commands_stale);
 }
 
 void ives_report_realtime(FILE *out, const struct ives_run_result *runs, int n_runs)
@@ -330,14 +418,15 @@ void ives_report_realtime(FILE *out, const struct ives_run_result *runs, int n_r
         const struct ives_rt_result *rt = r->rt;
         if (!rt)
             continue;
-        char who[256];
+        char who[512], stale[768];
         uint64_t misses = report_rt_misses(rt, who, sizeof who);
+        report_rt_stale(rt, stale, sizeof stale);
         fprintf(out, "Real time, run %d: case %d, %s, tau %g ms (%g ms injected on the control link), %.2f s: ",
                 i + 1, r->spec.case_no, r->controller, r->spec.tau_ms, rt->injected_control_ms, rt->duration_s);
         if (misses)
-            fprintf(out, "%llu DEADLINE MISSES (%s)", (unsigned long long)misses, who);
+            fprintf(out, "%llu PERIODS MISSED (%s)", (unsigned long long)misses, who);
         else
-            fprintf(out, "no deadline miss");
+            fprintf(out, "no period missed");
         if (report_passive(r)) {
             char w[512];
             report_outage_windows(rt, w, sizeof w);
@@ -346,7 +435,7 @@ void ives_report_realtime(FILE *out, const struct ives_run_result *runs, int n_r
         } else if (rt->controller_lost) {
             fprintf(out, "; the controller was lost (no statistics from it)");
         }
-        fprintf(out, "\n");
+        fprintf(out, "\nstale uses: %s\n", stale);
         fprintf(out, "%-18s | %8s | %-35s | %7s | %6s | %8s | %6s | %6s\n", "topic", "rate Hz",
                 "latency ms:   p50    p90    p99     max", "DDS p50", "lost", "inj lost", "stale", "misses");
         for (int k = 0; k < IVES_NLINKS; k++) {
@@ -523,9 +612,7 @@ static int write_tau_csv(const char *dir, const struct ives_run_result *r, struc
             hi = lo;
         fprintf(fp, "%.6f,%.6f,%u\n", lo * 1e-6, hi * 1e-6, r->rt->tau.bin[b]);
     }
-    if (fclose(fp) != 0)
-        return ives_err_set(err, "%s: write failed", path);
-    return 0;
+    return ives_file_close_stream(fp, path, err);
 }
 
 static int write_plots(const char *dir, const struct ives_scenario *s,
@@ -589,31 +676,75 @@ static int write_plots(const char *dir, const struct ives_scenario *s,
                     "unset output\n", stem);
         figures++;
     }
-    if (fclose(gp) != 0)
-        return ives_err_set(err, "%s: write failed", path);
+    if (ives_file_close_stream(gp, path, err) < 0)
+        return -1;
     if (figures == 0)
         return 0;
     return ives_report_gnuplot(dir, "figures.gp", err);
 
 }
 
-int ives_report_make_dir(const char *dir, struct ives_err *err)
+/* mkdir of one folder of a path that may exist; the first one made goes
+ * into created (when not NULL and still ""). */
+static int report_mkdir(const char *buf, char *created, struct ives_err *err)
+{
+    if (mkdir(buf, 0777) == 0) {
+        if (created && !created[0])
+            memcpy(created, buf, strlen(buf) + 1);
+        return 0;
+    }
+    if (errno != EEXIST)
+        return ives_err_set(err, "%s: cannot create: %s", buf, strerror(errno));
+    return 0;
+}
+
+/* ives_report_make_dir, naming in created (CFG_PATH_MAX bytes, NULL: not
+ * asked) the outermost folder it made, "" when dir existed. */
+static int report_make_dir(const char *dir, char *created, struct ives_err *err)
 {
     char buf[CFG_PATH_MAX];
+    if (created)
+        created[0] = '\0';
     if (strlen(dir) >= sizeof buf)
         return ives_err_set(err, "%s: path is too long", dir);
     memcpy(buf, dir, strlen(dir) + 1);
     for (char *p = buf + 1; *p; p++) {
         if (*p == '/') {
             *p = '\0';
-            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-                return ives_err_set(err, "%s: cannot create: %s", buf, strerror(errno));
+            if (report_mkdir(buf, created, err) < 0)
+                return -1;
             *p = '/';
         }
     }
-    if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-        return ives_err_set(err, "%s: cannot create: %s", buf, strerror(errno));
-    return 0;
+    return report_mkdir(buf, created, err);
+}
+
+int ives_report_make_dir(const char *dir, struct ives_err *err)
+{
+    return report_make_dir(dir, NULL, err);
+}
+
+/* Removes the --out folder and the parents that begin created for it, from
+ * the innermost out, each only if empty: a folder that existed before, or
+ * that holds what others put there (a recorder's topics.incomplete/), stays. */
+static void report_remove_created(struct ives_report_out *o)
+{
+    size_t top = strlen(o->created);
+    char d[CFG_PATH_MAX];
+    memcpy(d, o->dir, sizeof d);
+    o->created[0] = '\0';
+    size_t n = strlen(d);
+    while (top > 0 && n >= top) {
+        if (rmdir(d) != 0 && errno != ENOENT)
+            return;
+        /* up one folder: past the trailing slashes, then the last name */
+        while (n > 1 && d[n - 1] == '/')
+            d[--n] = '\0';
+        while (n > 0 && d[n - 1] != '/')
+            d[--n] = '\0';
+        while (n > 1 && d[n - 1] == '/')
+            d[--n] = '\0';
+    }
 }
 
 /* Moves every file of src into dst, then removes src; with move false,
@@ -675,16 +806,21 @@ int ives_report_out_begin(struct ives_report_out *o, const char *dir, struct ive
         return 0;
     if (strlen(dir) >= sizeof o->dir)
         return ives_err_set(err, "%s: path is too long", dir);
-    if (ives_report_make_dir(dir, err) < 0)
-        return -1;
     memcpy(o->dir, dir, strlen(dir) + 1);
     char stem[32];
     snprintf(stem, sizeof stem, ".partial%ld", (long)getpid());
-    if (join_path(o->staging, sizeof o->staging, dir, stem, "", err) < 0)
-        return -1;
-    if (mkdir(o->staging, 0777) != 0)
-        return ives_err_set(err, "%s: cannot create: %s", o->staging, strerror(errno));
+    if (report_make_dir(dir, o->created, err) < 0 ||
+        join_path(o->staging, sizeof o->staging, dir, stem, "", err) < 0)
+        goto out_remove;
+    if (mkdir(o->staging, 0777) != 0) {
+        ives_err_set(err, "%s: cannot create: %s", o->staging, strerror(errno));
+        goto out_remove;
+    }
     return 0;
+out_remove:
+    o->staging[0] = '\0';
+    report_remove_created(o);
+    return -1;
 }
 
 const char *ives_report_out_staging(const struct ives_report_out *o)
@@ -719,6 +855,7 @@ int ives_report_commit(struct ives_report_out *o, struct ives_file_staged *json,
         goto out_abort;
     }
     o->staging[0] = '\0';
+    o->created[0] = '\0'; /* it holds the results now */
     return 0;
 out_abort:
     ives_file_discard(json);
@@ -731,15 +868,65 @@ void ives_report_out_abort(struct ives_report_out *o)
     if (o->staging[0])
         remove_tree_files(o->staging);
     o->staging[0] = '\0';
+    /* a failed run leaves no --out folder of its own making */
+    report_remove_created(o);
 }
 
-int ives_report_check_paths(const char *json, const char *outdir, struct ives_err *err)
+/* The fixed names of the figures write_plots draws into --out, and the
+ * suffixes of each run's own files there (ives_run_result and write_plots). */
+static const char *const report_figures[] = {"figures.gp", "fig9.png", "fig11.png"};
+static const char *const report_run_files[] = {".csv", "_spectrum.csv", "_tau.csv", "_tau.png"};
+
+/* outdir/stem suffix against the inputs: a file --out would replace. */
+static int report_check_out_file(const char *outdir, const char *stem, const char *suffix,
+                                 const struct ives_file_input *in, int n, struct ives_err *err)
 {
-    if (json && ives_file_check_output(json, "--json", err) < 0)
+    char path[CFG_PATH_MAX + 300];
+    if (join_path(path, sizeof path, outdir, stem, suffix, err) < 0)
+        return -1;
+    return ives_file_check_not_input(path, "--out", in, n, err);
+}
+
+/* Every file that would be written into outdir for the runs of s (none
+ * when s is NULL) and the caller's names, against the inputs. */
+static int report_check_out_files(const char *outdir, const struct ives_report_inputs *ri,
+                                  const struct ives_file_input *in, int n, struct ives_err *err)
+{
+    for (int i = 0; i < ri->n_names; i++)
+        if (report_check_out_file(outdir, ri->names[i], "", in, n, err) < 0)
+            return -1;
+    if (!ri->s)
+        return 0;
+    for (size_t i = 0; i < sizeof report_figures / sizeof report_figures[0]; i++)
+        if (report_check_out_file(outdir, report_figures[i], "", in, n, err) < 0)
+            return -1;
+    struct ives_run_spec *specs = malloc(sizeof *specs * IVES_MAX_RUNS);
+    if (!specs)
+        return ives_err_set(err, "--out %s: out of memory", outdir);
+    /* runs the scenario cannot make are refused here as the run would refuse them */
+    int rc = 0, n_runs = ives_scenario_runs(ri->s, specs, IVES_MAX_RUNS, err);
+    for (int r = 0; r < n_runs && rc == 0; r++) {
+        struct ives_run_result res = {.spec = specs[r]};
+        char stem[128];
+        ives_run_result_stem(&res, stem, sizeof stem);
+        for (size_t k = 0; k < sizeof report_run_files / sizeof report_run_files[0] && rc == 0; k++)
+            rc = report_check_out_file(outdir, stem, report_run_files[k], in, n, err);
+    }
+    free(specs);
+    return n_runs < 0 ? -1 : rc;
+}
+
+/* ives_report_check_paths against the inputs in[0..n). */
+static int report_check_outputs(const char *json, const char *outdir, const struct ives_report_inputs *ri,
+                                const struct ives_file_input *in, int n, struct ives_err *err)
+{
+    if (json && (ives_file_check_not_input(json, "--json", in, n, err) < 0 ||
+                 ives_file_check_output(json, "--json", err) < 0))
         return -1;
     if (outdir) {
         struct stat st;
-        if (ives_file_check_out_dir(outdir, "--out", err) < 0)
+        if (ives_file_check_not_input(outdir, "--out", in, n, err) < 0 ||
+            ives_file_check_out_dir(outdir, "--out", err) < 0 || report_check_out_files(outdir, ri, in, n, err) < 0)
             return -1;
         /* ives_file_check_out_dir refused anything but a folder */
         if (stat(outdir, &st) == 0) {
@@ -765,4 +952,23 @@ int ives_report_check_paths(const char *json, const char *outdir, struct ives_er
         }
     }
     return 0;
+}
+
+int ives_report_check_paths(const char *json, const char *outdir, const struct ives_report_inputs *ri,
+                            struct ives_err *err)
+{
+    static const struct ives_report_inputs none = {0};
+    if (!ri)
+        ri = &none;
+    int max = (ri->s ? IVES_SCENARIO_INPUTS_MAX : 0) + ri->n_more, n = 0;
+    struct ives_file_input *in = malloc(sizeof *in * (size_t)(max > 0 ? max : 1));
+    if (!in)
+        return ives_err_set(err, "out of memory");
+    if (ri->s)
+        n = ives_scenario_inputs(ri->s, in, IVES_SCENARIO_INPUTS_MAX);
+    for (int i = 0; i < ri->n_more; i++)
+        in[n++] = ri->more[i];
+    int rc = report_check_outputs(json, outdir, ri, in, n, err);
+    free(in);
+    return rc;
 }

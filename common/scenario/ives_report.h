@@ -19,21 +19,37 @@
 void ives_report_tables(FILE *out, const struct ives_scenario *s,
                         const struct ives_run_result *runs, int n_runs);
 
-/* Prints, first, one line for every real-time run that ran passive for part
- * of it (its controller silent, or lost), with its outage windows; nothing
- * when none did. */
-void ives_report_outages(FILE *out, const struct ives_run_result *runs, int n_runs);
+/* Prints, first, one line for every physics outage of a real-time run
+ * (link, start, length) and for every process that missed more than
+ * realtime.max_miss_pct of its periods, which make it untrusted; then one
+ * for every run that ran passive for part of it (its controller silent, or
+ * lost), with its outage windows; nothing when none did. */
+void ives_report_outages(FILE *out, const struct ives_scenario *s, const struct ives_run_result *runs, int n_runs);
 
 /* Prints, for every real-time run, its account: per topic the rate, the
  * latency from the wall stamps, the counts; per service its pacing; and the
  * distribution of tau_real. Nothing for lockstep runs. */
 void ives_report_realtime(FILE *out, const struct ives_run_result *runs, int n_runs);
 
+/* What a run's outputs must not replace (ives_file_check_not_input). */
+struct ives_report_inputs {
+    const struct ives_scenario *s;      /* the scenario reported: its file, the files it names, and the
+                                           report's own files in --out for its runs; NULL: none */
+    const struct ives_file_input *more; /* the run's other inputs (ives-sweep-report's results files) */
+    int n_more;
+    const char *const *names;           /* the caller's own files in --out, relative to it */
+    int n_names;
+};
+
 /* Checks, before any run, that --json and --out can be written: the JSON's
  * folder is writable and the file, if it exists, is a regular file (not a
  * symlink, a device or a FIFO: ives_file.h); --out is a writable folder, or
- * can be created, and is not a symlink. */
-int ives_report_check_paths(const char *json, const char *outdir, struct ives_err *err);
+ * can be created, and is not a symlink. And that no output replaces one of
+ * the inputs in (NULL: none): neither --json, nor --out, nor any file that
+ * would be written into --out (each run's time series, spectrum and tau_real
+ * histogram, the figures, and in->names). */
+int ives_report_check_paths(const char *json, const char *outdir, const struct ives_report_inputs *in,
+                            struct ives_err *err);
 
 /*
  * An --out folder being written. Every file goes to a staging folder inside
@@ -45,10 +61,13 @@ int ives_report_check_paths(const char *json, const char *outdir, struct ives_er
 struct ives_report_out {
     char dir[CFG_PATH_MAX];
     char staging[CFG_PATH_MAX + 32];   /* "" once finished, or when there is no --out */
+    char created[CFG_PATH_MAX];        /* the outermost folder begin created for dir ("" if dir existed),
+                                          removed again with dir by abort when they are empty */
 };
 
 /* Creates dir (and its missing parents) and the staging folder; dir NULL:
- * nothing is written, and the staging folder is NULL. */
+ * nothing is written, and the staging folder is NULL. A failure, here or in
+ * abort, removes the folders that were created (dir and its new parents). */
 int ives_report_out_begin(struct ives_report_out *o, const char *dir, struct ives_err *err);
 const char *ives_report_out_staging(const struct ives_report_out *o);
 /*

@@ -8,13 +8,16 @@
 #include <errno.h>
 #include <pthread.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdbool.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include <fftw3.h>
 
 #include "ives_array.h"
+#include "ives_file.h"
 
 void ives_run_result_stem(const struct ives_run_result *r, char *buf, size_t len)
 {
@@ -162,6 +165,8 @@ void ives_run_result_actuation(struct ives_run_result *res, const struct ives_ac
     if (a->clamped > res->commands_clamped)
         res->commands_clamped = a->clamped;
     struct ives_rt_result *rt = res->rt;
+    if (rt && a->stale > rt->commands_stale)
+        rt->commands_stale = a->stale;
     if (!rt || a->outages < rt->outages || a->outages == 0)
         return;
     if (a->outages > rt->outages) {
@@ -255,10 +260,8 @@ static int result_write_spectrum(struct ives_run_result *res, struct ives_err *e
     fprintf(fp, "f_hz,sma_amp_mps2,ecc_amp_m\n");
     for (int k = 0; k <= n / 2; k++)
         fprintf(fp, "%.6f,%.9g,%.9g\n", k / (n * res->substep_s), amp_sma[k], amp_ecc[k]);
-    if (fclose(fp) != 0) {
-        ives_err_set(err, "%s: write failed", path);
+    if (ives_file_close_stream(fp, path, err) < 0)
         goto out_free_amp;
-    }
     rc = 0;
 
 out_free_amp:
@@ -299,12 +302,10 @@ int ives_run_result_end(struct ives_run_result *res, struct ives_err *err)
     if (res->csv) {
         FILE *fp = res->csv;
         res->csv = NULL;
-        if (ferror(fp) | (fclose(fp) != 0)) {
-            char path[CFG_PATH_MAX + 160];
-            result_path(res, ".csv", path, sizeof path, NULL);
-            ives_err_set(err, "%s: write failed", path);
+        char path[CFG_PATH_MAX + 160];
+        result_path(res, ".csv", path, sizeof path, NULL);
+        if (ives_file_close_stream(fp, path, err) < 0)
             goto out_free;
-        }
     }
     rc = 0;
 
@@ -318,6 +319,73 @@ int ives_run_result_rt(struct ives_run_result *res)
     if (!res->rt)
         res->rt = calloc(1, sizeof *res->rt);
     return res->rt ? 0 : -1;
+}
+
+int ives_rt_longest_outage(const struct ives_rt_result *rt)
+{
+    int k = -1;
+    for (int i = 0; i < rt->n_uses; i++)
+        if (rt->use[i].physics && rt->use[i].outages && (k < 0 || rt->use[i].outage_s > rt->use[k].outage_s))
+            k = i;
+    return k;
+}
+
+double ives_rt_miss_pct(const struct ives_rt_service *v)
+{
+    uint64_t periods = v->slots + v->skipped;
+    /* a skipped period is one the service never ran: missed as well */
+    return periods ? 100.0 * (double)(v->misses + v->skipped) / (double)periods : 0.0;
+}
+
+/* Appends one reason to why, "; " between. */
+static void rt_why_add(char *why, size_t size, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static void rt_why_add(char *why, size_t size, const char *fmt, ...)
+{
+    size_t n = strlen(why);
+    if (n && n + 2 < size) {
+        memcpy(why + n, "; ", 3);
+        n += 2;
+    }
+    if (n + 1 >= size)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(why + n, size - n, fmt, ap);
+    va_end(ap);
+}
+
+void ives_rt_distrust(const struct ives_scenario *s, const struct ives_run_result *runs, int n_runs, char *why,
+                      size_t size)
+{
+    why[0] = '\0';
+    /* the first of each kind: the tables show the rest */
+    bool outage = false, slow = false;
+    for (int i = 0; i < n_runs; i++) {
+        const struct ives_rt_result *rt = runs[i].rt;
+        if (!rt)
+            continue;
+        /* the longest names it: a stopped producer, not a loaded machine's hiccup */
+        int k = outage ? -1 : ives_rt_longest_outage(rt);
+        if (k >= 0) {
+            const struct ives_rt_use *u = &rt->use[k];
+            outage = true;
+            rt_why_add(why, size, "a physics outage in run %d: %s (%s -> %s) was stale from t = %.3f s for %.3f s "
+                       "(the longest of %u outage%s, %.3f s in all; realtime.max_stale_periods = %d)", i + 1, u->topic,
+                       u->publisher, u->consumer, u->outage_start_s, u->outage_s, (unsigned)u->outages,
+                       u->outages == 1 ? "" : "s", u->outage_total_s, s->realtime.max_stale_periods);
+        }
+        for (int k = 0; k < rt->n_services && !slow; k++) {
+            const struct ives_rt_service *v = &rt->service[k];
+            double pct = ives_rt_miss_pct(v);
+            if (pct <= s->realtime.max_miss_pct)
+                continue;
+            slow = true;
+            rt_why_add(why, size, "the machine could not keep real time: the %s missed %.2f %% of its periods in "
+                       "run %d (%llu of %llu; realtime.max_miss_pct = %g)", v->name, pct, i + 1,
+                       (unsigned long long)(v->misses + v->skipped), (unsigned long long)(v->slots + v->skipped),
+                       s->realtime.max_miss_pct);
+        }
+    }
 }
 
 void ives_run_result_free(struct ives_run_result *res)

@@ -63,9 +63,24 @@ struct ives_rt_link {
     struct ives_hist recorder;     /* at the recorder: arrival minus the wall stamp */
 };
 
+/* One consumer's use of a link: its stale uses, and on a physics link (a
+ * coupling inside the car) its physics outages. */
+#define IVES_RT_MAX_USES 12
+
+struct ives_rt_use {
+    char topic[32];
+    char publisher[16], consumer[16];
+    bool physics;
+    uint64_t stale;                /* uses past the staleness bound */
+    uint32_t outages;              /* physics outages */
+    double outage_start_s;         /* the longest: its start, simulation time, s (-1: none) */
+    double outage_s;               /* its length, s */
+    double outage_total_s;         /* all of them, s */
+};
+
 struct ives_rt_service {
     char name[16];
-    uint64_t slots, misses, skipped;
+    uint64_t slots, misses, skipped; /* periods run, overrun, skipped: the run has slots + skipped */
     int64_t overrun_max_ns, overrun_total_ns;
     struct ives_hist wake;         /* wake-up time minus the period's start */
     char sched[96];
@@ -89,6 +104,9 @@ struct ives_rt_result {
     struct ives_rt_link link[IVES_NLINKS];
     int n_services;
     struct ives_rt_service service[IVES_RT_MAX_SERVICES];
+    int n_uses;
+    struct ives_rt_use use[IVES_RT_MAX_USES];
+    uint64_t commands_stale;       /* commands the plant refused as older than their bound */
     uint32_t outages;              /* passive outages the plant reported */
     double passive_s;              /* simulation time it ran passive in all, s */
     int n_windows;                 /* the outages kept, in order; the last is the latest */
@@ -157,6 +175,20 @@ int ives_run_result_end(struct ives_run_result *res, struct ives_err *err);
 
 /* A real-time account for the run, empty (res->rt; fails only when out of memory). */
 int ives_run_result_rt(struct ives_run_result *res);
+
+/* The index of the run's longest physics outage in rt->use, -1: none. */
+int ives_rt_longest_outage(const struct ives_rt_result *rt);
+
+/* The share of its periods a service missed: overran or skipped, %. */
+double ives_rt_miss_pct(const struct ives_rt_service *v);
+
+/* Why real-time runs cannot be trusted, in why ("" when they can, or in
+ * lockstep): a physics outage (a coupling inside the car went stale for
+ * more than realtime.max_stale_periods), or a process that missed more than
+ * realtime.max_miss_pct of its periods ("the machine could not keep real
+ * time"). Each names the run, the link or the process, and the figures. */
+void ives_rt_distrust(const struct ives_scenario *s, const struct ives_run_result *runs, int n_runs, char *why,
+                      size_t size);
 
 /* Frees everything a run holds, ended or not (an unfinished time series is
  * closed as it stands). */

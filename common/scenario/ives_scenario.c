@@ -190,6 +190,10 @@ static const struct cfg_key scenario_keys[] = {
        "an input older than this many producer periods, beyond its injected delay, is stale"),
     KI("realtime", "passive_after_periods", realtime.passive_after_periods, 3, 1, 1000000, "periods",
        "controller periods without a fresh command after which the plant applies u = 0"),
+    KI("realtime", "max_stale_periods", realtime.max_stale_periods, 5, 1, 1000000, "periods",
+       "a physics input stale for more consecutive periods of its producer than this is a physics outage: not trusted"),
+    KD("realtime", "max_miss_pct", realtime.max_miss_pct, 10.0, 0.0, 100.0, "%",
+       "a process that missed more of its periods than this did not keep real time: not trusted"),
     KI("realtime", "sched_fifo", realtime.sched_fifo, 0, 0, 99, "", "SCHED_FIFO priority to ask for (0: none)"),
     KB("realtime", "lock_memory", realtime.lock_memory, 0, "lock the process's memory (mlockall)"),
 
@@ -375,20 +379,22 @@ static int scenario_cross_check(struct ives_scenario *s, struct ives_err *err)
 }
 
 /* Calls fn on every file the scenario names (gains, a CSV road, the
- * schedule's designs), with its key; stops at the first that fails. */
+ * schedule's designs), with its key and, in a keyed list, the item's key
+ * (NULL for a plain path); stops at the first that fails. */
 static int scenario_each_file(const struct ives_scenario *s,
-                              int (*fn)(void *user, const struct cfg_key *k, const char *path), void *user)
+                              int (*fn)(void *user, const struct cfg_key *k, const double *item, const char *path),
+                              void *user)
 {
     for (size_t i = 0; i < scenario_table.count; i++) {
         const struct cfg_key *k = &scenario_table.keys[i];
         const char *field = (const char *)s + k->offset;
-        if (k->type == CFG_PATH && field[0] && fn(user, k, field) < 0)
+        if (k->type == CFG_PATH && field[0] && fn(user, k, NULL, field) < 0)
             return -1;
         if (k->type != CFG_KEYED_PATHS)
             continue;
         const struct cfg_keyed_paths *kp = (const struct cfg_keyed_paths *)(const void *)field;
         for (int j = 0; j < kp->count; j++)
-            if (fn(user, k, kp->path[j]) < 0)
+            if (fn(user, k, &kp->key[j], kp->path[j]) < 0)
                 return -1;
     }
     return 0;
@@ -404,12 +410,43 @@ struct scenario_file_ctx {
 /* A named file that exists must be a regular file: every process that loads
  * the scenario refuses /dev/zero or a FIFO at once, whether or not it reads
  * that file itself. A missing file is its loader's to report. */
-static int scenario_check_file(void *user, const struct cfg_key *k, const char *path)
+static int scenario_check_file(void *user, const struct cfg_key *k, const double *item, const char *path)
 {
     struct scenario_file_ctx *c = user;
+    (void)item;
     if (ives_file_check_input(path, NULL, c->err) < 0)
         return ives_err_prefix(c->err, "%s: ", cfg_where(&scenario_table, c->s->origins, k->section, k->name));
     return 0;
+}
+
+/* What scenario_list_input gathers into: the inputs so far. */
+struct scenario_inputs_ctx {
+    struct ives_file_input *in;
+    int n, max;
+};
+
+static int scenario_list_input(void *user, const struct cfg_key *k, const double *item, const char *path)
+{
+    struct scenario_inputs_ctx *c = user;
+    if (c->n >= c->max)
+        return -1;
+    struct ives_file_input *f = &c->in[c->n++];
+    f->path = path;
+    if (item)
+        snprintf(f->what, sizeof f->what, "%s.%s (%g %s)", k->section, k->name, *item, k->unit);
+    else
+        snprintf(f->what, sizeof f->what, "%s.%s", k->section, k->name);
+    return 0;
+}
+
+int ives_scenario_inputs(const struct ives_scenario *s, struct ives_file_input *in, int max)
+{
+    struct scenario_inputs_ctx c = {.in = in, .max = max};
+    if (s->path[0] && c.n < max)
+        in[c.n++] = (struct ives_file_input){.path = s->path, .what = "scenario file"};
+    /* a full list stops the walk: IVES_SCENARIO_INPUTS_MAX holds them all */
+    (void)scenario_each_file(s, scenario_list_input, &c);
+    return c.n;
 }
 
 /* Defaults, then the file's text (NULL: none), then the overrides. */
@@ -580,9 +617,10 @@ void ives_plant_hash(const struct ives_scenario *s, char out[IVES_PLANT_HASH_LEN
 /* h continued over the bytes of a named file. A missing file adds nothing
  * (its loader reports it); one that is not a regular file, or too large for
  * any loader, is refused here too, so that no process reads it forever. */
-static int scenario_hash_file(void *user, const struct cfg_key *k, const char *path)
+static int scenario_hash_file(void *user, const struct cfg_key *k, const double *item, const char *path)
 {
     struct scenario_file_ctx *c = user;
+    (void)item;
     const char *key = cfg_where(&scenario_table, c->s->origins, k->section, k->name);
     if (access(path, F_OK) != 0 && errno == ENOENT)
         return 0;

@@ -13,6 +13,7 @@
 
 #include "ives_config.h"
 #include "ives_err.h"
+#include "ives_file.h"
 #include "ives_params.h"
 
 #define IVES_NCASES 8
@@ -55,6 +56,11 @@ struct ives_realtime_params {
                                  injected delay) is stale */
     int passive_after_periods; /* controller periods without a fresh command before the plant
                                  goes passive (u = 0), periods */
+    int max_stale_periods;    /* a physics input (the couplings inside the car) stale for more
+                                 than this many consecutive periods of its producer is a physics
+                                 outage: the run is not trusted, periods */
+    double max_miss_pct;      /* a process that missed (overran or skipped) more than this share of
+                                 its periods did not keep real time: not trusted, % */
     int sched_fifo;           /* SCHED_FIFO priority asked for, 0: the normal scheduler */
     bool lock_memory;         /* mlockall(MCL_CURRENT | MCL_FUTURE) */
 };
@@ -156,6 +162,17 @@ int ives_scenario_load(struct ives_scenario *s, const char *path,
 int ives_scenario_load_text(struct ives_scenario *s, const char *name, const char *text, size_t len,
                             const char *const *overrides, int n_overrides, struct ives_err *err);
 void ives_scenario_free(struct ives_scenario *s);
+
+/* The most files a run of a scenario reads: the scenario file, each case's
+ * gains, the CSV road and the schedule's designs. */
+#define IVES_SCENARIO_INPUTS_MAX (2 + IVES_NCASES + CFG_KEYED_MAX)
+
+/* The files a run of s reads, for the check that no output replaces one
+ * (ives_file_check_not_input): the scenario file ("scenario file") and
+ * every file it names, each under the key that names it ("case4.gains",
+ * "controller.gains_schedule (15 ms)"), whether or not the run reads it.
+ * Paths point into s. Returns how many were put in in[0..max). */
+int ives_scenario_inputs(const struct ives_scenario *s, struct ives_file_input *in, int max);
 
 /* Every distinct run of Table 2, Table 3 and Fig. 9, in that order. */
 int ives_scenario_runs(const struct ives_scenario *s, struct ives_run_spec *runs, int max_runs,

@@ -10,10 +10,13 @@
  * tau_real = now - (the wall stamp of the state it was computed from).
  * After a deadline miss the steps whose slots went by are integrated in the
  * next slot, so that simulation time stays locked to the wall clock.
- * Every command is clamped to controller.u_max_n (plant_model.c), and in
- * real time a controller that falls silent for 3 of its periods
- * (realtime.passive_after_periods) leaves the
- * plant passive (u = 0) until fresh commands return: the run goes on.
+ * Every command is clamped to controller.u_max_n (plant_model.c). In real
+ * time a command older than its bound (realtime.stale_periods controller
+ * periods plus the delay injected on it, from the state it was computed
+ * from) is never applied, and is counted; a controller that gives no
+ * applicable command for 3 of its periods (realtime.passive_after_periods)
+ * leaves the plant passive (u = 0) until an applicable command comes: the
+ * run goes on.
  */
 #include <math.h>
 #include <stdio.h>
@@ -33,7 +36,8 @@ struct plant_service {
     int64_t act_ns;              /* of it, the command's application minus its wall stamp, -1: none */
     /* real time: the watch on the commands */
     int64_t outage_after_ns;     /* no fresh command for this long: passive (realtime.passive_after_periods) */
-    int64_t fresh_ns;            /* when the newest command was handed over (CLOCK_MONOTONIC), -1: not yet */
+    int64_t fresh_ns;            /* when the newest applicable command was handed over (CLOCK_MONOTONIC), -1: not yet */
+    int64_t refused_stamp;       /* the stamp of the last command counted as refused, INT64_MIN: none */
     bool stepped;                /* past the step in the delay injected on the control link */
     bool lost;                   /* the controller was lost before the run: passive from its start */
     bool passive;
@@ -64,6 +68,7 @@ static int plant_run_begin(struct ives_service_ctx *c, uint32_t run, struct ives
     v->outage_after_ns = (int64_t)c->s.realtime.passive_after_periods *
                          ives_service_period_steps(&c->s, IVES_S_CONTROLLER) * c->x.h_ns;
     v->fresh_ns = -1;
+    v->refused_stamp = INT64_MIN;
     v->stepped = v->lost = v->passive = false;
     if (plant_model_create(&v->m, spec->structure, &c->s.plant, &c->s.wheel, spec->uemf, c->s.srm.air_gap_m,
                            ives_static_load(&c->s, spec->structure), c->s.run.speed_mps, 0, err) < 0)
@@ -100,20 +105,28 @@ struct plant_inputs {
 };
 
 /*
- * Real time: a command is fresh when it was handed over within the last
- * realtime.passive_after_periods (default 3) controller periods. The first ones are awaited from the run's start, and
- * after a step in the delay injected on the control link from the step's
- * instant, each plus the delay injected then: a delay the scenario asks for
- * is not the controller's silence. Without one the plant applies u = 0,
- * the passive DVAS, until fresh commands return. The wall clock judges it,
- * not the step's simulation time, so that steps the plant integrates late
- * (after a miss of its own) do not count as the controller's silence, nor
- * does a silence the plant saw only because it was late itself; and
- * it is judged before the command is read, so that a command not applied
- * is not counted as a stale use either. Returns whether the step at t is
- * passive.
+ * Real time: whether the step at t applies the newest command (*apply).
+ * A command is applicable while it is no older than its bound: the
+ * staleness bound (realtime.stale_periods controller periods) plus the
+ * delay injected on it, measured from the state it was computed from
+ * (ives_lab_rt_peek). So a command that a controller computed, after a
+ * pause of its own, from the state it had before the pause is never
+ * applied; it is counted once as refused. A command is fresh when an
+ * applicable one was handed over within the last
+ * realtime.passive_after_periods (default 3) controller periods. The first
+ * ones are awaited from the run's start, and after a step in the delay
+ * injected on the control link from the step's instant, each plus the delay
+ * injected then: a delay the scenario asks for is not the controller's
+ * silence. Without one the plant applies u = 0, the passive DVAS, and
+ * control resumes only on an applicable command. The wall clock judges the
+ * silence, not the step's simulation time, so that steps the plant
+ * integrates late (after a miss of its own) do not count as the
+ * controller's silence, nor does a silence the plant saw only because it
+ * was late itself; and it is judged before the command is read, so that a
+ * command not applied is not counted as a stale use either.
  */
-static bool plant_watch_commands(struct ives_service_ctx *c, uint32_t run, int64_t t)
+static int plant_watch_commands(struct ives_service_ctx *c, uint32_t run, int64_t t, bool *apply,
+                                struct ives_err *err)
 {
     struct plant_service *v = &plant_service;
     struct ives_actuation *a = &v->out;
@@ -129,9 +142,19 @@ static bool plant_watch_commands(struct ives_service_ctx *c, uint32_t run, int64
         if (!v->lost && awaited > v->fresh_ns)
             v->fresh_ns = awaited;
     }
-    int64_t handed = ives_lab_rt_handed_ns(c->lab, IVES_T_CONTROL, run);
-    if (handed > v->fresh_ns)
-        v->fresh_ns = handed;
+    struct ives_lab_meta newest;
+    int64_t stamp = 0;
+    bool stale = false;
+    int rc = ives_lab_rt_peek(c->lab, IVES_T_CONTROL, run, t, &newest, &stamp, &stale, err);
+    if (rc < 0)
+        return -1;
+    const bool applicable = rc == 0 && !stale;
+    if (rc == 0 && stale && stamp != v->refused_stamp) {
+        a->stale++;
+        v->refused_stamp = stamp;
+    }
+    if (applicable && newest.release_ns > v->fresh_ns)
+        v->fresh_ns = newest.release_ns;
     /* A plant that is itself late (descheduled, or catching up after a
      * miss) cannot tell the controller's silence from its own: its receive
      * thread stalled with it and has not handed over what arrived meanwhile.
@@ -161,11 +184,12 @@ static bool plant_watch_commands(struct ives_service_ctx *c, uint32_t run, int64
     v->passive = passive;
     if (passive)
         a->passive_ns += c->x.h_ns;
-    return passive;
+    *apply = !passive && applicable;
+    return 0;
 }
 
 /* The inputs visible at the plant's time; in real time no command while
- * the controller is silent. */
+ * the controller is silent, nor one past its bound. */
 static int plant_inputs(struct ives_service_ctx *c, uint32_t run, struct plant_inputs *in, struct ives_err *err)
 {
     struct plant_service *v = &plant_service;
@@ -174,8 +198,14 @@ static int plant_inputs(struct ives_service_ctx *c, uint32_t run, struct plant_i
     int rc = ives_service_input(c, IVES_T_SRM_BLOCK, run, t, (const void **)&in->srm, NULL, err);
     if (rc == 0)
         rc = ives_service_input(c, IVES_T_TIRE_BLOCK, run, t, (const void **)&in->tire, NULL, err);
-    if (rc != 0 || !v->controlled || (c->realtime && !c->in_prologue && plant_watch_commands(c, run, t)))
+    if (rc != 0 || !v->controlled)
         return rc;
+    if (c->realtime && !c->in_prologue) {
+        bool apply = false;
+        rc = plant_watch_commands(c, run, t, &apply, err);
+        if (rc != 0 || !apply)
+            return rc;
+    }
     rc = ives_service_input(c, IVES_T_CONTROL, run, t, (const void **)&in->u, &in->um, err);
     /* real time: no command of this run, as the controller was lost */
     if (rc == IVES_LAB_NONE) {

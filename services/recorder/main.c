@@ -43,7 +43,16 @@ static int recorder_prepare(struct ives_service_ctx *c, struct ives_err *err)
 {
     struct recorder *r = &recorder;
     c->user = r;
-    if (ives_report_check_paths(r->json, r->outdir, err) < 0 || ives_gains_load_cases(&c->s, r->gains, err) < 0)
+    /* its own files in --out, besides the report's: the topic CSVs */
+    char names[2 * IVES_NTOPICS][96];
+    const char *name[2 * IVES_NTOPICS];
+    for (int i = 0; i < 2 * IVES_NTOPICS; i++) {
+        snprintf(names[i], sizeof names[i], "%s/%s.csv", i < IVES_NTOPICS ? "topics" : "topics.incomplete",
+                 ives_topic_name((enum ives_topic)(i % IVES_NTOPICS)));
+        name[i] = names[i];
+    }
+    const struct ives_report_inputs in = {.s = &c->s, .names = name, .n_names = 2 * IVES_NTOPICS};
+    if (ives_report_check_paths(r->json, r->outdir, &in, err) < 0 || ives_gains_load_cases(&c->s, r->gains, err) < 0)
         return -1;
     r->results = calloc((size_t)c->n_runs, sizeof *r->results);
     if (!r->results)
@@ -135,14 +144,24 @@ static void recorder_print_counts(const struct ives_service_ctx *c, FILE *out)
     fprintf(out, "\n");
 }
 
-/* Why a run's results cannot be trusted, or "" when they can. */
-static void recorder_distrust(const struct ives_service_ctx *c, char *why, size_t size)
+/* Why a run's results cannot be trusted, or "" when they can: what the
+ * recorder saw of the topics, and in real time what the services' accounts
+ * say of the physics and of the pacing. */
+static void recorder_distrust(const struct ives_service_ctx *c, const struct recorder *r, char *why, size_t size)
 {
     struct ives_lab_counts k[IVES_NTOPICS];
     for (int t = 0; t < IVES_NTOPICS; t++)
         ives_lab_counts(c->lab, (enum ives_topic)t, &k[t]);
     ives_lab_distrust(k, IVES_NTOPICS, ives_lab_forged_statuses(c->lab), ives_lab_foreign_writers(c->lab),
                       c->realtime, why, size);
+    size_t n = strlen(why);
+    if (!c->realtime || n + 3 >= size)
+        return;
+    if (n)
+        memcpy(why + n, "; ", 3), n += 2;
+    ives_rt_distrust(&c->s, r->results, c->n_runs, why + n, size - n);
+    if (n && !why[n])
+        why[n - 2] = '\0';
 }
 
 static int recorder_finish_topics(struct recorder *r, struct ives_err *err)
@@ -185,8 +204,8 @@ static int recorder_run(struct ives_service_ctx *c, struct ives_err *err)
     fprintf(stderr, "ives-recorder: %g s simulated in %.3f s after the start handshake: %.2f x real "
             "time, %.1f us per exchange step (%lld steps)\n", sim_s, wall, sim_s / wall,
             wall / (double)(c->n_runs * c->x.n_steps) * 1e6, (long long)(c->n_runs * c->x.n_steps));
-    char distrust[320];
-    recorder_distrust(c, distrust, sizeof distrust);
+    char distrust[1024];
+    recorder_distrust(c, r, distrust, sizeof distrust);
     const char *verdict = "NOT TRUSTED";
     if (!distrust[0] && r->incomplete) {
         verdict = "INCOMPLETE";
@@ -199,7 +218,7 @@ static int recorder_run(struct ives_service_ctx *c, struct ives_err *err)
                          ives_report_save(&r->out, r->json, &c->s, r->results, c->n_runs, err) < 0))
         return -1;
     /* first: the runs that ran passive for part of them are not their controllers' */
-    ives_report_outages(stdout, r->results, c->n_runs);
+    ives_report_outages(stdout, &c->s, r->results, c->n_runs);
     ives_report_tables(stdout, &c->s, r->results, c->n_runs);
     recorder_print_counts(c, stdout);
     ives_report_realtime(stdout, r->results, c->n_runs);

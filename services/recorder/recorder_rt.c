@@ -85,6 +85,18 @@ static void recorder_rt_merge(struct ives_rt_result *rt, const struct ives_lab_r
         l->injected_lost += in->injected_lost;
         l->stale += in->stale;
         l->reordered += in->reordered;
+        if (rt->n_uses < IVES_RT_MAX_USES) {
+            struct ives_rt_use *u = &rt->use[rt->n_uses++];
+            snprintf(u->topic, sizeof u->topic, "%s", l->name);
+            snprintf(u->publisher, sizeof u->publisher, "%s", l->publisher);
+            snprintf(u->consumer, sizeof u->consumer, "%s", ives_service_name(st->service));
+            u->physics = ives_link_is_physics((enum ives_topic)t, st->service);
+            u->stale = in->stale;
+            u->outages = in->outages;
+            u->outage_start_s = in->outages ? in->outage_start_ns * 1e-9 : -1.0;
+            u->outage_s = in->outage_ns * 1e-9;
+            u->outage_total_s = in->outage_total_ns * 1e-9;
+        }
         ives_hist_merge(&l->release, in->release);
         ives_hist_merge(&l->arrival, in->arrival);
     }

@@ -235,13 +235,14 @@ static int sweep_plot(const struct sweep *w, const char *dir, struct ives_err *e
     char csv[4096], gp[4096];
     snprintf(csv, sizeof csv, "%s/sweep.csv", dir);
     snprintf(gp, sizeof gp, "%s/sweep.gp", dir);
-    FILE *fc = fopen(csv, "w"), *fg = fopen(gp, "w");
-    if (!fc || !fg) {
-        if (fc)
-            fclose(fc);
-        if (fg)
-            fclose(fg);
-        return ives_err_set(err, "%s: cannot write the sweep's plot files", dir);
+    FILE *fc = fopen(csv, "w");
+    if (!fc)
+        return ives_err_set(err, "%s: cannot write: %s", csv, strerror(errno));
+    FILE *fg = fopen(gp, "w");
+    if (!fg) {
+        ives_err_set(err, "%s: cannot write: %s", gp, strerror(errno));
+        fclose(fc);
+        return -1;
     }
     fprintf(fg, "set terminal pngcairo size 1000,600 font 'Sans,10'\nset output 'sweep.png'\n"
                 "set termoption noenhanced\nset datafile separator ','\nset grid\nset key top left\n"
@@ -265,10 +266,9 @@ static int sweep_plot(const struct sweep *w, const char *dir, struct ives_err *e
         blocks++;
     }
     fprintf(fg, "\nunset output\n");
-    int bad = fclose(fc) != 0;
-    bad |= fclose(fg) != 0;
-    if (bad)
-        return ives_err_set(err, "%s: cannot write the sweep's plot files", dir);
+    int bad = ives_file_close_stream(fc, csv, err) < 0;
+    if (ives_file_close_stream(fg, gp, bad ? NULL : err) < 0 || bad)
+        return -1;
     return ives_report_gnuplot(dir, "sweep.gp", err);
 }
 
@@ -308,7 +308,16 @@ int main(int argc, char **argv)
     int rc = 1;
     struct ives_report_out out = {.staging = ""};
     struct ives_file_staged jf = {.tmp = ""};
-    if (ives_report_check_paths(json, outdir, &err) < 0)
+    /* its outputs replace none of the results files it reads */
+    static const char *const names[] = {"sweep.csv", "sweep.gp", "sweep.png"};
+    struct ives_file_input in[SWEEP_MAX_FILES];
+    for (int i = 0; i < n_files; i++) {
+        in[i].path = files[i];
+        snprintf(in[i].what, sizeof in[i].what, "results file %d", i + 1);
+    }
+    const struct ives_report_inputs inputs = {.more = in, .n_more = n_files, .names = names,
+                                              .n_names = (int)(sizeof names / sizeof names[0])};
+    if (ives_report_check_paths(json, outdir, &inputs, &err) < 0)
         goto out_error;
     for (int i = 0; i < n_files; i++)
         if (sweep_add_file(w, files[i], &err) < 0)

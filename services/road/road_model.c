@@ -18,7 +18,6 @@
  */
 #include "road_model.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -26,6 +25,7 @@
 
 #include "ives_array.h"
 #include "ives_file.h"
+#include "ives_num.h"
 
 #define ROAD_N0_CPM 0.1
 #define ROAD_ISO_CLASSES 8
@@ -343,19 +343,60 @@ static void road_token(char *dst, const char *a, const char *b)
     dst[n] = '\0';
 }
 
-/* Parses "number , number" with optional spaces. On failure writes the
- * reason into why. On success the tokens as written are kept in tok_x/tok_z. */
-static int road_csv_parse_row(const char *line, double *x, double *z,
+/* The header's column names, the only header line a CSV road may have. */
+#define ROAD_CSV_HEADER "distance_m,elevation_m"
+
+/* Whether line is the header: its two column names, each with optional
+ * spaces around it (as the numbers of a row may have). */
+static int road_csv_is_header(const char *line)
+{
+    static const char *const names[2] = {"distance_m", "elevation_m"};
+    const char *p = line;
+    for (int i = 0; i < 2; i++) {
+        p = road_skip_space(p);
+        if (i == 1 && *p++ != ',')
+            return 0;
+        p = road_skip_space(p);
+        if (strncmp(p, names[i], strlen(names[i])) != 0)
+            return 0;
+        p += strlen(names[i]);
+    }
+    return *road_skip_space(p) == '\0';
+}
+
+/* The reason a field that is not a decimal number is refused, into why:
+ * a hexadecimal float, inf or nan named as such (strtod would take them),
+ * else NULL and nothing written. */
+static const char *road_csv_refused(const char *field, const char *what, char *why, size_t why_len)
+{
+    const char *r = ives_num_refusal(field);
+    if (r) {
+        char t[ROAD_CSV_TOKEN];
+        road_token(t, field, field + strcspn(field, ", \t"));
+        snprintf(why, why_len, "%s %s %s", what, t, r);
+    }
+    return r;
+}
+
+/* Parses "number , number" with optional spaces, the numbers decimal
+ * (ives_num.h). On failure writes the reason into why; header_allowed: the
+ * line could have been the header, and the reason says that it is not. On
+ * success the tokens as written are kept in tok_x/tok_z. */
+static int road_csv_parse_row(const char *line, int header_allowed, double *x, double *z,
                               char *tok_x, char *tok_z, char *why, size_t why_len)
 {
     const char *a = road_skip_space(line);
-    char *end;
-    errno = 0;
-    *x = strtod(a, &end);
-    if (end == a) {
+    const char *end;
+    if (ives_num_scan(a, &end, x) < 0) {
         char t[ROAD_CSV_TOKEN];
         road_token(t, a, a + strlen(a));
-        snprintf(why, why_len, "expected 'distance_m,elevation_m', got '%s'", t);
+        if (road_csv_refused(a, "distance", why, why_len))
+            return -1;
+        if (header_allowed)
+            snprintf(why, why_len, "'%s' is neither the header '" ROAD_CSV_HEADER "' (its column names) nor "
+                     "a row of two numbers", t);
+        else
+            snprintf(why, why_len, "expected '" ROAD_CSV_HEADER "', got '%s'", t);
         return -1;
     }
     road_token(tok_x, a, end);
@@ -365,11 +406,11 @@ static int road_csv_parse_row(const char *line, double *x, double *z,
         return -1;
     }
     b = road_skip_space(b + 1);
-    *z = strtod(b, &end);
-    if (end == b) {
+    if (ives_num_scan(b, &end, z) < 0) {
         char t[ROAD_CSV_TOKEN];
         road_token(t, b, b + strlen(b));
-        snprintf(why, why_len, "expected an elevation after the distance %s, got '%s'", tok_x, t);
+        if (!road_csv_refused(b, "elevation", why, why_len))
+            snprintf(why, why_len, "expected an elevation after the distance %s, got '%s'", tok_x, t);
         return -1;
     }
     road_token(tok_z, b, end);
@@ -412,14 +453,17 @@ static int road_csv_parse(struct road_model *m, const char *path, char *text, si
 
         double x, z;
         char tok_x[ROAD_CSV_TOKEN], tok_z[ROAD_CSV_TOKEN], why[256];
-        if (road_csv_parse_row(s, &x, &z, tok_x, tok_z, why, sizeof why) < 0) {
-            int is_letter = (*s >= 'A' && *s <= 'Z') || (*s >= 'a' && *s <= 'z');
-            if (is_letter && n == 0 && !seen_header) {
-                seen_header = 1;  /* the optional header line, e.g. "distance_m,elevation_m" */
-                continue;
-            }
-            return ives_err_set(err, "%s:%ld: %s", path, line_no, why);
+        /* a header is known by its column names only: any other text is
+         * an error, not a line skipped */
+        if (road_csv_is_header(s)) {
+            if (n > 0 || seen_header)
+                return ives_err_set(err, "%s:%ld: the header '" ROAD_CSV_HEADER "' may come only once, "
+                                    "before the first row", path, line_no);
+            seen_header = 1;
+            continue;
         }
+        if (road_csv_parse_row(s, n == 0 && !seen_header, &x, &z, tok_x, tok_z, why, sizeof why) < 0)
+            return ives_err_set(err, "%s:%ld: %s", path, line_no, why);
         if (!ives_finite(x))
             return ives_err_set(err, "%s:%ld: distance %s is not a finite number", path, line_no, tok_x);
         if (!ives_finite(z))

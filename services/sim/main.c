@@ -12,7 +12,7 @@
 
 #include "ives_args.h"
 #include "ives_err.h"
-#include "ives_gains.h"
+#include "ives_prepare.h"
 #include "ives_report.h"
 #include "ives_scenario.h"
 #include "road_model.h"
@@ -75,23 +75,28 @@ int main(int argc, char **argv)
         fprintf(stderr, "ives-sim: %s\n", err.msg);
         return 1;
     }
+    /* what every lab service checks before it joins the lab; every gains
+     * file is read once, here, before any run starts */
+    struct ives_run_spec specs[IVES_MAX_RUNS];
+    struct controller_gains gains[IVES_NCASES];
+    int n_runs = ives_scenario_prepare(&s, specs, NULL, gains, &err);
+    if (n_runs < 0) {
+        fprintf(stderr, "ives-sim: %s\n", err.msg);
+        goto out_free_scenario;
+    }
     if (o.print_scenario) {
         /* deploy/ives-lab checks a scenario with this before it starts a
-         * process: the files it names are read as a run reads them, and
-         * --json and --out, when given, are checked (nothing is written) */
-        struct controller_gains g[IVES_NCASES];
-        struct road_model *road = NULL;
-        if (ives_gains_load_cases(&s, g, &err) < 0 ||
-            (s.road.profile == ROAD_PROFILE_CSV && sim_road_create(&s, &road, &err) < 0) ||
-            ives_report_check_paths(json, outdir, &err) < 0) {
+         * process: all that the services check of it, up to the models they
+         * make as each run begins (sim_check), and --json and --out, when
+         * given (nothing is written) */
+        if (sim_check(&s, specs, n_runs, gains, &err) < 0 ||
+            ives_report_check_paths(json, outdir, &(struct ives_report_inputs){.s = &s}, &err) < 0) {
             fprintf(stderr, "ives-sim: %s\n", err.msg);
-            ives_scenario_free(&s);
-            return 1;
+            goto out_free_scenario;
         }
-        road_model_free(road);
         cfg_dump(ives_scenario_table(), &s, s.origins, stdout);
-        ives_scenario_free(&s);
-        return 0;
+        rc = 0;
+        goto out_free_scenario;
     }
     if (s.run.mode == IVES_MODE_REALTIME) {
         fprintf(stderr, "ives-sim: %s: run.mode = realtime runs only in the lab (deploy/ives-lab run); "
@@ -100,19 +105,7 @@ int main(int argc, char **argv)
         goto out_free_scenario;
     }
 
-    if (ives_report_check_paths(json, outdir, &err) < 0) {
-        fprintf(stderr, "ives-sim: %s\n", err.msg);
-        goto out_free_scenario;
-    }
-    struct ives_run_spec specs[IVES_MAX_RUNS];
-    int n_runs = ives_scenario_runs(&s, specs, IVES_MAX_RUNS, &err);
-    if (n_runs < 0) {
-        fprintf(stderr, "ives-sim: %s\n", err.msg);
-        goto out_free_scenario;
-    }
-    /* Every gains file is read once, here, before any run starts. */
-    struct controller_gains gains[IVES_NCASES];
-    if (ives_gains_load_cases(&s, gains, &err) < 0) {
+    if (ives_report_check_paths(json, outdir, &(struct ives_report_inputs){.s = &s}, &err) < 0) {
         fprintf(stderr, "ives-sim: %s\n", err.msg);
         goto out_free_scenario;
     }

@@ -116,6 +116,41 @@ static void sim_promote(struct sim_context *c, int64_t t_k)
         c->ctrl_slot.cur = c->ctrl_slot.next;
 }
 
+static void sim_models_free(struct sim_context *c)
+{
+    controller_model_free(c->ctrl);
+    srm_model_free(c->srm);
+    tire_model_free(c->tire);
+    plant_model_free(c->plant);
+    c->ctrl = NULL;
+    c->srm = NULL;
+    c->tire = NULL;
+    c->plant = NULL;
+}
+
+/* The models of one run, made as the lab's services make them when the run
+ * begins: the plant, the tyre, the drive, and in an ass_dvas run the
+ * controller, counting the delay tau_s itself. On failure none is left. */
+static int sim_models_create(struct sim_context *c, const struct ives_run_spec *spec,
+                             const struct controller_gains *gains, double tau_s, struct ives_err *err)
+{
+    const struct ives_scenario *s = c->s;
+    const double v0 = s->run.speed_mps;
+    const double load = ives_static_load(s, spec->structure);
+    if (plant_model_create(&c->plant, spec->structure, &s->plant, &s->wheel, spec->uemf, s->srm.air_gap_m,
+                           load, v0, 0, err) < 0 ||
+        tire_model_create(&c->tire, &s->tire, s->plant.k_t, s->wheel.r_t, load, v0 / s->wheel.r_t, err) < 0 ||
+        srm_model_create(&c->srm, &s->srm, v0, 0, err) < 0 ||
+        (spec->structure == PLANT_ASS_DVAS &&
+         controller_model_create(&c->ctrl, gains, tau_s, s->controller.period_steps * c->x.h_ns * 1e-9,
+                                 s->controller.u_max_n, err) < 0)) {
+        sim_models_free(c);
+        return -1;
+    }
+    plant_model_limit_control(c->plant, s->controller.u_max_n);
+    return 0;
+}
+
 int sim_run(const struct ives_scenario *s, const struct road_model *road,
             const struct ives_run_spec *spec, const struct controller_gains *gains, const char *dir,
             struct ives_run_result *res, struct sim_run_stats *stats, struct ives_err *err)
@@ -137,9 +172,6 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
     struct sim_context c = {.s = s, .road = road, .res = res, .stats = stats};
     ives_exchange_init(&c.x, s);
     const int64_t h = c.x.h_ns;
-    const double v0 = s->run.speed_mps;
-    const double omega0 = v0 / s->wheel.r_t;
-    const double load = ives_static_load(s, spec->structure);
 
     c.road_slot = calloc(1, sizeof *c.road_slot);
     c.srm_slot = calloc(1, sizeof *c.srm_slot);
@@ -148,20 +180,8 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
         ives_err_set(err, "sim: out of memory");
         goto out_free_slots;
     }
-    if (plant_model_create(&c.plant, spec->structure, &s->plant, &s->wheel, spec->uemf,
-                           s->srm.air_gap_m, load, v0, 0, err) < 0)
+    if (sim_models_create(&c, spec, gains, spec->tau_ms * 1e-3, err) < 0)
         goto out_free_slots;
-    plant_model_limit_control(c.plant, s->controller.u_max_n);
-    if (tire_model_create(&c.tire, &s->tire, s->plant.k_t, s->wheel.r_t, load, omega0, err) < 0)
-        goto out_free_plant;
-    if (srm_model_create(&c.srm, &s->srm, v0, 0, err) < 0)
-        goto out_free_tire;
-    if (spec->structure == PLANT_ASS_DVAS) {
-        double period_s = s->controller.period_steps * h * 1e-9;
-        if (controller_model_create(&c.ctrl, gains, spec->tau_ms * 1e-3, period_s,
-                                    s->controller.u_max_n, err) < 0)
-            goto out_free_srm;
-    }
 
     /* Initial samples, stamped 0: road and tyre from the initial plant state,
      * the drive not yet energised, no control force. */
@@ -210,13 +230,7 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
     rc = 0;
 
 out_free_ctrl:
-    controller_model_free(c.ctrl);
-out_free_srm:
-    srm_model_free(c.srm);
-out_free_tire:
-    tire_model_free(c.tire);
-out_free_plant:
-    plant_model_free(c.plant);
+    sim_models_free(&c);
 out_free_slots:
     free(c.tire_slot);
     free(c.srm_slot);
@@ -232,6 +246,29 @@ int sim_road_create(const struct ives_scenario *s, struct road_model **road, str
     struct ives_exchange x;
     ives_exchange_init(&x, s);
     return road_model_create(road, &s->road, s->run.speed_mps, x.road_x_min_m, x.road_x_max_m, err);
+}
+
+int sim_check(const struct ives_scenario *s, const struct ives_run_spec *specs, int n_runs,
+              const struct controller_gains *gains, struct ives_err *err)
+{
+    struct road_model *road = NULL;
+    if (sim_road_create(s, &road, err) < 0)
+        return -1;
+    road_model_free(road);
+    for (int i = 0; i < n_runs; i++) {
+        const struct ives_run_spec *f = &specs[i];
+        struct sim_context c = {.s = s};
+        ives_exchange_init(&c.x, s);
+        /* in real time the controller counts no delay: the lab injects the
+         * run's on the control link (ives-controller's run_begin) */
+        double tau_s = s->run.mode == IVES_MODE_REALTIME ? 0.0 : f->tau_ms * 1e-3;
+        if (sim_models_create(&c, f, f->structure == PLANT_ASS_DVAS ? &gains[f->case_no - 1] : NULL, tau_s,
+                              err) < 0)
+            return ives_err_prefix(err, "run of case %d (tau %g ms, UEMF %s): ", f->case_no, f->tau_ms,
+                                   f->uemf ? "on" : "off");
+        sim_models_free(&c);
+    }
+    return 0;
 }
 
 struct sim_pool {

@@ -62,4 +62,13 @@ int sim_run_jobs(const struct ives_scenario *s, const struct sim_job *jobs, cons
 /* The road model a scenario's runs need: built over the exchange's road range. */
 int sim_road_create(const struct ives_scenario *s, struct road_model **road, struct ives_err *err);
 
+/* What the lab's services make of a scenario before and as its runs begin,
+ * made and freed, for deploy/ives-lab's check before it starts a process
+ * (ives-sim --print-scenario): the road (ives-road's prepare), and for each
+ * run its plant, tyre, drive and controller, whose parameters are checked
+ * only there (an srm.i_band_a wider than srm.i_max_a, a tyre singular at the
+ * set speed). specs and gains as ives_scenario_prepare gives them. */
+int sim_check(const struct ives_scenario *s, const struct ives_run_spec *specs, int n_runs,
+              const struct controller_gains *gains, struct ives_err *err);
+
 #endif

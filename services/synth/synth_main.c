@@ -32,6 +32,8 @@
 #include "ives_err.h"
 #include "ives_file.h"
 #include "ives_gains.h"
+#include "ives_num.h"
+#include "ives_report.h"
 #include "ives_scenario.h"
 #include "loop_analysis.h"
 #include "road_model.h"
@@ -413,6 +415,13 @@ struct synth_direct_opts {
     int jobs;
 };
 
+/* The name of a direct design's gains ("direct-tau15", "direct-wk-tau15"),
+ * and of its file in --out with ext ".json". */
+static void synth_direct_name(char *buf, size_t len, int objective, double tau_ms, const char *ext)
+{
+    snprintf(buf, len, "direct%s-tau%g%s", objective == SYNTH_OBJ_SMA_WK ? "-wk" : "", tau_ms, ext);
+}
+
 static int synth_default_jobs(void)
 {
     long n = sysconf(_SC_NPROCESSORS_ONLN);
@@ -566,7 +575,7 @@ static int synth_direct_run(const struct ives_scenario *s, const struct synth_di
     printf("\n  wall time %.2f s on %d threads\n", ives_clock_s() - t0, o->jobs);
     if (outdir) {
         char name[CONTROLLER_NAME_MAX], path[CFG_PATH_MAX + 64], source[CFG_PATH_MAX + 1024];
-        snprintf(name, sizeof name, "direct%s-tau%g", o->objective == SYNTH_OBJ_SMA_WK ? "-wk" : "", o->tau_ms);
+        synth_direct_name(name, sizeof name, o->objective, o->tau_ms, "");
         snprintf(path, sizeof path, "%s/%s.json", outdir, name);
         double obj_d = o->objective == SYNTH_OBJ_SMA_WK ? ref_d.sma_wk : ref_d.sma;
         double obj_r = o->objective == SYNTH_OBJ_SMA_WK ? ref_r.sma_wk : ref_r.sma;
@@ -644,9 +653,8 @@ int main(int argc, char **argv)
         return rc;
     bool direct = o.method && strcmp(o.method, "direct") == 0;
     double tau_ms = NAN;
-    char *end = NULL;
-    if (o.tau_ms)
-        tau_ms = strtod(o.tau_ms, &end);
+    const char *why = NULL;
+    bool tau_bad = o.tau_ms && ives_num_parse(o.tau_ms, &tau_ms, &why) < 0;
     bool direct_only = o.tau_ms || o.objective || o.n_starts || o.evals >= 0 || o.jobs >= 0;
     const char *bad = o.method && !direct && strcmp(o.method, "lmi") != 0
                           ? "--method is lmi (the paper's LMIs, the default) or direct"
@@ -656,7 +664,7 @@ int main(int argc, char **argv)
                     : o.method && o.check        ? "--method goes with a synthesis, not with --check"
                     : direct_only && !direct     ? "--tau-ms, --objective, --start, --evals and --jobs go with --method direct"
                     : direct && !o.tau_ms        ? "--method direct needs --tau-ms T, the delay designed for"
-                    : direct && (end == o.tau_ms || *end || !(tau_ms >= 0.0 && tau_ms <= 1000.0))
+                    : direct && (tau_bad || !(tau_ms >= 0.0 && tau_ms <= 1000.0))
                           ? "--tau-ms: expected a delay in ms, 0 to 1000"
                     : o.objective && strcmp(o.objective, "sma") != 0 && strcmp(o.objective, "sma_wk") != 0
                           ? "--objective is sma (RMS body acceleration) or sma_wk (its ISO 2631-1 W_k RMS)"
@@ -674,17 +682,30 @@ int main(int argc, char **argv)
         fprintf(stderr, "ives-synth: %s\n", err.msg);
         return 1;
     }
-    /* the outputs are checked before the work, which can take minutes */
-    if ((o.json && ives_file_check_output(o.json, "--json", &err) < 0) ||
-        (o.outdir && ives_file_check_out_dir(o.outdir, "--out", &err) < 0)) {
+    /* the outputs are checked before the work, which can take minutes: and
+     * none replaces an input, the scenario's files, --check's, --start's */
+    struct ives_file_input in[IVES_SCENARIO_INPUTS_MAX + 1 + SYNTH_MAX_STARTS];
+    int n_in = ives_scenario_inputs(&s, in, IVES_SCENARIO_INPUTS_MAX);
+    if (o.check)
+        in[n_in++] = (struct ives_file_input){.path = o.check, .what = "--check gains file"};
+    for (int i = 0; i < o.n_starts; i++) {
+        in[n_in].path = o.starts[i];
+        snprintf(in[n_in++].what, sizeof in[0].what, "--start file %d", i + 1);
+    }
+    int objective = o.objective && strcmp(o.objective, "sma_wk") == 0 ? SYNTH_OBJ_SMA_WK : SYNTH_OBJ_SMA;
+    char direct_file[CONTROLLER_NAME_MAX + 8];
+    synth_direct_name(direct_file, sizeof direct_file, objective, tau_ms, ".json");
+    const char *lmi_files[] = {"ours-kc.json", "ours-kt.json"}, *direct_files[] = {direct_file};
+    const struct ives_report_inputs inputs = {.more = in, .n_more = n_in, .names = direct ? direct_files : lmi_files,
+                                              .n_names = direct ? 1 : 2};
+    if (ives_report_check_paths(o.json, o.outdir, &inputs, &err) < 0) {
         fprintf(stderr, "ives-synth: %s\n", err.msg);
         ives_scenario_free(&s);
         return 1;
     }
     if (direct) {
         struct synth_direct_opts d = {.tau_ms = tau_ms, .starts = o.starts, .n_starts = o.n_starts,
-                                      .objective = o.objective && strcmp(o.objective, "sma_wk") == 0
-                                                       ? SYNTH_OBJ_SMA_WK : SYNTH_OBJ_SMA,
+                                      .objective = objective,
                                       .evals = o.evals >= 0 ? (int)o.evals : SYNTH_DIRECT_EVALS,
                                       .jobs = o.jobs > 0 ? (int)o.jobs : synth_default_jobs()};
         rc = synth_direct_run(&s, &d, o.outdir, scenario);

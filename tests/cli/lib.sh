@@ -91,6 +91,25 @@ lab_domain() {
     sed -n 's/.* on DDS domain \([0-9]*\),.*/\1/p' "$1" | head -n 1
 }
 
+# lab_wait_started ERRFILE PID: waits (up to 120 s, or while the launcher
+# PID lives) until ives-lab says it started its processes, and so holds its
+# domain
+lab_wait_started() {
+    log_wait "$1" " on DDS domain [0-9]+," "$2"
+}
+
+# udp_wait_bound PORT: waits (up to 30 s) until a UDP socket of this host is
+# bound to PORT (/proc/net/udp and udp6)
+udp_wait_bound() {
+    for _i in $(seq 1 300); do
+        for _hex in $(awk 'FNR > 1 { n = split($2, a, ":"); print a[n] }' /proc/net/udp /proc/net/udp6 2>/dev/null); do
+            [ $((0x$_hex)) -eq "$1" ] && return 0
+        done
+        sleep 0.1
+    done
+    return 1
+}
+
 # lab_wait_running RUN_ID SERVICES...: waits (up to 120 s each) until each
 # service started by lab_start has passed the start handshake
 lab_wait_running() {
@@ -105,14 +124,63 @@ lab_wait_running() {
 rt_scenario="--set run.mode=realtime --set run.duration_s=1.0 --set run.rms_start_s=0.3 --set run.rms_end_s=1.0 \
 --set tables.table3_cases= --set tables.fig9_case=0"
 
-# The real-time tests run the lab as users do, under DDS Security, except in
-# a sanitizer build: there the sanitizers' cost on the encryption overloads
-# two cores until the recorder loses samples, which tests the machine, not
-# the lab. So the secure lab is tested in lockstep in both builds, and in
-# real time in the plain build only.
-rt_security=""
-[ "${IVES_SANITIZED:-0}" = 0 ] || rt_security="--insecure"
-rt_sets="$rt_scenario $rt_security"
+# The real-time tests run --insecure and ask for SCHED_FIFO (granted to
+# root, as in CI; refused and said elsewhere). On this 2-core machine the
+# secure real-time lab needs more than its two cores: the plant missed
+# 90-97 % of its periods in 5 of 5 quiet 6-s runs of case 4 (SMA 35-55 %
+# above lockstep), and with SCHED_FIFO still 31-33 %; insecure on the normal
+# scheduler 41 %; insecure with SCHED_FIFO 1.9-6.2 % (SMA within 4 % of
+# lockstep; docs/reliability.md, "Real time that can be trusted"). The lab
+# then says that the machine could not keep real time, which tests the
+# machine, not the lab. So the secure lab is tested in lockstep, and in real
+# time by tests/cli/test_security_lab.sh, which checks its permissions, not
+# its timing.
+rt_security="--insecure --set realtime.sched_fifo=10"
+# The lab's verdict on real time (realtime.max_miss_pct, max_stale_periods)
+# judges the machine's timing. On this 2-core machine a healthy run with
+# SCHED_FIFO still sees physics outages of 7-40 ms (9 of 10 quiet 6-s runs
+# of case 4, bench/rt_trust.sh; docs/reliability.md), beside which the RMS
+# values stay within a few % of lockstep: the tests of the plumbing allow
+# 50 periods (50 ms at the plant's 1 kHz) rather than the default 5, and
+# keep the default share of missed periods. In a sanitizer build, where no
+# process keeps its periods, they lift both. tests/cli/test_rt_outage.sh,
+# the test of the verdict itself, sets the defaults again.
+rt_verdict="--set realtime.max_stale_periods=50"
+[ "${IVES_SANITIZED:-0}" = 0 ] || rt_verdict="--set realtime.max_miss_pct=100 --set realtime.max_stale_periods=1000000"
+rt_sets="$rt_scenario $rt_security $rt_verdict"
+
+# A real-time test reads the lab's own verdict first. A run the lab did not
+# trust for its timing (stdout: "the machine could not keep real time", or a
+# physics outage the test did not cause) says nothing of the physics: the
+# test runs it again, up to 3 runs in all. After a third, the test stops
+# there, says so, and exits 77, which CTest counts as skipped, not passed
+# (tests/CMakeLists.txt): this machine's speed drifts (ives-sim --jobs 1 on
+# the paper scenario took 8.0 to 12.9 s within one hour, quiet), and in its
+# slow spells no real-time run keeps its periods, which is what the lab then
+# says; a failure would say nothing of the code.
+# rt_untimely OUT: whether the lab's stdout OUT gives such a verdict
+rt_untimely() {
+    grep -q -e "the machine could not keep real time" -e "NOT TRUSTED: a physics outage" "$1" 2>/dev/null
+}
+# rt_reason OUT: the lab's reason, for the log
+rt_reason() {
+    grep -o -e "NOT TRUSTED: .*" "$1" | head -n 1 | head -c 400
+}
+# rt_try FN OUT: runs FN (one attempt: it runs the lab with its stdout in
+# OUT) until the lab gives a verdict on its timing that is not against it,
+# up to 3 times; when it never did, the test ends as skipped (exit 77),
+# after the checks so far and the reason
+rt_try() {
+    for _try in 1 2 3; do
+        "$1"
+        rt_untimely "$2" || return 0
+        echo "  run $_try of 3 not trusted for its timing: $(rt_reason "$2")"
+    done
+    echo "SKIPPED: the machine could not keep real time in 3 runs (the last: $(rt_reason "$2"))"
+    echo "$passes passed, $fails failed, 1 skipped"
+    [ "$fails" -eq 0 ] || exit 1
+    exit 77
+}
 
 # Case 4 with the direct design for 15 ms (330 ms of margin beyond its own
 # delay) rather than the paper's K_t (9.6 ms): the tests of the real-time

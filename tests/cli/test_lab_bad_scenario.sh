@@ -14,7 +14,8 @@ refused() {
     ref=""
     ok=0
     for exe in sim road srm tire controller plant recorder; do
-        lab_opts="--domain 231 --run-id bad"
+        # (a timeout, so that a service that would wait for its peers ends)
+        lab_opts="--domain 231 --run-id bad --timeout 10"
         [ $exe = sim ] && lab_opts=""
         out=$("$IVES_BIN/ives-$exe" "$file" "$@" $lab_opts 2>&1 >/dev/null)
         st=$?
@@ -39,9 +40,33 @@ refused "unknown run.mode" "$tmp/mode.ini"
 refused "infinite speed" "$tmp/inf.ini"
 refused "NaN override" "$paper" --set plant.c_s=nan
 refused "unknown key" "$paper" --set run.not_a_key=1
+# checks of what the scenario asks for and names, which ives-sim
+# --print-scenario (the launcher's check) once skipped: a delay schedule that
+# no case that runs uses; a gains file that is not JSON, which every service
+# refuses, not the controller alone
+sched="$IVES_SOURCE_DIR/deploy/scenarios/scheduled.ini"
+refused "a schedule no case uses" "$sched" --set tables.table2_cases=3,4 --set tables.table3_cases=3,4
+printf '{"name": "x", "K": [1, 2\n' >"$tmp/bad-gains.json"
+refused "a gains file that is not JSON" "$paper" --set "case3.gains=$tmp/bad-gains.json"
+
+# The launcher refuses them before it starts anything: no log, no process.
+# So too what a service checks only as a run begins (the models' own
+# parameters: a chopping band wider than the current limit).
+# expect_nothing_started NAME WANT ARGS...: ives-lab run ARGS is refused with
+# WANT, and neither its --logs folder nor a process of its run id appeared
+expect_nothing_started() {
+    _n=$1; _want=$2; shift 2
+    check_refused "ives-lab: $_n" "$_want" "$lab" run "$@" --run-id "pre-$$" --logs "$tmp/pre-logs"
+    [ ! -e "$tmp/pre-logs" ] && [ -z "$(lab_leftovers "pre-$$")" ]
+    check "ives-lab: $_n: nothing started" $?
+}
+expect_nothing_started "a schedule no case uses" "key 'controller.schedule': no ass_dvas case that runs" \
+    "$sched" --set tables.table2_cases=3,4 --set tables.table3_cases=3,4
+expect_nothing_started "a chopping band wider than the current limit" "srm.i_band_a = 50 A: wider than srm.i_max_a" \
+    "$paper" --set srm.i_band_a=50 --set srm.i_max_a=40
 
 # Bad launcher options are refused before anything starts.
-for opt in "--run-id a/b" "--run-id $(printf 'x%.0s' $(seq 1 48))" "--timeout 0" "--timeout abc" "--domain 233"; do
+for opt in "--run-id a/b" "--run-id $(printf 'x%.0s' $(seq 1 48))" "--timeout 0" "--timeout abc" "--domain 233" "--domain +5"; do
     "$lab" run "$paper" $opt >/dev/null 2>"$tmp/opt.err"
     st=$?
     [ $st -eq 2 ] && grep -q "^ives-lab: ${opt%% *} " "$tmp/opt.err" && ! grep -q "DDS domain" "$tmp/opt.err"

@@ -8,7 +8,8 @@
 # reference (ives-sim) as printed, and the run is still not trusted: the
 # table ends with NOT TRUSTED, no JSON is written and ives-lab exits 1. An
 # ives_control writer that never writes and lets its liveliness lapse (it
-# could make the live controller look dead) makes the run NOT TRUSTED too.
+# could make the live controller look dead) makes the run NOT TRUSTED too,
+# and so does an ives_status writer that never writes.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 intruder="$IVES_BIN/ives-intruder"
 sets="--set run.duration_s=8.0 --set run.rms_start_s=1.0 --set run.rms_end_s=8.0 --set tables.table2_cases=3 \
@@ -67,21 +68,29 @@ grep -q "ignoring a forged status (state [0-9]*) that claims to be the plant (pi
 check "the forged status is ignored and logged" $?
 [ -z "$(lab_leftovers forge-s-$$)" ]; check "nothing left running" $?
 
-# 3. a silent ives_control writer, there from before the start to the end
-_id=silent-$$
-"$lab" run "$paper" $sets --insecure --run-id "$_id" --logs "$tmp/$_id.logs" --json "$tmp/$_id.json" \
-    >"$tmp/$_id.txt" 2>"$tmp/$_id.err" &
-lab_pid=$!
-log_wait "$tmp/$_id.err" "on DDS domain" "$lab_pid"
-"$intruder" --domain "$(lab_domain "$tmp/$_id.err")" --partition "$_id" --run-id "$_id" --seconds 600 \
-    --silent-control >"$tmp/$_id.intruder" 2>&1 &
-ipid=$!
-wait $lab_pid
-rc=$?
-kill -TERM $ipid
-wait $ipid
-ist=$?
-cat "$tmp/$_id.intruder"
+# silent RUN_ID MODE: a lab run with the intruder's silent writer (MODE:
+# --silent-control, --silent-status) there from before the start to the
+# end; rc: the lab's exit status, ist: the intruder's
+silent() {
+    _id=$1
+    # shellcheck disable=SC2086
+    "$lab" run "$paper" $sets --insecure --run-id "$_id" --logs "$tmp/$_id.logs" --json "$tmp/$_id.json" \
+        >"$tmp/$_id.txt" 2>"$tmp/$_id.err" &
+    lab_pid=$!
+    log_wait "$tmp/$_id.err" "on DDS domain" "$lab_pid"
+    "$intruder" --domain "$(lab_domain "$tmp/$_id.err")" --partition "$_id" --run-id "$_id" --seconds 600 \
+        "$2" >"$tmp/$_id.intruder" 2>&1 &
+    ipid=$!
+    wait $lab_pid
+    rc=$?
+    kill -TERM $ipid
+    wait $ipid
+    ist=$?
+    cat "$tmp/$_id.intruder"
+}
+
+# 3. a silent ives_control writer
+silent silent-$$ --silent-control
 [ $ist -eq 0 ]; check "the silent writer was matched by the lab's readers (exit $ist)" $?
 [ $rc -eq 1 ] && grep -q "^NOT TRUSTED: foreign writers were in the lab: [1-9][0-9]* met, 0 samples" "$tmp/$_id.txt"
 check "ives-lab exits 1 (exit $rc), NOT TRUSTED: a foreign writer met, no sample from it" $?
@@ -91,5 +100,16 @@ line=$(grep -m 1 "^3 " "$tmp/$_id.txt")
 check "case 3 printed as the clean reference prints it" $?
 grep -E "lost the controller" "$tmp/$_id.err" "$tmp/$_id.txt" "$tmp/$_id.logs/"*.log
 [ $? -eq 1 ]; check "the live controller is not taken for lost" $?
+[ -z "$(lab_leftovers "$_id")" ]; check "nothing left running" $?
+
+# 4. a silent ives_status writer: no status of it is ever taken, so only
+# its matching can count it
+silent silent-st-$$ --silent-status
+[ $ist -eq 0 ]; check "the silent status writer was matched by the lab's readers (exit $ist)" $?
+[ $rc -eq 1 ] && grep -q "^NOT TRUSTED: foreign writers were in the lab: [1-9][0-9]* met, 0 samples" "$tmp/$_id.txt"
+check "ives-lab exits 1 (exit $rc), NOT TRUSTED: a foreign status writer met, no status from it" $?
+[ ! -e "$tmp/$_id.json" ]; check "no JSON is written" $?
+[ "$(grep -c "dropping ives_status from a foreign writer" "$tmp/$_id.logs/recorder.log")" = 1 ]
+check "the recorder logs the writer once" $?
 [ -z "$(lab_leftovers "$_id")" ]; check "nothing left running" $?
 finish

@@ -6,11 +6,19 @@
 # checked without the qdisc wherever namespaces can be made.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 netem="$IVES_SOURCE_DIR/deploy/ives-netem"
-short="--set run.duration_s=1 --set run.rms_start_s=0.3 --set run.rms_end_s=1"
+# What is tested is the namespaces and the delay measured across them, not
+# the physics: the lab's verdict on its timing is lifted (the controller's
+# link through a veth costs this 2-core machine more than it can keep in
+# real time: 3 of 3 runs not trusted for it, in one try)
+short="--set run.duration_s=1 --set run.rms_start_s=0.3 --set run.rms_end_s=1 --set realtime.sched_fifo=10 \
+--set realtime.max_miss_pct=100 --set realtime.max_stale_periods=1000000"
 ran=0
 
-"$netem" --no-netem $short >"$tmp/ns.txt" 2>"$tmp/ns.err"
-st=$?
+run_ns() {
+    "$netem" --no-netem $short >"$tmp/ns.txt" 2>"$tmp/ns.err"
+    st=$?
+}
+rt_try run_ns "$tmp/ns.err"
 if [ $st -eq 77 ]; then
     echo "  namespaces: $(cat "$tmp/ns.err")"
 else
@@ -26,8 +34,11 @@ else
     ran=1
 fi
 
-"$netem" --delay-ms 15 $short >"$tmp/netem.txt" 2>"$tmp/netem.err"
-st=$?
+run_netem() {
+    "$netem" --delay-ms 15 $short >"$tmp/netem.txt" 2>"$tmp/netem.err"
+    st=$?
+}
+rt_try run_netem "$tmp/netem.err"
 if [ $st -eq 77 ]; then
     grep -q -E "skipped: (this kernel has no netem qdisc|this host cannot)" "$tmp/netem.err"
     check "without netem the script says so plainly" $?

@@ -17,22 +17,30 @@
 # generous margin.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
-id=rt-closs-$$
-"$lab" run "$paper" $rt_sets $rt_case4 --set run.duration_s=3 --set tables.table2_cases=4,2,3 --run-id $id \
-    --json "$tmp/rt.json" --out "$tmp/out" >"$tmp/rt.txt" 2>"$tmp/rt.err" &
-lab_pid=$!
-# the controller by its run id, first: nothing stands between the start and the kill but the sleep
-for i in $(seq 1 1200); do
-    ctl=$(pgrep -f -- "ives-controller .*--run-id $id( |\$)" | head -n 1)
-    [ -n "$ctl" ] || ! kill -0 "$lab_pid" 2>/dev/null && break
-    sleep 0.1
-done
-log_wait "$tmp/out/logs/plant.log" "^ives-plant: run 0 \(case 4\) started" "$lab_pid" && [ -n "$ctl" ]
-check "run 1 started, the controller found by its run id (pid $ctl)" $?
-sleep 1
-kill -9 "$ctl"
-wait "$lab_pid"
-check_run "the lab completes, exit 0, though the controller was killed at t = 1 s" $? "$tmp/rt.err"
+n=0
+kill_run() {
+    n=$((n + 1))
+    id=rt-closs-$$-$n
+    rm -rf "$tmp/out" "$tmp/rt.json"
+    "$lab" run "$paper" $rt_sets $rt_case4 --set run.duration_s=3 --set tables.table2_cases=4,2,3 --run-id $id \
+        --json "$tmp/rt.json" --out "$tmp/out" >"$tmp/rt.txt" 2>"$tmp/rt.err" &
+    lab_pid=$!
+    # the controller by its run id, first: nothing stands between the start and the kill but the sleep
+    for i in $(seq 1 1200); do
+        ctl=$(pgrep -f -- "ives-controller .*--run-id $id( |\$)" | head -n 1)
+        [ -n "$ctl" ] || ! kill -0 "$lab_pid" 2>/dev/null && break
+        sleep 0.1
+    done
+    log_wait "$tmp/out/logs/plant.log" "^ives-plant: run 0 \(case 4\) started" "$lab_pid" && [ -n "$ctl" ]
+    found=$?
+    sleep 1
+    kill -9 "$ctl"
+    wait "$lab_pid"
+    rc=$?
+}
+rt_try kill_run "$tmp/rt.txt"
+check "run 1 started, the controller found by its run id (pid $ctl)" $found
+check_run "the lab completes, exit 0, though the controller was killed at t = 1 s" $rc "$tmp/rt.err"
 grep -q "ives-controller (pid $ctl) was killed by signal 9; in real time the lab goes on" "$tmp/rt.err"
 check "the launcher says the controller was killed and the lab went on" $?
 head -n 1 "$tmp/rt.txt" | grep -q "^CONTROLLER OUTAGE, run 1 (case 4, "
@@ -59,7 +67,10 @@ if timing_representative; then
     within "$start" 0.9 1.3; check "the outage starts at about 1 s ($start s)" $?
 fi
 
-# u = 0 from the step at the outage's start (the records' u_n). The last
+# u = 0 from the outage's start at the latest (the records' u_n): a command
+# past its bound (2 controller periods from the state it was computed from)
+# is refused before the silence of 3 periods makes an outage, so u = 0 may
+# begin up to 3 periods before it. The last
 # command applied is the u_n of the last record before it: the plant took
 # it fresh at the first step of the last stretch with that force, and by
 # the rule it may hold it for 3 controller periods from its hand-over and
@@ -77,8 +88,8 @@ t_first=${last%% *}
 u_last=${last##* }
 t_switch=${last#* }
 t_switch=${t_switch%% *}
-awk -v a="$t_switch" -v b="$start" 'BEGIN { exit !(a != "" && a - b < 1e-9 && b - a < 1e-9) }'
-check "the time series: u = 0 from the outage's start to the end ($t_switch s)" $?
+awk -v a="$t_switch" -v b="$start" 'BEGIN { exit !(a != "" && a - b < 1e-9 && b - a < 0.003 + 1e-9) }'
+check "the time series: u = 0 from at most 3 ms before the outage's start ($start s) to the end ($t_switch s)" $?
 # wall_of T: the wall stamp of run 1's plant state stamped T s, in ms
 wall_of() {
     awk -F, -v t="$1" "$(col)"' $c["run_index"] == 0 && $c["t_s"] - t < 1e-9 && t - $c["t_s"] < 1e-9 { w = $c["wall_ns"] }

@@ -5,9 +5,13 @@
 # jitter or an injection in lockstep is refused, naming the key.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
-"$lab" run "$paper" $rt_sets $rt_case4 --set tables.table2_cases=4 --set controller.tau_ms=15 --run-id rt-inj-$$ \
-    --json "$tmp/inj.json" >"$tmp/inj.txt" 2>"$tmp/inj.err"
-check_run "a real-time run with 15 ms on the control link exits 0" $? "$tmp/inj.err"
+run_inj() {
+    "$lab" run "$paper" $rt_sets $rt_case4 --set tables.table2_cases=4 --set controller.tau_ms=15 --run-id rt-inj-$$ \
+        --json "$tmp/inj.json" >"$tmp/inj.txt" 2>"$tmp/inj.err"
+    rc=$?
+}
+rt_try run_inj "$tmp/inj.txt"
+check_run "a real-time run with 15 ms on the control link exits 0" $rc "$tmp/inj.err"
 j="$tmp/inj.json"
 p50=$(jq_num "$j" '.runs[0].realtime.topics.ives_control.latency_ms.p50')
 within "$p50" 14 16; check "control latency p50 $p50 ms is 15 ms within 1 ms" $?
@@ -24,9 +28,13 @@ within "$dds" 0 5; check "its DDS part ($dds ms) is reported apart" $?
 tau=$(jq_num "$j" '.runs[0].realtime.tau_ms.p50')
 within "$tau" 15 25; check "tau_real p50 $tau ms includes the 15 ms" $?
 
-"$lab" run "$paper" $rt_sets $rt_case4 --set tables.table2_cases=4 --set latency.control_loss_pct=20 --run-id rt-loss-$$ \
-    --json "$tmp/loss.json" >"$tmp/loss.txt" 2>"$tmp/loss.err"
-check_run "a real-time run with 20 % loss on the control link exits 0" $? "$tmp/loss.err"
+run_loss() {
+    "$lab" run "$paper" $rt_sets $rt_case4 --set tables.table2_cases=4 --set latency.control_loss_pct=20 \
+        --run-id rt-loss-$$ --json "$tmp/loss.json" >"$tmp/loss.txt" 2>"$tmp/loss.err"
+    rc=$?
+}
+rt_try run_loss "$tmp/loss.txt"
+check_run "a real-time run with 20 % loss on the control link exits 0" $rc "$tmp/loss.err"
 lost=$(jq_num "$tmp/loss.json" '.runs[0].realtime.topics.ives_control.injected_lost')
 within "$lost" 100 300; check "about 20 % of about 1000 control samples dropped ($lost)" $?
 

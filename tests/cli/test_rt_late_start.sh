@@ -9,18 +9,25 @@ sets="--set run.mode=realtime --set run.duration_s=1.0 --set run.rms_start_s=0.3
 --set tables.table2_cases=2 --set tables.table3_cases= --set tables.fig9_case=0"
 "$sim" "$paper" $(echo "$sets" | sed 's/run.mode=realtime/run.mode=lockstep/') --json "$tmp/ls.json" >/dev/null 2>&1
 check "the lockstep reference" $?
-id=rt-late-$$
-lab_services="road tire controller plant" lab_start 227 $id "$paper" $sets
-"$IVES_BIN/ives-recorder" "$paper" $sets --domain 227 --run-id $id --json "$tmp/rt.json" >"$tmp/$id.recorder.log" 2>&1 &
-lab_pid_recorder=$!
-sleep 2
-"$IVES_BIN/ives-srm" "$paper" $sets --domain 227 --run-id $id >"$tmp/$id.srm.log" 2>&1 &
-srm_pid=$!
-st=0
-for s in road tire controller plant recorder; do
-    eval "wait \$lab_pid_$s" || { echo "  ives-$s exited $?"; st=1; }
-done
-wait $srm_pid || { echo "  ives-srm exited $?"; st=1; }
+sets="$sets --set realtime.sched_fifo=10 $rt_verdict"
+n=0
+late_start() {
+    n=$((n + 1))
+    id=rt-late-$$-$n
+    lab_services="road tire controller plant" lab_start 227 $id "$paper" $sets
+    "$IVES_BIN/ives-recorder" "$paper" $sets --domain 227 --run-id $id --json "$tmp/rt.json" >"$tmp/$id.recorder.log" 2>&1 &
+    lab_pid_recorder=$!
+    sleep 2
+    "$IVES_BIN/ives-srm" "$paper" $sets --domain 227 --run-id $id >"$tmp/$id.srm.log" 2>&1 &
+    srm_pid=$!
+    st=0
+    for s in road tire controller plant recorder; do
+        eval "wait \$lab_pid_$s" || { echo "  ives-$s exited $?"; st=1; }
+    done
+    wait $srm_pid || { echo "  ives-srm exited $?"; st=1; }
+    cp "$tmp/$id.recorder.log" "$tmp/recorder.log"
+}
+rt_try late_start "$tmp/recorder.log"
 check "every process, the late srm too, exits 0" $st
 grep -q "^ives-srm: all 6 processes ready" "$tmp/$id.srm.log"; check "the late srm joined the start" $?
 grep -q "done;" "$tmp/$id.plant.log"; check "the plant finished the run" $?

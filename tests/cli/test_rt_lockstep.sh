@@ -9,7 +9,12 @@
 # and 15 ms, not the paper's K_c and K_t: their margins of 8.8 and 9.6 ms
 # make a real-time result hang on the scheduling's tail (K_c: 7.5 % between
 # repeats in docs/results.md's sweep; K_t: 28 % on a machine busy with a
-# build), which is luck, not the exchange rule.
+# build), which is luck, not the exchange rule. A controlled case is judged
+# only when its loop kept the exchange rule's timing, by the lab's own
+# measure: tau_real p99 within 3 ms and under 1 % of its commands refused
+# as stale (issue 14: a command past its bound is not applied, u = 0 for
+# that step); the run is tried again for that too (up to 3 runs in all),
+# and a controlled case whose loop never kept it is printed, not judged.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
 sets="--set run.duration_s=2.0 --set run.rms_start_s=1.0 --set run.rms_end_s=2.0 --set tables.table3_cases= \
@@ -25,9 +30,31 @@ check "the lockstep reference" $?
 # a failed run in 2 tries); the agreement is the exchange rule's, which
 # security does not change (tests/cli/test_security_lab.sh runs real time
 # secure).
-"$lab" run "$paper" $sets $rt_only --set run.mode=realtime --insecure --run-id rt-ls-$$ --json "$tmp/rt.json" \
-    >"$tmp/rt.txt" 2>"$tmp/rt.err"
-check_run "the real-time run of cases 1-4 exits 0" $? "$tmp/rt.err"
+run_rt() {
+    "$lab" run "$paper" $sets $rt_only $rt_security $rt_verdict --set run.mode=realtime --run-id rt-ls-$$ \
+        --json "$tmp/rt.json" >"$tmp/rt.txt" 2>"$tmp/rt.err"
+    rc=$?
+}
+# loop_nominal C: whether case C's control loop kept the exchange rule's timing
+loop_nominal() {
+    _r=".runs[] | select(.case == $1) | .realtime"
+    _p99=$(jq_num "$tmp/rt.json" "$_r | .tau_ms.p99")
+    _refused=$(jq_num "$tmp/rt.json" "$_r | .commands_stale")
+    _applied=$(jq_num "$tmp/rt.json" ".runs[] | select(.case == $1) | .commands.applied")
+    awk -v p="$_p99" -v s="$_refused" -v a="$_applied" 'BEGIN { exit !(p != "null" && p <= 3 && s + 0 <= 0.01 * a) }'
+}
+run_nominal() {
+    for _n in 1 2 3; do
+        run_rt
+        rt_untimely "$tmp/rt.txt" && return 0   # rt_try's own rerun
+        loop_nominal 3 && loop_nominal 4 && return 0
+        echo "  run $_n: a control loop off the exchange rule's timing (case 3 tau_real p99" \
+            "$(jq_num "$tmp/rt.json" '.runs[] | select(.case == 3) | .realtime.tau_ms.p99') ms, case 4" \
+            "$(jq_num "$tmp/rt.json" '.runs[] | select(.case == 4) | .realtime.tau_ms.p99') ms)"
+    done
+}
+rt_try run_nominal "$tmp/rt.txt"
+check_run "the real-time run of cases 1-4 exits 0" $rc "$tmp/rt.err"
 bound=0.05
 timing_representative || bound=0.15
 for c in 1 2 3 4; do
@@ -37,6 +64,12 @@ for c in 1 2 3 4; do
     r=$?
     if [ $c -ge 3 ] && ! timing_representative; then
         echo "  case $c not judged: sanitizer build (misses: $(jq_num "$tmp/rt.json" "[.runs[] | select(.case == $c) | .realtime.services[].deadline_misses] | add"))"
+        continue
+    fi
+    if [ $c -ge 3 ] && ! loop_nominal $c; then
+        echo "  case $c not judged: its loop did not keep the exchange rule's timing in 3 runs (tau_real p99" \
+            "$(jq_num "$tmp/rt.json" ".runs[] | select(.case == $c) | .realtime.tau_ms.p99") ms," \
+            "$(jq_num "$tmp/rt.json" ".runs[] | select(.case == $c) | .realtime.commands_stale") commands refused)"
         continue
     fi
     check "case $c: real-time RMS SMA within $(awk -v b=$bound 'BEGIN { print 100 * b }') % of lockstep" $r

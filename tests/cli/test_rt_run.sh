@@ -6,9 +6,13 @@
 # expected.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
-"$lab" run "$paper" $rt_sets $rt_case4 --set run.duration_s=2 --set tables.table2_cases=4 --run-id rt-run-$$ \
-    --json "$tmp/rt.json" --out "$tmp/out" >"$tmp/rt.txt" 2>"$tmp/rt.err"
-check_run "a 2-s real-time run of case 4 exits 0" $? "$tmp/rt.err"
+run_case4() {
+    "$lab" run "$paper" $rt_sets $rt_case4 --set run.duration_s=2 --set tables.table2_cases=4 --run-id rt-run-$$ \
+        --json "$tmp/rt.json" --out "$tmp/out" >"$tmp/rt.txt" 2>"$tmp/rt.err"
+    rc=$?
+}
+rt_try run_case4 "$tmp/rt.txt"
+check_run "a 2-s real-time run of case 4 exits 0" $rc "$tmp/rt.err"
 j="$tmp/rt.json"
 [ "$(jq_num "$j" '.runs | length')" = 1 ]; check "one run in the JSON" $?
 for t in ives_plant_state ives_road_window ives_srm_block ives_tire_block ives_control; do
@@ -29,7 +33,11 @@ check "the road window at about 100 Hz" $?
 for k in min p50 p99 max; do
     within "$(jq_num "$j" ".runs[0].realtime.tau_ms.$k")" 0.01 1000; check "tau_real $k in the JSON" $?
 done
-within "$(jq_num "$j" '.runs[0].realtime.tau_ms.count')" 1000 2000; check "tau_real measured on most steps" $?
+# (a command past its bound is not applied, and has no tau_real: in a
+# sanitizer build, where most periods are missed, that is most of them)
+lo=1000
+timing_representative || lo=1
+within "$(jq_num "$j" '.runs[0].realtime.tau_ms.count')" $lo 2000; check "tau_real measured on most steps" $?
 # with nothing injected, the loop's delay is about one plant period: the
 # command from the state sampled at slot k is applied at slot k + 1
 within "$(jq_num "$j" '.runs[0].realtime.tau_ms.p50')" 0.5 10; check "tau_real p50 is of the order of a period" $?
@@ -45,9 +53,13 @@ check "the control CSV carries the wall stamps" $?
 # memory, which mlockall cannot lock: it asks for SCHED_FIFO only)
 lock="--set realtime.lock_memory=true"
 timing_representative || lock=""
-"$lab" run "$paper" $rt_sets --set tables.table2_cases=2 --set realtime.sched_fifo=10 $lock \
-    --run-id rt-fifo-$$ --json "$tmp/fifo.json" >"$tmp/fifo.txt" 2>"$tmp/fifo.err"
-check_run "a real-time run asking for SCHED_FIFO 10 exits 0" $? "$tmp/fifo.err"
+run_fifo() {
+    "$lab" run "$paper" $rt_sets --set tables.table2_cases=2 --set realtime.sched_fifo=10 $lock \
+        --run-id rt-fifo-$$ --json "$tmp/fifo.json" >"$tmp/fifo.txt" 2>"$tmp/fifo.err"
+    rc=$?
+}
+rt_try run_fifo "$tmp/fifo.txt"
+check_run "a real-time run asking for SCHED_FIFO 10 exits 0" $rc "$tmp/fifo.err"
 sched=$(jq_num "$tmp/fifo.json" '.runs[0].realtime.services.plant.scheduling')
 echo "  the plant's scheduling: $sched"
 case $sched in "SCHED_FIFO 10"* | "SCHED_OTHER (SCHED_FIFO 10 refused:"*) r=0 ;; *) r=1 ;; esac

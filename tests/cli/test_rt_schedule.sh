@@ -29,11 +29,15 @@ s20=$(sma "$tmp/s.json" 5 20)
 check "at 20 ms it is neither design ($s20 against $(sma "$tmp/d.json" 4 20) and $(sma "$tmp/d.json" 5 20))" $?
 
 # real time: 0 ms, then 30 ms on the control link from 0.8 s of a 2 s run
-"$lab" run "$sched" $rt_security --set run.mode=realtime --set run.duration_s=2.0 --set run.rms_start_s=0.5 \
-    --set run.rms_end_s=2.0 --set tables.table2_cases=2,5 --set tables.table3_cases= \
-    --set latency.control_step_ms=30 --set latency.control_step_at_s=0.8 --run-id rt-sched-$$ \
-    --json "$tmp/rt.json" >"$tmp/rt.txt" 2>"$tmp/rt.err"
-check_run "a real-time run with a 0 to 30 ms step on the control link exits 0" $? "$tmp/rt.err"
+run_step() {
+    "$lab" run "$sched" $rt_security $rt_verdict --set run.mode=realtime --set run.duration_s=2.0 \
+        --set run.rms_start_s=0.5 --set run.rms_end_s=2.0 --set tables.table2_cases=2,5 --set tables.table3_cases= \
+        --set latency.control_step_ms=30 --set latency.control_step_at_s=0.8 --run-id rt-sched-$$ \
+        --json "$tmp/rt.json" >"$tmp/rt.txt" 2>"$tmp/rt.err"
+    rc=$?
+}
+rt_try run_step "$tmp/rt.txt"
+check_run "a real-time run with a 0 to 30 ms step on the control link exits 0" $rc "$tmp/rt.err"
 j="$tmp/rt.json"
 run5=".runs[] | select(.case == 5)"
 p50=$(jq_num "$j" "$run5 | .realtime.tau_sched_ms.p50")

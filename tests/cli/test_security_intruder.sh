@@ -23,18 +23,24 @@ d=$((120 + $$ % 38))
 check "the reference run (ives-sim)" $?
 
 # listen_during NAME ENV LAB_OPTIONS...: ives-intruder listens, and forges
-# the plant's FAILED, from before the lab starts until it has ended; its
-# report in $tmp/NAME.intruder. ENV: a file of the environment it runs in
-# (ives-lab env), "": none, so no certificate (the plain configuration).
-# (One intruder per run: the launcher leaves two spare participant indices.)
+# the plant's FAILED, from the moment the launcher has taken the domain and
+# started the lab's processes (one already in the domain would make it
+# refuse the domain as in use) until the lab has ended; its report in
+# $tmp/NAME.intruder. ENV: a file of the environment it runs in (ives-lab
+# env), "": none, so no certificate (the plain configuration).
+# (One intruder per run: the launcher leaves two spare participant indices,
+# of which Cyclone 0.10.2 can take one: docs/architecture.md.)
 listen_during() {
     _n=$1; _env=$2; shift 2
+    "$lab" run "$paper" $sets "$@" --domain "$d" --run-id "$_n-$$" --json "$tmp/$_n.json" \
+        >"$tmp/$_n.txt" 2>"$tmp/$_n.err" &
+    _lpid=$!
+    lab_wait_started "$tmp/$_n.err" "$_lpid"
     (if [ -n "$_env" ]; then . "$_env"; fi
      exec "$intruder" --domain "$d" --partition "$_n-$$" --run-id "$_n-$$" --seconds 300 --listen \
         --forge-status plant:FAILED) >"$tmp/$_n.intruder" 2>&1 &
     _ipid=$!
-    "$lab" run "$paper" $sets "$@" --domain "$d" --run-id "$_n-$$" --json "$tmp/$_n.json" \
-        >"$tmp/$_n.txt" 2>"$tmp/$_n.err"
+    wait "$_lpid"
     _lab_st=$?
     kill -TERM "$_ipid"
     wait "$_ipid"
@@ -76,6 +82,7 @@ eval "$("$lab" env road --pki "$tmp/pki")"
 "$lab" run "$paper" $sets --pki "$tmp/pki" --domain "$d" --run-id road-$$ --json "$tmp/road.json" \
     >"$tmp/road.txt" 2>"$tmp/road.err" &
 lab_pid=$!
+lab_wait_started "$tmp/road.err" "$lab_pid"
 "$intruder" --domain "$d" --partition road-$$ --run-id road-$$ --seconds 5 --publish-control 2500 \
     >"$tmp/road.intruder" 2>&1
 st=$?

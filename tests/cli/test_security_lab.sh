@@ -41,12 +41,21 @@ st=$?
 check "sweep takes --insecure, and says so first" $?
 
 # real time: the run statistics, a topic of that mode only, are granted too
-# (nothing here is timed: deadline misses on a busy machine do not matter;
-# a sanitizer build runs it --insecure, lib.sh says why)
-"$lab" run "$paper" $rt_scenario $rt_security --set tables.table2_cases=4 $rt_case4 --domain "$d" --run-id rt-$$ \
-    --json "$tmp/rt.json" >/dev/null 2>"$tmp/rt.err"
-check_run "a ${rt_security:+sanitizer build's --insecure (not secure) }real-time run exits 0" $? "$tmp/rt.err"
-n=$(jq_num "$tmp/rt.json" '[.runs[0].realtime.services[] | select(.periods > 0)] | length')
+# (its timing is not what is tested: on this machine the secure lab cannot
+# keep real time, lib.sh says why, and the run may be NOT TRUSTED for it;
+# the statistics must arrive all the same. A sanitizer build runs it
+# --insecure: there the encryption's cost overloads the two cores until the
+# recorder loses samples)
+sec_rt=""
+[ "${IVES_SANITIZED:-0}" = 0 ] || sec_rt="--insecure"
+"$lab" run "$paper" $rt_scenario $sec_rt $rt_verdict --set realtime.sched_fifo=10 --set tables.table2_cases=4 \
+    $rt_case4 --domain "$d" --run-id rt-$$ >"$tmp/rt.txt" 2>"$tmp/rt.err"
+rc=$?
+[ $rc -eq 0 ] || { [ $rc -eq 1 ] && rt_untimely "$tmp/rt.txt"; }
+check_run "a ${sec_rt:+sanitizer build's --insecure (not secure) }real-time run completes (exit $rc: $(rt_reason "$tmp/rt.txt"))" \
+    $? "$tmp/rt.err"
+n=$(awk '/^service +\| +misses/ { on = 1; next } on && /^(tire|srm|controller|road|plant) +\|/ { n++ } /^tau_real/ { on = 0 }
+    END { print n + 0 }' "$tmp/rt.txt")
 [ "$n" = 5 ]; check "with the statistics of all 5 periodic services ($n)" $?
 
 # permissions that no longer match the topics the executables print

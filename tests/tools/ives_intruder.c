@@ -4,13 +4,15 @@
  * and listens, publishes its own ives_control stamped ahead of the real
  * controller's, forges a service's status, or keeps an ives_control writer
  * that never writes and lets its liveliness lapse (so that a lab that
- * counted alive writers would take its live controller for dead). It is no service: it takes
+ * counted alive writers would take its live controller for dead), or an
+ * ives_status or ives_run_stats writer that never writes (so that a lab
+ * that counted only the statuses it took would miss it). It is no service: it takes
  * no scenario, and its security, if any, comes only from CYCLONEDDS_URI
  * (a participant without a certificate, or one holding a lab identity).
  *
  *   ives-intruder --domain N --partition RUN_ID --run-id RUN_ID [--seconds S]
  *                 [--listen] [--publish-control U_N [--nan] [--hash HEX]]
- *                 [--forge-status SERVICE:STATE] [--silent-control]
+ *                 [--forge-status SERVICE:STATE] [--silent-control | --silent-status | --silent-stats]
  *
  * It stays S s (a forge alone: 1 s after it was written), or until SIGTERM
  * or SIGINT, which end it as S s would: a test can keep it listening for
@@ -19,7 +21,7 @@
  * Exit status: 0 done; 1 a DDS error; 2 a bad command line; 3 the control
  * writer, or a write, was refused; 4 nothing to act on within S s (no
  * ives_plant_state sample to copy, no status reader to forge to, no
- * ives_control reader matched by the silent writer).
+ * reader matched by the silent writer).
  */
 #include <inttypes.h>
 #include <math.h>
@@ -68,6 +70,7 @@ struct intruder_opts {
     uint64_t hash;
     bool forge;
     bool silent;
+    const char *silent_other;                 /* --silent-status, --silent-stats: its topic */
     char forge_service[16];
     ives_ServiceState forge_state;
 };
@@ -78,12 +81,13 @@ struct intruder {
     dds_entity_t plant_reader, control_reader, status_reader;
     dds_entity_t part_reader, pub_reader;     /* builtin: participants, writers */
     dds_entity_t control_writer, status_writer;
+    dds_entity_t silent_writer;               /* --silent-status, --silent-stats */
     uint64_t n_plant, n_control, n_status;
     bool have_plant;                          /* a plant state of the run was seen */
     uint64_t plant_hash;
     uint64_t control_seq;
     bool forged;
-    int silent_matched;                       /* most readers the silent writer matched */
+    int silent_matched;                       /* most readers of others the silent writer matched */
 };
 
 static void intruder_usage(FILE *out)
@@ -100,6 +104,8 @@ static void intruder_usage(FILE *out)
             "                            STOPPED), pid 4242, once a status reader matched\n"
             "  --silent-control          an ives_control writer with manual liveliness (lease 0.5 s)\n"
             "                            that never writes nor asserts it, until S s pass\n"
+            "  --silent-status, --silent-stats  an ives_status (ives_run_stats) writer with the lab's QoS\n"
+            "                            that never writes, until S s pass\n"
             "  --seconds S               how long it stays, s (default 5); SIGTERM or SIGINT end it\n"
             "                            as if S s had passed\n"
             "Security comes only from CYCLONEDDS_URI. Exit status: 0 done, 1 DDS error, 2 bad\n"
@@ -153,6 +159,14 @@ static int intruder_parse(struct intruder_opts *o, int argc, char **argv)
         }
         if (strcmp(a, "--silent-control") == 0) {
             o->silent = true;
+            continue;
+        }
+        if (strcmp(a, "--silent-status") == 0 || strcmp(a, "--silent-stats") == 0) {
+            if (o->silent_other) {
+                fprintf(stderr, "ives-intruder: --silent-status and --silent-stats exclude each other\n");
+                return INTRUDER_USAGE;
+            }
+            o->silent_other = strcmp(a, "--silent-status") == 0 ? "ives_status" : "ives_run_stats";
             continue;
         }
         if (strcmp(a, "--nan") == 0) {
@@ -212,11 +226,16 @@ static int intruder_parse(struct intruder_opts *o, int argc, char **argv)
         }
     }
     const char *missing = o->domain < 0 ? "--domain" : !o->partition ? "--partition" : !o->run_id ? "--run-id"
-                          : !(o->listen || o->publish || o->forge || o->silent)
-                              ? "a mode (--listen, --publish-control, --forge-status, --silent-control)"
+                          : !(o->listen || o->publish || o->forge || o->silent || o->silent_other)
+                              ? "a mode (--listen, --publish-control, --forge-status, --silent-control, "
+                                "--silent-status, --silent-stats)"
                           : NULL;
     if (o->publish && o->silent) {
         fprintf(stderr, "ives-intruder: --publish-control and --silent-control exclude each other\n");
+        return INTRUDER_USAGE;
+    }
+    if (o->silent && o->silent_other) {
+        fprintf(stderr, "ives-intruder: one silent writer at a time\n");
         return INTRUDER_USAGE;
     }
     if (!missing && (o->nan || o->have_hash) && !o->publish)
@@ -446,11 +465,20 @@ static int intruder_setup(struct intruder *x)
         }
     }
     if (x->o.forge) {
-        /* transient-local, as the lab's status readers ask */
-        x->status_writer = intruder_writer(x, &ives_Status_desc, "ives_status",
-                                           lab_qos(DDS_HISTORY_KEEP_LAST, 1, DDS_DURABILITY_TRANSIENT_LOCAL));
+        /* the lab's own status writer's */
+        x->status_writer = intruder_writer(x, &ives_Status_desc, "ives_status", lab_status_qos(false));
         if (x->status_writer < 0) {
             printf("intruder: writer refused: %s\n", dds_strretcode(x->status_writer));
+            return INTRUDER_REFUSED;
+        }
+    }
+    if (x->o.silent_other) {
+        bool status = strcmp(x->o.silent_other, "ives_status") == 0;
+        x->silent_writer = status ? intruder_writer(x, &ives_Status_desc, x->o.silent_other, lab_status_qos(false))
+                                  : intruder_writer(x, &ives_RunStats_desc, x->o.silent_other,
+                                                    lab_qos(DDS_HISTORY_KEEP_ALL, 0, DDS_DURABILITY_VOLATILE));
+        if (x->silent_writer < 0) {
+            printf("intruder: writer refused: %s\n", dds_strretcode(x->silent_writer));
             return INTRUDER_REFUSED;
         }
     }
@@ -490,8 +518,8 @@ static int intruder_run(struct intruder *x)
         int got = intruder_take(x);
         if (got != 0)
             return got;
-        if (x->o.silent) {
-            dds_return_t readers = intruder_foreign_readers(x, x->control_writer);
+        if (x->o.silent || x->o.silent_other) {
+            dds_return_t readers = intruder_foreign_readers(x, x->o.silent ? x->control_writer : x->silent_writer);
             if (readers < 0) {
                 fprintf(stderr, "ives-intruder: matched readers: %s\n", dds_strretcode(readers));
                 return INTRUDER_DDS;
@@ -516,8 +544,9 @@ static int intruder_run(struct intruder *x)
         printf("intruder: no ives_status reader matched within %.1f s\n", stayed);
         rc = INTRUDER_NOTHING;
     }
-    if (x->o.silent) {
-        printf("intruder: a silent ives_control writer, matched by up to %d reader(s)\n", x->silent_matched);
+    if (x->o.silent || x->o.silent_other) {
+        printf("intruder: a silent %s writer, matched by up to %d reader(s)\n",
+               x->o.silent ? ives_topic_name(IVES_T_CONTROL) : x->o.silent_other, x->silent_matched);
         if (x->silent_matched == 0)
             rc = INTRUDER_NOTHING;
     }

@@ -6,7 +6,10 @@
  * and a NUL byte naming the line; named inputs (scenario, gains, CSV road)
  * must be regular files under their caps, so a FIFO or /dev/zero is refused
  * at once; an output that is a symlink, a device or a FIFO is refused and
- * left as it was.
+ * left as it was. Issue 14: numbers are decimal only (no hexadecimal float,
+ * inf or nan), a CSV road's header is known by its column names only, no
+ * output replaces an input (by device and inode), a write error names its
+ * file and errno, and a failed --out removes the folder it made.
  */
 #include <errno.h>
 #include <fcntl.h>
@@ -18,6 +21,8 @@
 
 #include "ives_file.h"
 #include "ives_gains.h"
+#include "ives_num.h"
+#include "ives_report.h"
 #include "ives_scenario.h"
 #include "ives_test.h"
 #include "road_model.h"
@@ -244,6 +249,206 @@ static void test_outputs(void)
     unlink(fresh);
 }
 
+/* Numbers are decimal: strtod's hexadecimal floats, inf and nan are refused
+ * by the parser every text number goes through, with a reason. */
+static void test_numbers(void)
+{
+    static const struct {
+        const char *text;
+        double v;
+    } good[] = {{"1.5", 1.5}, {"-2e3", -2000.0}, {"+.5", 0.5}, {"5.", 5.0}, {"1E-3", 1e-3}, {"007", 7.0}};
+    for (size_t i = 0; i < sizeof good / sizeof good[0]; i++) {
+        double v = -1.0;
+        const char *why = NULL;
+        CHECK(ives_num_parse(good[i].text, &v, &why) == 0 && v == good[i].v, "'%s': %s (%g)", good[i].text,
+              why ? why : "", v);
+    }
+    static const struct {
+        const char *text, *why;
+    } bad[] = {{"0x1p1", "hexadecimal"}, {"0X10", "hexadecimal"}, {"-0x1.8p0", "hexadecimal"},
+               {"inf", "not a finite number"}, {"-INF", "not a finite number"}, {"infinity", "not a finite number"},
+               {"nan", "not a finite number"}, {"NaN(1)", "not a finite number"}, {"1e999", "not a finite number"},
+               {"", "is empty"}, {" 1", "not a number"}, {"1 ", "not a number"}, {"1,5", "not a number"},
+               {"e5", "not a number"}, {".", "not a number"}, {"1e5x", "not a number"},
+               {"info", "not a number"}};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        double v = 0.0;
+        const char *why = "";
+        CHECK(ives_num_parse(bad[i].text, &v, &why) < 0 && strstr(why, bad[i].why), "'%s' accepted or '%s'",
+              bad[i].text, why);
+    }
+    /* a prefix scan stops after the number: "1e" is 1 followed by "e" */
+    const char *end = NULL;
+    double v = 0.0;
+    CHECK(ives_num_scan("1e,2", &end, &v) == 0 && v == 1.0 && strcmp(end, "e,2") == 0, "scan '1e,2'");
+    CHECK(ives_num_scan("0x10,2", &end, &v) < 0, "scan '0x10' accepted");
+
+    /* in a scenario, a list, a keyed list and --set: named by file, line and key */
+    static struct ives_scenario s;
+    struct ives_err err = {{0}};
+    static const char hex[] = "[run]\nduration_s = 0x1p1\n";
+    CHECK(load_text(&s, hex, sizeof hex - 1, &err) < 0 && strstr(err.msg, "t.ini:2: key 'run.duration_s': "
+          "value '0x1p1' is a hexadecimal number"), "scenario hex: %s", err.msg);
+    static const char list[] = "[tables]\ntable3_tau_ms = 0, 0x0p0\n";
+    CHECK(load_text(&s, list, sizeof list - 1, &err) < 0 && strstr(err.msg, "t.ini:2: key 'tables.table3_tau_ms': "
+          "item '0x0p0' is a hexadecimal number"), "list hex: %s", err.msg);
+    static const char inf[] = "[run]\n\nspeed_mps = infinity\n";
+    CHECK(load_text(&s, inf, sizeof inf - 1, &err) < 0 && strstr(err.msg, "t.ini:3: key 'run.speed_mps': "
+          "value 'infinity' is not a finite number"), "scenario infinity: %s", err.msg);
+    const char *sets[] = {"run.duration_s=0x1p1"};
+    CHECK(ives_scenario_load(&s, NULL, sets, 1, &err) < 0 && strstr(err.msg, "--set key 'run.duration_s': "
+          "value '0x1p1' is a hexadecimal"), "--set hex: %s", err.msg);
+    const char *jitter[] = {"run.mode=realtime", "latency.control_jitter=normal:0x1p1"};
+    CHECK(ives_scenario_load(&s, NULL, jitter, 2, &err) < 0 && strstr(err.msg, "key 'latency.control_jitter'") &&
+          strstr(err.msg, "hexadecimal"), "jitter hex: %s", err.msg);
+}
+
+/* A CSV road from text: 0, or -1 with err. */
+static int csv_road(const char *text, struct ives_err *err)
+{
+    struct road_params p = ives_test_defaults()->road;
+    p.profile = ROAD_PROFILE_CSV;
+    snprintf(p.csv_path, sizeof p.csv_path, "mem.csv");
+    struct road_model *m = NULL;
+    int rc = road_model_create_csv_text(&m, &p, 20.0, 0.0, 5.0, text, strlen(text), err);
+    road_model_free(m);
+    return rc;
+}
+
+/* A CSV road's header is its column names, once, before the first row; any
+ * other text is an error naming the line, and its numbers are decimal. */
+static void test_csv_header(void)
+{
+    struct ives_err err = {{0}};
+    CHECK(csv_road("# a road\n distance_m , elevation_m \r\n0,0\n10,0\n", &err) == 0, "the header: %s", err.msg);
+    CHECK(csv_road("0,0\n10,0\n", &err) == 0, "no header: %s", err.msg);
+    static const struct {
+        const char *text, *want;
+    } bad[] = {
+        {"hello garbage line\n0,0\n10,0\n", "mem.csv:1: 'hello garbage line' is neither the header"},
+        {"x,z\n0,0\n10,0\n", "mem.csv:1: 'x,z' is neither the header 'distance_m,elevation_m'"},
+        {"distance,elevation\n0,0\n10,0\n", "mem.csv:1: 'distance,elevation' is neither"},
+        {"Distance_m,Elevation_m\n0,0\n10,0\n", "mem.csv:1: 'Distance_m,Elevation_m' is neither"},
+        {"distance_m,elevation_m,slope\n0,0\n10,0\n", "mem.csv:1:"},
+        {"distance_m,elevation_m\ndistance_m,elevation_m\n0,0\n10,0\n", "mem.csv:2: the header"},
+        {"0,0\ndistance_m,elevation_m\n10,0\n", "mem.csv:2: the header 'distance_m,elevation_m' may come only once"},
+        {"0,0\nabc\n10,0\n", "mem.csv:2: expected 'distance_m,elevation_m', got 'abc'"},
+        {"0,0\n10,0x1p-7\n", "mem.csv:2: elevation 0x1p-7 is a hexadecimal number"},
+        {"0x0,0\n10,0\n", "mem.csv:1: distance 0x0 is a hexadecimal number"},
+        {"0,0\n10,inf\n", "mem.csv:2: elevation inf is not a finite number"},
+        {"nan,0\n10,0\n", "mem.csv:1: distance nan is not a finite number"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
+        CHECK(csv_road(bad[i].text, &err) < 0 && strstr(err.msg, bad[i].want), "CSV '%s': %s", bad[i].text,
+              err.msg);
+}
+
+/* No output replaces an input: compared by device and inode, so another
+ * spelling and a hard link are caught; the scenario lists its inputs under
+ * their keys, and the report's path checks use them. */
+static void test_outputs_not_inputs(void)
+{
+    struct ives_err err = {{0}};
+    char gains[300], other[300], spelled[320], hard[300], ini[300], out[300], in_out[340];
+    snprintf(gains, sizeof gains, "%s/g.json", tmp_dir);
+    snprintf(other, sizeof other, "%s/other.json", tmp_dir);
+    snprintf(spelled, sizeof spelled, "%s/./g.json", tmp_dir);
+    snprintf(hard, sizeof hard, "%s/hard.json", tmp_dir);
+    snprintf(ini, sizeof ini, "%s/s.ini", tmp_dir);
+    snprintf(out, sizeof out, "%s/out", tmp_dir);
+    snprintf(in_out, sizeof in_out, "%s/out/case4_tau0ms_uemfon_spectrum.csv", tmp_dir);
+    ives_test_write_file(gains, "{}", 2);
+    ives_test_write_file(other, "{}", 2);
+    CHECK(link(gains, hard) == 0, "link: %s", strerror(errno));
+    const struct ives_file_input in[] = {{.path = gains, .what = "case4.gains"}};
+    CHECK(ives_file_check_not_input(gains, "--json", in, 1, &err) < 0 &&
+          strstr(err.msg, "--json") && strstr(err.msg, "is the run's input case4.gains (same file)"), "same: %s",
+          err.msg);
+    CHECK(ives_file_check_not_input(spelled, "--json", in, 1, &err) < 0 && strstr(err.msg, "same file as"),
+          "another spelling: %s", err.msg);
+    CHECK(ives_file_check_not_input(hard, "--json", in, 1, &err) < 0, "a hard link accepted");
+    CHECK(ives_file_check_not_input(other, "--json", in, 1, &err) == 0, "another file: %s", err.msg);
+    CHECK(ives_file_check_not_input(out, "--json", in, 1, &err) == 0, "an absent file: %s", err.msg);
+
+    char text[1200];
+    int n = snprintf(text, sizeof text, "[case4]\nstructure = ass_dvas\ngains = %s\n[controller]\nschedule = "
+                     "measured\ngains_schedule = 0:%s, 15:%s\n[case3]\ngains =\n", gains, other, hard);
+    static struct ives_scenario s;
+    CHECK(ives_scenario_load_text(&s, ini, text, (size_t)n, NULL, 0, &err) == 0, "scenario: %s", err.msg);
+    ives_test_write_file(ini, text, (size_t)n);
+    struct ives_file_input list[IVES_SCENARIO_INPUTS_MAX];
+    int k = s.origins ? ives_scenario_inputs(&s, list, IVES_SCENARIO_INPUTS_MAX) : 0;
+    CHECK(k == 4 && strcmp(list[0].what, "scenario file") == 0 && strcmp(list[1].what, "controller.gains_schedule (0 ms)") == 0 &&
+          strcmp(list[2].what, "controller.gains_schedule (15 ms)") == 0 && strcmp(list[3].what, "case4.gains") == 0,
+          "inputs: %d: %s, %s, %s, %s", k, k > 0 ? list[0].what : "", k > 1 ? list[1].what : "",
+          k > 2 ? list[2].what : "", k > 3 ? list[3].what : "");
+    if (s.origins) {
+        const struct ives_report_inputs ri = {.s = &s};
+        CHECK(ives_report_check_paths(ini, NULL, &ri, &err) < 0 && strstr(err.msg, "scenario file"),
+              "--json onto the scenario: %s", err.msg);
+        CHECK(ives_report_check_paths(other, NULL, &ri, &err) < 0 &&
+              strstr(err.msg, "controller.gains_schedule (0 ms)"), "--json onto a design: %s", err.msg);
+        CHECK(ives_report_check_paths(NULL, gains, &ri, &err) < 0 && strstr(err.msg, "--out"),
+              "--out onto a gains file: %s", err.msg);
+        /* a file the report writes into --out */
+        CHECK(mkdir(out, 0700) == 0 && link(gains, in_out) == 0, "setup: %s", strerror(errno));
+        CHECK(ives_report_check_paths(NULL, out, &ri, &err) < 0 &&
+              strstr(err.msg, "case4_tau0ms_uemfon_spectrum.csv: is the run's input "),
+              "--out file onto a gains file: %s", err.msg);
+        const char *names[] = {"mine.txt"};
+        const struct ives_report_inputs own = {.more = in, .n_more = 1, .names = names, .n_names = 1};
+        unlink(in_out);
+        snprintf(in_out, sizeof in_out, "%s/out/mine.txt", tmp_dir);
+        CHECK(link(gains, in_out) == 0, "link: %s", strerror(errno));
+        CHECK(ives_report_check_paths(NULL, out, &own, &err) < 0 && strstr(err.msg, "mine.txt"),
+              "--out's own file onto an input: %s", err.msg);
+        CHECK(ives_report_check_paths(other, out, &(struct ives_report_inputs){.names = names, .n_names = 1},
+                                      &err) == 0, "no inputs: %s", err.msg);
+        unlink(in_out);
+        rmdir(out);
+        ives_scenario_free(&s);
+    }
+    unlink(gains);
+    unlink(other);
+    unlink(hard);
+    unlink(ini);
+}
+
+/* A write error names the file and errno's reason; an --out folder that a
+ * failed run created is removed, one that existed stays. */
+static void test_write_errors(void)
+{
+    struct ives_err err = {{0}};
+    FILE *fp = fopen("/dev/full", "w");
+    CHECK(fp != NULL, "/dev/full: %s", strerror(errno));
+    if (fp) {
+        for (int i = 0; i < 2000; i++)
+            fprintf(fp, "%d,0.000000000\n", i);
+        CHECK(ives_file_close_stream(fp, "/dev/full", &err) < 0 &&
+              strstr(err.msg, "/dev/full: write failed: No space left on device"), "ENOSPC: %s", err.msg);
+    }
+    char dir[300], deep[340];
+    snprintf(dir, sizeof dir, "%s/new", tmp_dir);
+    snprintf(deep, sizeof deep, "%s/new/a/b", tmp_dir);
+    struct ives_report_out o;
+    CHECK(ives_report_out_begin(&o, deep, &err) == 0 && access(o.staging, F_OK) == 0, "begin: %s", err.msg);
+    ives_report_out_abort(&o);
+    CHECK(access(dir, F_OK) != 0, "a failed run left the --out folder it created");
+    CHECK(mkdir(dir, 0700) == 0, "mkdir: %s", strerror(errno));
+    CHECK(ives_report_out_begin(&o, dir, &err) == 0, "begin: %s", err.msg);
+    ives_report_out_abort(&o);
+    CHECK(access(dir, F_OK) == 0, "a failed run removed an --out folder that existed");
+    struct ives_file_staged none = {.tmp = ""};
+    CHECK(ives_report_out_begin(&o, deep, &err) == 0 && ives_report_commit(&o, &none, &err) == 0, "commit: %s",
+          err.msg);
+    ives_report_out_abort(&o);
+    CHECK(access(deep, F_OK) == 0, "a run's --out removed after it succeeded");
+    rmdir(deep);
+    snprintf(deep, sizeof deep, "%s/new/a", tmp_dir);
+    rmdir(deep);
+    rmdir(dir);
+}
+
 int main(void)
 {
     if (!ives_test_mkdtemp(tmp_dir, sizeof tmp_dir, "test_inputs")) {
@@ -254,6 +459,10 @@ int main(void)
     test_nul_and_syntax();
     test_named_inputs();
     test_outputs();
+    test_numbers();
+    test_csv_header();
+    test_outputs_not_inputs();
+    test_write_errors();
     rmdir(tmp_dir);
     return ives_test_finish("inputs");
 }

@@ -12,13 +12,22 @@
  * contents of the files they name; that sequence numbers give the lost and
  * late samples, and that a lost, late or foreign sample makes a lockstep
  * run untrusted (a lost or late one is survivable in real time, a foreign
- * one, or a foreign writer that sent nothing, never). Units: ns (stamps), SI payloads.
+ * one, or a foreign writer that sent nothing, never); that exactly the five
+ * couplings inside the car are physics links; and that a real-time run
+ * with a physics outage, or with a process that missed more than
+ * realtime.max_miss_pct of its periods (overrun or skipped), is not
+ * trusted, with the link or the process named, while one at the bound is;
+ * and that a status reader keeps every sample while a status writer keeps
+ * its last, transient-local.
+ * Units: ns (stamps), SI payloads.
  */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
+#include "ives_lab_qos.h"
 #include "ives_lab_topics.h"
+#include "ives_run_result.h"
 #include "ives_seq.h"
 #include "ives_service.h"
 #include "ives_test.h"
@@ -257,6 +266,98 @@ static void test_sequence_accounting(void)
           "a foreign writer that sent nothing: untrusted, in real time too (%s)", why);
 }
 
+static void test_physics_links(void)
+{
+    /* topic, consumer: the couplings inside the car (issue 14) */
+    const struct { enum ives_topic t; enum ives_service s; } physics[] = {
+        {IVES_T_ROAD_WINDOW, IVES_S_TIRE}, {IVES_T_PLANT_STATE, IVES_S_SRM}, {IVES_T_PLANT_STATE, IVES_S_TIRE},
+        {IVES_T_SRM_BLOCK, IVES_S_PLANT}, {IVES_T_TIRE_BLOCK, IVES_S_PLANT}};
+    int n = 0;
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        for (int s = 0; s < IVES_NSERVICES; s++) {
+            bool want = false;
+            for (size_t i = 0; i < sizeof physics / sizeof physics[0]; i++)
+                want |= physics[i].t == (enum ives_topic)t && physics[i].s == (enum ives_service)s;
+            bool got = ives_link_is_physics((enum ives_topic)t, (enum ives_service)s);
+            CHECK(got == want, "%s -> %s: physics %d, want %d", ives_topic_name((enum ives_topic)t),
+                  ives_service_name((enum ives_service)s), got, want);
+            CHECK(!got || ives_service_reads((enum ives_service)s, (enum ives_topic)t), "a physics link not read");
+            n += got;
+        }
+    CHECK(n == 5, "%d physics links", n);
+}
+
+static void test_realtime_verdict(void)
+{
+    struct ives_scenario s = *ives_test_defaults();
+    CHECK(s.realtime.max_stale_periods == 5, "max_stale_periods default %d", s.realtime.max_stale_periods);
+    s.realtime.max_miss_pct = 2.0;
+    static struct ives_rt_result rt;
+    memset(&rt, 0, sizeof rt);
+    struct ives_run_result runs[2];
+    memset(runs, 0, sizeof runs);
+    runs[1].rt = &rt;
+    rt.n_services = 2;
+    /* 1000 periods: 15 overrun and 5 skipped is 20 of 1005, under 2 % */
+    rt.service[0] = (struct ives_rt_service){.name = "plant", .slots = 1000, .misses = 15, .skipped = 5};
+    rt.service[1] = (struct ives_rt_service){.name = "tire", .slots = 1000, .misses = 0, .skipped = 0};
+    CHECK(fabs(ives_rt_miss_pct(&rt.service[0]) - 100.0 * 20 / 1005) < 1e-12, "miss share %g",
+          ives_rt_miss_pct(&rt.service[0]));
+    rt.n_uses = 1;
+    rt.use[0] = (struct ives_rt_use){.topic = "ives_plant_state", .publisher = "plant", .consumer = "controller",
+                                     .physics = false, .stale = 40, .outages = 0};
+    char why[1024];
+    ives_rt_distrust(&s, runs, 2, why, sizeof why);
+    CHECK(why[0] == '\0', "a run within the bounds is not trusted: '%s'", why);
+    /* exactly at the bound: 20 of 1000 is 2 % */
+    rt.service[0].slots = 995;
+    ives_rt_distrust(&s, runs, 2, why, sizeof why);
+    CHECK(why[0] == '\0', "a run at the bound is not trusted: '%s'", why);
+    rt.service[1].misses = 21;
+    ives_rt_distrust(&s, runs, 2, why, sizeof why);
+    CHECK(strstr(why, "the machine could not keep real time: the tire missed 2.10 % of its periods in run 2") != NULL,
+          "a slow tire: '%s'", why);
+    rt.service[1].misses = 0;
+    /* a short outage listed first: the verdict names the longest */
+    rt.use[1] = (struct ives_rt_use){.topic = "ives_plant_state", .publisher = "plant", .consumer = "srm",
+                                     .physics = true, .outages = 1, .outage_start_s = 0.2, .outage_s = 0.01,
+                                     .outage_total_s = 0.01};
+    rt.use[2] = (struct ives_rt_use){.topic = "ives_road_window", .publisher = "road", .consumer = "tire",
+                                     .physics = true, .outages = 2, .outage_start_s = 1.5, .outage_s = 3.0,
+                                     .outage_total_s = 3.25};
+    rt.n_uses = 3;
+    CHECK(ives_rt_longest_outage(&rt) == 2, "the longest outage: %d", ives_rt_longest_outage(&rt));
+    ives_rt_distrust(&s, runs, 2, why, sizeof why);
+    CHECK(strstr(why, "a physics outage in run 2: ives_road_window (road -> tire) was stale from t = 1.500 s for "
+                      "3.000 s") != NULL && !strstr(why, "keep real time"), "an outage: '%s'", why);
+    /* lockstep runs have no account, and are not judged here */
+    runs[1].rt = NULL;
+    ives_rt_distrust(&s, runs, 2, why, sizeof why);
+    CHECK(why[0] == '\0', "lockstep: '%s'", why);
+}
+
+static void test_status_qos(void)
+{
+    /* The instance is (run_id, service), whoever writes it: a reader that
+     * kept only the last let a forged plant status displace the plant's
+     * READY (a start that waited for its timeout), or the plant's next
+     * status displace the forged one (a run trusted that was not). */
+    dds_qos_t *r = lab_status_qos(true), *w = lab_status_qos(false);
+    dds_history_kind_t kind = DDS_HISTORY_KEEP_LAST;
+    int32_t depth = 0;
+    dds_durability_kind_t dur = DDS_DURABILITY_VOLATILE;
+    CHECK(r && dds_qget_history(r, &kind, &depth) && kind == DDS_HISTORY_KEEP_ALL,
+          "a status reader keeps every sample (history %d, depth %d)", (int)kind, (int)depth);
+    CHECK(r && dds_qget_durability(r, &dur) && dur == DDS_DURABILITY_TRANSIENT_LOCAL,
+          "and asks for the statuses written before it came");
+    CHECK(w && dds_qget_history(w, &kind, &depth) && kind == DDS_HISTORY_KEEP_LAST && depth == 1,
+          "a status writer keeps its last state (history %d, depth %d)", (int)kind, (int)depth);
+    CHECK(w && dds_qget_durability(w, &dur) && dur == DDS_DURABILITY_TRANSIENT_LOCAL,
+          "for a process that starts late");
+    dds_delete_qos(r);
+    dds_delete_qos(w);
+}
+
 int main(void)
 {
     test_tables();
@@ -267,5 +368,8 @@ int main(void)
     test_road_checks();
     test_scenario_hash();
     test_sequence_accounting();
+    test_physics_links();
+    test_realtime_verdict();
+    test_status_qos();
     return ives_test_finish("test_lab");
 }
