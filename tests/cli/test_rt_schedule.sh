@@ -51,8 +51,16 @@ within "$min" 0 $pre; check "before the step it schedules for the small delay it
 within "$p50" 25 $post; check "after the step, 60 % of the run, it schedules for about 30 ms (p50 $p50 ms, 25 to $post)" $?
 sma5=$(jq_num "$j" "$run5 | .rms.sma")
 sma2=$(jq_num "$j" '.runs[] | select(.case == 2) | .rms.sma')
-awk -v a="$sma5" -v b="$sma2" 'BEGIN { exit !(a > 0 && a < b) }'
-check "the loop stays bounded: RMS SMA $sma5 m/s^2, below the passive DVAS's $sma2" $?
+# (in a sanitizer build, where the lab's verdict is lifted and most
+# commands come past their bound and are not applied, u = 0 for those
+# steps, the RMS is printed, not judged: it is not the loop's)
+if timing_representative; then
+    awk -v a="$sma5" -v b="$sma2" 'BEGIN { exit !(a > 0 && a < b) }'
+    check "the loop stays bounded: RMS SMA $sma5 m/s^2, below the passive DVAS's $sma2" $?
+else
+    echo "     RMS SMA $sma5 m/s^2 against the passive DVAS's $sma2, $(jq_num "$j" "$run5 | .realtime.commands_stale")" \
+        "commands refused as stale (not judged in a sanitizer build)"
+fi
 rs=$(jq_num "$j" "$run5 | .peak.rs")
 awk -v r="$rs" 'BEGIN { exit !(r > 0 && r <= 0.08) }'; check "peak suspension travel $rs m within z1_max" $?
 sat=$(jq_num "$j" "$run5 | .saturated")
