@@ -537,7 +537,9 @@ int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const
 struct rt_view {
     const struct rt_held *newest;    /* NULL: the reader's copy */
     struct ives_lab_meta meta;
-    int64_t t_ns, inject_ns, age_ns, bound_ns;
+    int64_t t_ns, inject_ns;
+    int64_t from_ns;                 /* what its age runs from: the state's stamp, or its own */
+    int64_t age_ns, bound_ns;
 };
 static bool rt_view(const struct rt_input *in, uint32_t run, int64_t t_now_ns, struct rt_view *v)
 {
@@ -552,7 +554,8 @@ static bool rt_view(const struct rt_input *in, uint32_t run, int64_t t_now_ns, s
     v->meta = copy ? in->copy_meta : in->newest.meta;
     v->t_ns = copy ? in->copy_t_ns : in->newest.t_ns;
     v->inject_ns = copy ? in->copy_inject_ns : in->newest.inject_ns;
-    v->age_ns = t_now_ns - (v->meta.ref_t_ns >= 0 ? v->meta.ref_t_ns : v->t_ns);
+    v->from_ns = v->meta.ref_t_ns >= 0 ? v->meta.ref_t_ns : v->t_ns;
+    v->age_ns = t_now_ns - v->from_ns;
     v->bound_ns = in->period_bound_ns + v->inject_ns;
     return true;
 }
@@ -652,15 +655,14 @@ int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int6
     }
     in->stale_episode = old;
     if (in->physics)
-        outage = rt_physics_use(in, t_now_ns, v.meta.ref_t_ns >= 0 ? v.meta.ref_t_ns : v.t_ns, v.age_ns,
-                                v.inject_ns);
+        outage = rt_physics_use(in, t_now_ns, v.from_ns, v.age_ns, v.inject_ns);
     int64_t outage_from = in->outage_from_ns;
     uint32_t outages = in->outages;
     pthread_mutex_unlock(&rt->lock);
     if (outages > RT_OUTAGES_LOGGED)
         outage = 0;
     const char *from = v.meta.ref_t_ns >= 0 ? "computed from the state stamped" : "stamped";
-    int64_t stamp = v.meta.ref_t_ns >= 0 ? v.meta.ref_t_ns : v.t_ns;
+    const int64_t stamp = v.from_ns;
     if (outage > 0)
         fprintf(stderr, "ives-%s: PHYSICS OUTAGE on %s (%s -> %s), stale from t = %.6f s: at t = %.6f s the "
                 "newest, %s %.6f s, is %.3f ms old, stale for more than realtime.max_stale_periods = %lld periods "

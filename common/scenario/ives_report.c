@@ -108,9 +108,9 @@ void ives_report_outages(FILE *out, const struct ives_scenario *s, const struct 
         }
         for (int k = 0; k < r->rt->n_services; k++) {
             const struct ives_rt_service *v = &r->rt->service[k];
-            double pct = ives_rt_miss_pct(v);
-            if (pct <= s->realtime.max_miss_pct)
+            if (ives_rt_kept_time(s, v))
                 continue;
+            double pct = ives_rt_miss_pct(v);
             fprintf(out, "REAL TIME NOT KEPT, run %d (case %d, %s, tau %g ms): the %s missed %.2f %% of its periods "
                     "(%llu of %llu; realtime.max_miss_pct = %g)\n", i + 1, r->spec.case_no, r->controller,
                     r->spec.tau_ms, v->name, pct, (unsigned long long)(v->misses + v->skipped),

@@ -337,6 +337,11 @@ double ives_rt_miss_pct(const struct ives_rt_service *v)
     return periods ? 100.0 * (double)(v->misses + v->skipped) / (double)periods : 0.0;
 }
 
+bool ives_rt_kept_time(const struct ives_scenario *s, const struct ives_rt_service *v)
+{
+    return ives_rt_miss_pct(v) <= s->realtime.max_miss_pct;
+}
+
 /* Appends one reason to why, "; " between. */
 static void rt_why_add(char *why, size_t size, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static void rt_why_add(char *why, size_t size, const char *fmt, ...)
@@ -357,7 +362,6 @@ static void rt_why_add(char *why, size_t size, const char *fmt, ...)
 void ives_rt_distrust(const struct ives_scenario *s, const struct ives_run_result *runs, int n_runs, char *why,
                       size_t size)
 {
-    why[0] = '\0';
     /* the first of each kind: the tables show the rest */
     bool outage = false, slow = false;
     for (int i = 0; i < n_runs; i++) {
@@ -376,9 +380,9 @@ void ives_rt_distrust(const struct ives_scenario *s, const struct ives_run_resul
         }
         for (int k = 0; k < rt->n_services && !slow; k++) {
             const struct ives_rt_service *v = &rt->service[k];
-            double pct = ives_rt_miss_pct(v);
-            if (pct <= s->realtime.max_miss_pct)
+            if (ives_rt_kept_time(s, v))
                 continue;
+            double pct = ives_rt_miss_pct(v);
             slow = true;
             rt_why_add(why, size, "the machine could not keep real time: the %s missed %.2f %% of its periods in "
                        "run %d (%llu of %llu; realtime.max_miss_pct = %g)", v->name, pct, i + 1,

@@ -181,10 +181,13 @@ int ives_rt_longest_outage(const struct ives_rt_result *rt);
 
 /* The share of its periods a service missed: overran or skipped, %. */
 double ives_rt_miss_pct(const struct ives_rt_service *v);
+/* Whether it kept real time: missed no more than realtime.max_miss_pct. */
+bool ives_rt_kept_time(const struct ives_scenario *s, const struct ives_rt_service *v);
 
-/* Why real-time runs cannot be trusted, in why ("" when they can, or in
- * lockstep): a physics outage (a coupling inside the car went stale for
- * more than realtime.max_stale_periods), or a process that missed more than
+/* Appends to why ("; " after what it holds) why real-time runs cannot be
+ * trusted; nothing when they can, or in lockstep: a physics outage (a
+ * coupling inside the car went stale for more than
+ * realtime.max_stale_periods), or a process that missed more than
  * realtime.max_miss_pct of its periods ("the machine could not keep real
  * time"). Each names the run, the link or the process, and the figures. */
 void ives_rt_distrust(const struct ives_scenario *s, const struct ives_run_result *runs, int n_runs, char *why,

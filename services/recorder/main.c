@@ -154,14 +154,7 @@ static void recorder_distrust(const struct ives_service_ctx *c, const struct rec
         ives_lab_counts(c->lab, (enum ives_topic)t, &k[t]);
     ives_lab_distrust(k, IVES_NTOPICS, ives_lab_forged_statuses(c->lab), ives_lab_foreign_writers(c->lab),
                       c->realtime, why, size);
-    size_t n = strlen(why);
-    if (!c->realtime || n + 3 >= size)
-        return;
-    if (n)
-        memcpy(why + n, "; ", 3), n += 2;
-    ives_rt_distrust(&c->s, r->results, c->n_runs, why + n, size - n);
-    if (n && !why[n])
-        why[n - 2] = '\0';
+    ives_rt_distrust(&c->s, r->results, c->n_runs, why, size);
 }
 
 static int recorder_finish_topics(struct recorder *r, struct ives_err *err)

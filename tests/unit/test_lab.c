@@ -307,13 +307,16 @@ static void test_realtime_verdict(void)
     rt.use[0] = (struct ives_rt_use){.topic = "ives_plant_state", .publisher = "plant", .consumer = "controller",
                                      .physics = false, .stale = 40, .outages = 0};
     char why[1024];
+    why[0] = '\0';
     ives_rt_distrust(&s, runs, 2, why, sizeof why);
     CHECK(why[0] == '\0', "a run within the bounds is not trusted: '%s'", why);
     /* exactly at the bound: 20 of 1000 is 2 % */
     rt.service[0].slots = 995;
+    why[0] = '\0';
     ives_rt_distrust(&s, runs, 2, why, sizeof why);
     CHECK(why[0] == '\0', "a run at the bound is not trusted: '%s'", why);
     rt.service[1].misses = 21;
+    why[0] = '\0';
     ives_rt_distrust(&s, runs, 2, why, sizeof why);
     CHECK(strstr(why, "the machine could not keep real time: the tire missed 2.10 % of its periods in run 2") != NULL,
           "a slow tire: '%s'", why);
@@ -327,11 +330,17 @@ static void test_realtime_verdict(void)
                                      .outage_total_s = 3.25};
     rt.n_uses = 3;
     CHECK(ives_rt_longest_outage(&rt) == 2, "the longest outage: %d", ives_rt_longest_outage(&rt));
+    why[0] = '\0';
     ives_rt_distrust(&s, runs, 2, why, sizeof why);
     CHECK(strstr(why, "a physics outage in run 2: ives_road_window (road -> tire) was stale from t = 1.500 s for "
                       "3.000 s") != NULL && !strstr(why, "keep real time"), "an outage: '%s'", why);
+    /* it appends to the reasons already found (the recorder's counts) */
+    snprintf(why, sizeof why, "a foreign writer");
+    ives_rt_distrust(&s, runs, 2, why, sizeof why);
+    CHECK(strncmp(why, "a foreign writer; a physics outage in run 2: ", 45) == 0, "appended: '%s'", why);
     /* lockstep runs have no account, and are not judged here */
     runs[1].rt = NULL;
+    why[0] = '\0';
     ives_rt_distrust(&s, runs, 2, why, sizeof why);
     CHECK(why[0] == '\0', "lockstep: '%s'", why);
 }
