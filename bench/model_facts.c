@@ -769,7 +769,7 @@ int main(int argc, char **argv)
     int rc = ives_args_main(&args, argc, argv, "ives-model-facts", false, NULL, NULL, facts_usage);
     if (rc >= 0)
         return rc;
-    struct ives_err err = { { 0 } };
+    struct ives_err err = {{0}, 0};
     struct ives_scenario s;
     const char *path = args.scenario;
     if (ives_args_load_scenario(&args, &s, &err) < 0) {

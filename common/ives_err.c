@@ -13,6 +13,7 @@ int ives_err_set(struct ives_err *err, const char *fmt, ...)
         va_start(ap, fmt);
         vsnprintf(err->msg, sizeof err->msg, fmt, ap);
         va_end(ap);
+        err->culprit = 0;
     }
     return -1;
 }

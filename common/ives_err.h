@@ -12,14 +12,19 @@
 
 struct ives_err {
     char msg[IVES_ERR_LEN];
+    /* whom the failure is owed to, for a layer that has peers (the lab's
+     * services: 1 + their enum ives_service); 0: its own */
+    int culprit;
 };
 
-/* Formats into err->msg (if err is non-NULL) and returns -1, so that
- * `return ives_err_set(err, "...");` reads naturally. */
+/* Formats into err->msg (if err is non-NULL), takes the failure for its
+ * own (culprit 0) and returns -1, so that `return ives_err_set(err,
+ * "...");` reads naturally. */
 int ives_err_set(struct ives_err *err, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
-/* Prefixes the existing message with a context string ("road: ..."). */
+/* Prefixes the existing message with a context string ("road: ..."); the
+ * culprit stays. */
 int ives_err_prefix(struct ives_err *err, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 

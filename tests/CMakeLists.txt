@@ -47,6 +47,16 @@ foreach(src ${IVES_CLI_TESTS})
   endif()
 endforeach()
 
+# The real-time tests whose processes all stay controllable run again with
+# the physics (srm, tire, plant) composed in one ives-container
+# (lib.sh, IVES_TEST_COMPOSE). The others stop or kill one physics process,
+# which in a container would stop its siblings too.
+foreach(name test_rt_run test_rt_lockstep test_rt_injection test_rt_controller_loss)
+  add_test(NAME cli_${name}_composed COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/${name}.sh)
+  set_tests_properties(cli_${name}_composed PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE SKIP_RETURN_CODE 77
+    ENVIRONMENT "IVES_SOURCE_DIR=${PROJECT_SOURCE_DIR};IVES_BIN=${CMAKE_BINARY_DIR}/bin;IVES_SANITIZED=${IVES_SANITIZED};XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache;IVES_TEST_COMPOSE=srm,tire,plant")
+endforeach()
+
 # Tools the command-line tests run beside the lab (tests/tools/).
 add_subdirectory(tools)
 

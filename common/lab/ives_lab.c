@@ -29,141 +29,6 @@
 #include "ives_lab_topics.h"
 #include "ives_scenario.h"
 
-_Static_assert((int)IVES_NTOPICS == (int)IVES_NLINKS && (int)IVES_T_PLANT_STATE == (int)IVES_LINK_PLANT_STATE &&
-                   (int)IVES_T_ROAD_WINDOW == (int)IVES_LINK_ROAD_WINDOW &&
-                   (int)IVES_T_SRM_BLOCK == (int)IVES_LINK_SRM_BLOCK &&
-                   (int)IVES_T_TIRE_BLOCK == (int)IVES_LINK_TIRE_BLOCK && (int)IVES_T_CONTROL == (int)IVES_LINK_CONTROL,
-               "the scenario's latency links are the lab's topics, in its order");
-
-/* Who reads and writes what, and at which rate: the one place
- * (docs/topics.md, docs/architecture.md). */
-#define PERIOD(f) offsetof(struct ives_scenario, f)
-#define ONE_BASE_STEP SIZE_MAX
-static const struct {
-    const char *name;
-    unsigned reads;        /* bit per enum ives_topic */
-    unsigned writes;
-    const char *period_key; /* the scenario key of its period, in base steps */
-    size_t period_offset;   /* that int in struct ives_scenario; ONE_BASE_STEP: the plant */
-} lab_services[IVES_NSERVICES] = {
-    [IVES_S_ROAD] = {"road", BIT(IVES_T_PLANT_STATE), BIT(IVES_T_ROAD_WINDOW), "road.period_steps",
-                     PERIOD(road_period_steps)},
-    [IVES_S_SRM] = {"srm", BIT(IVES_T_PLANT_STATE), BIT(IVES_T_SRM_BLOCK), "srm.period_steps",
-                    PERIOD(srm_period_steps)},
-    [IVES_S_TIRE] = {"tire", BIT(IVES_T_PLANT_STATE) | BIT(IVES_T_ROAD_WINDOW), BIT(IVES_T_TIRE_BLOCK),
-                     "tire.period_steps", PERIOD(tire_period_steps)},
-    [IVES_S_CONTROLLER] = {"controller", BIT(IVES_T_PLANT_STATE), BIT(IVES_T_CONTROL),
-                           "controller.period_steps", PERIOD(controller.period_steps)},
-    [IVES_S_PLANT] = {"plant", BIT(IVES_T_SRM_BLOCK) | BIT(IVES_T_TIRE_BLOCK) | BIT(IVES_T_CONTROL),
-                      BIT(IVES_T_PLANT_STATE), "run.exchange_us", ONE_BASE_STEP},
-    [IVES_S_RECORDER] = {"recorder", ALL_TOPICS, 0, NULL, 0},
-};
-
-int ives_service_period_steps(const struct ives_scenario *s, enum ives_service svc)
-{
-    if (!lab_services[svc].period_key)
-        return 0;
-    if (lab_services[svc].period_offset == ONE_BASE_STEP)
-        return 1;
-    int steps;
-    memcpy(&steps, (const char *)s + lab_services[svc].period_offset, sizeof steps);
-    return steps;
-}
-
-const char *ives_service_period_key(enum ives_service svc)
-{
-    return lab_services[svc].period_key;
-}
-
-const char *ives_topic_name(enum ives_topic t)
-{
-    return t < IVES_NTOPICS ? ives_topic_table[t].name : "?";
-}
-
-size_t ives_topic_mem_size(enum ives_topic t)
-{
-    return t < IVES_NTOPICS ? ives_topic_table[t].mem_size : 0;
-}
-
-const char *ives_service_name(enum ives_service s)
-{
-    return s < IVES_NSERVICES ? lab_services[s].name : "?";
-}
-
-const char *lab_service_name(enum ives_service s)
-{
-    return ives_service_name(s);
-}
-
-enum ives_service ives_topic_publisher(enum ives_topic t)
-{
-    return ives_topic_table[t].publisher;
-}
-
-bool ives_service_reads(enum ives_service s, enum ives_topic t)
-{
-    return (lab_services[s].reads & BIT(t)) != 0;
-}
-
-bool ives_service_writes(enum ives_service s, enum ives_topic t)
-{
-    return (lab_services[s].writes & BIT(t)) != 0;
-}
-
-bool ives_link_is_physics(enum ives_topic t, enum ives_service consumer)
-{
-    /* Not the control loop (state to controller, command to plant), where
-     * latency belongs; nor the plant's position to the road, which only
-     * places the road's window, and whose staleness shows downstream (a
-     * window that does not reach the tyre's block: the tyre holds its last
-     * block, which goes stale at the plant); nor the recorder, which only
-     * watches. */
-    switch (t) {
-    case IVES_T_ROAD_WINDOW:
-        return consumer == IVES_S_TIRE;
-    case IVES_T_PLANT_STATE:
-        return consumer == IVES_S_SRM || consumer == IVES_S_TIRE;
-    case IVES_T_SRM_BLOCK:
-    case IVES_T_TIRE_BLOCK:
-        return consumer == IVES_S_PLANT;
-    default:
-        return false;
-    }
-}
-
-/* The topics every service has besides the service table's: its status,
- * and in real time the run statistics, written by every periodic service
- * and read by the recorder (lab_create_endpoints). */
-static const char lab_status_topic[] = "ives_status";
-static const char lab_stats_topic[] = "ives_run_stats";
-
-static bool lab_writes_stats(enum ives_service s)
-{
-    return s != IVES_S_RECORDER;
-}
-
-void ives_lab_print_topics(FILE *out, enum ives_service s)
-{
-    for (int t = 0; t < IVES_NTOPICS; t++) {
-        if (ives_service_writes(s, (enum ives_topic)t))
-            fprintf(out, "publish %s\n", ives_topic_table[t].name);
-        if (ives_service_reads(s, (enum ives_topic)t))
-            fprintf(out, "subscribe %s\n", ives_topic_table[t].name);
-    }
-    fprintf(out, "publish %s\nsubscribe %s\n", lab_status_topic, lab_status_topic);
-    fprintf(out, "%s %s\n", lab_writes_stats(s) ? "publish" : "subscribe", lab_stats_topic);
-}
-
-int lab_readers_of(enum ives_topic t)
-{
-    int n = 0;
-    for (int s = 0; s < IVES_NSERVICES; s++)
-        n += ives_service_reads((enum ives_service)s, t);
-    return n;
-}
-
-/* Options --------------------------------------------------------------- */
-
 const char ives_lab_opts_usage[] =
     "  --run-id ID   lab run id: key and partition of every sample (default \"ives\")\n"
     "  --domain N    DDS domain id (default: the Cyclone DDS configuration's)\n"
@@ -175,6 +40,7 @@ void ives_lab_opts_default(struct ives_lab_opts *o)
     snprintf(o->run_id, sizeof o->run_id, "ives");
     o->domain = -1;
     o->timeout_s = 60.0;
+    o->log = stderr;
 }
 
 int ives_lab_parse_opt(struct ives_lab_opts *o, int argc, char **argv, int *i, struct ives_err *err)
@@ -215,8 +81,32 @@ int ives_lab_parse_opt(struct ives_lab_opts *o, int argc, char **argv, int *i, s
 
 /* Signals ---------------------------------------------------------------- */
 
+/* A signal is the process's, and so is this state: the signal taken, and
+ * the guard condition of each service of the process (a container runs
+ * several) that the sigwait thread triggers, 0 in a free slot. */
+#define LAB_GUARDS 8
 static atomic_int lab_signal_received;
-static atomic_int lab_guard = 0; /* the guard condition to trigger, 0: none yet */
+static atomic_int lab_guards[LAB_GUARDS];
+
+static void lab_guard_register(dds_entity_t gc)
+{
+    for (int i = 0; i < LAB_GUARDS; i++) {
+        int free_slot = 0;
+        if (atomic_compare_exchange_strong(&lab_guards[i], &free_slot, (int)gc))
+            return;
+    }
+    /* more services than slots: this one hears of a signal at its next tick
+     * (every wait also polls lab_signalled) */
+}
+
+static void lab_guard_unregister(dds_entity_t gc)
+{
+    for (int i = 0; i < LAB_GUARDS; i++) {
+        int mine = (int)gc;
+        if (atomic_compare_exchange_strong(&lab_guards[i], &mine, 0))
+            return;
+    }
+}
 
 static void *lab_signal_thread(void *arg)
 {
@@ -226,9 +116,11 @@ static void *lab_signal_thread(void *arg)
         if (sigwait(set, &sig) != 0)
             continue;
         atomic_store(&lab_signal_received, sig);
-        dds_entity_t gc = (dds_entity_t)atomic_load(&lab_guard);
-        if (gc > 0)
-            (void)dds_set_guardcondition(gc, true);
+        for (int i = 0; i < LAB_GUARDS; i++) {
+            dds_entity_t gc = (dds_entity_t)atomic_load(&lab_guards[i]);
+            if (gc > 0)
+                (void)dds_set_guardcondition(gc, true);
+        }
     }
     return NULL;
 }
@@ -257,6 +149,21 @@ int ives_lab_signals_init(struct ives_err *err)
 bool lab_signalled(void)
 {
     return atomic_load(&lab_signal_received) != 0;
+}
+
+int lab_blame(struct ives_err *err, enum ives_service culprit)
+{
+    if (err)
+        err->culprit = 1 + (int)culprit;
+    return -1;
+}
+
+/* The service a failed peer s owes its failure to, as its status says (the
+ * first failure of a chain: a peer that stopped because of another passes
+ * that one on), else s itself. */
+static enum ives_service lab_peer_culprit(const struct ives_lab *l, enum ives_service s)
+{
+    return l->peer_culprit[s] >= 0 ? (enum ives_service)l->peer_culprit[s] : s;
 }
 
 /* Whether a peer's STOPPED is this process's own Ctrl-C, seen first through
@@ -290,12 +197,12 @@ dds_qos_t *lab_status_qos(bool reader)
 }
 
 int lab_status_put(struct ives_lab *l, ives_ServiceState state, int64_t start_ns, const char *message,
-                   struct ives_err *err)
+                   int culprit, struct ives_err *err)
 {
     ives_Status st;
     memset(&st, 0, sizeof st);
     snprintf(st.run_id, sizeof st.run_id, "%s", l->o.run_id);
-    snprintf(st.service, sizeof st.service, "%s", lab_services[l->self].name);
+    snprintf(st.service, sizeof st.service, "%s", lab_service_name(l->self));
     st.run_index = l->run_index;
     st.t_ns = l->t_ns;
     st.seq = l->status_seq++;
@@ -304,6 +211,7 @@ int lab_status_put(struct ives_lab *l, ives_ServiceState state, int64_t start_ns
     st.pid = (int32_t)getpid();
     st.start_ns = start_ns;
     snprintf(st.message, sizeof st.message, "%s", message ? message : "");
+    st.culprit = (int16_t)culprit;
     DDS_CHECK(dds_write(l->status_writer, &st), "writing the status");
     return 0;
 }
@@ -420,7 +328,8 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
 
 static void lab_free_memory(struct ives_lab *l)
 {
-    lab_rt_free(l);
+    if (l->rt_ops)
+        l->rt_ops->free(l);
     pthread_mutex_destroy(&l->pin_lock);
     for (int t = 0; t < IVES_NTOPICS; t++) {
         struct lab_input *in = &l->in[t];
@@ -477,26 +386,34 @@ static void lab_early_sink(void *user, const dds_log_data_t *d)
     (void)fflush(stderr);
 }
 
+/* Cyclone's log sink is the process's: one participant is made at a time. */
+static pthread_mutex_t lab_create_lock = PTHREAD_MUTEX_INITIALIZER;
+
 /* dds_create_participant, with the early announcements' warnings collected
  * (lab_early_sink) and then logged as what they are. */
 static dds_entity_t lab_create_participant(const struct ives_lab *l, dds_domainid_t domain)
 {
+    pthread_mutex_lock(&lab_create_lock);
     lab_early.n = 0;
     dds_set_log_sink(lab_early_sink, NULL);
     dds_entity_t pp = dds_create_participant(domain, NULL, NULL);
     /* no thread is in lab_early_sink once this returns */
     dds_set_log_sink(NULL, NULL);
-    if (lab_early.n > 0) {
+    int early = lab_early.n;
+    char guids[LAB_EARLY_MAX][LAB_GUID_STR];
+    memcpy(guids, lab_early.guid, sizeof guids);
+    pthread_mutex_unlock(&lab_create_lock);
+    if (early > 0) {
         char list[LAB_EARLY_MAX * (LAB_GUID_STR + 2)] = "";
-        for (int i = 0, len = 0; i < lab_early.n && i < LAB_EARLY_MAX; i++)
-            len += snprintf(list + len, sizeof list - (size_t)len, "%s%s", i ? ", " : "", lab_early.guid[i]);
-        fprintf(stderr, "ives-%s: before this process had its participant, Cyclone DDS refused %d announcement%s "
+        for (int i = 0, len = 0; i < early && i < LAB_EARLY_MAX; i++)
+            len += snprintf(list + len, sizeof list - (size_t)len, "%s%s", i ? ", " : "", guids[i]);
+        fprintf(l->o.log, "ives-%s: before this process had its participant, Cyclone DDS refused %d announcement%s "
                 "of secure participants, as it does while it has no local participant to match them with "
                 "(\"Remote secure participant ... not allowed\"): %s%s. This says nothing of them: each goes "
                 "through authentication at its next announcement (docs/security.md); compare with the peers "
                 "pinned\n",
-                lab_services[l->self].name, lab_early.n, lab_early.n == 1 ? "" : "s", list,
-                lab_early.n > LAB_EARLY_MAX ? ", ..." : "");
+                lab_service_name(l->self), early, early == 1 ? "" : "s", list,
+                early > LAB_EARLY_MAX ? ", ..." : "");
     }
     return pp;
 }
@@ -513,7 +430,7 @@ int ives_lab_open(struct ives_lab **out, enum ives_service self, const struct iv
     l->o = *o;
     l->hash = scenario_hash;
     for (int s = 0; s < IVES_NSERVICES; s++)
-        l->peer_state[s] = -1;
+        l->peer_state[s] = l->peer_culprit[s] = -1;
     pthread_mutex_init(&l->pin_lock, NULL);
     l->participant = lab_create_participant(l, o->domain < 0 ? DDS_DOMAIN_DEFAULT : (dds_domainid_t)o->domain);
     if (l->participant < 0) {
@@ -528,7 +445,7 @@ int ives_lab_open(struct ives_lab **out, enum ives_service self, const struct iv
     }
     if (lab_create_endpoints(l, err) < 0)
         goto out_delete_participant;
-    atomic_store(&lab_guard, (int)l->guard);
+    lab_guard_register(l->guard);
     if (lab_signalled())
         (void)dds_set_guardcondition(l->guard, true);
     *out = l;
@@ -558,7 +475,7 @@ void ives_lab_log_start(const struct ives_lab *l, FILE *out, const char *rate)
     else
         snprintf(domain, sizeof domain, "%d", l->o.domain);
     fprintf(out, "ives-%s: run %s, domain %s, pid %ld: %s; reads %s; writes %s\n",
-            lab_services[l->self].name, l->o.run_id, domain, (long)getpid(), rate,
+            lab_service_name(l->self), l->o.run_id, domain, (long)getpid(), rate,
             in[0] ? in : "-", outs[0] ? outs : "-");
     fflush(out);
 }
@@ -569,7 +486,7 @@ void ives_lab_log_start(const struct ives_lab *l, FILE *out, const char *rate)
  * the read condition makes come at once. */
 #define LAB_STATUS_BATCHES 64
 
-int lab_poll_status(struct ives_lab *l, struct ives_err *err)
+ives_return_t lab_poll_status(struct ives_lab *l, struct ives_err *err)
 {
     for (int batch = 0; batch < LAB_STATUS_BATCHES; batch++) {
         void *ptrs[8] = {NULL};
@@ -584,7 +501,7 @@ int lab_poll_status(struct ives_lab *l, struct ives_err *err)
             if (!info[i].valid_data || strcmp(st->run_id, l->o.run_id) != 0)
                 continue;
             for (int s = 0; s < IVES_NSERVICES; s++) {
-                if (strcmp(st->service, lab_services[s].name) != 0 || s == (int)l->self)
+                if (strcmp(st->service, lab_service_name(s)) != 0 || s == (int)l->self)
                     continue;
                 /* only the participant pinned for s speaks for it */
                 int believed = lab_pin_status(l, s, info[i].publication_handle, (int)st->pid, (int)st->state, err);
@@ -599,11 +516,12 @@ int lab_poll_status(struct ives_lab *l, struct ives_err *err)
                 l->peer_run[s] = st->run_index;
                 l->peer_start_ns[s] = st->start_ns;
                 snprintf(l->peer_message[s], sizeof l->peer_message[s], "%s", st->message);
+                l->peer_culprit[s] = st->culprit >= 0 && st->culprit < IVES_NSERVICES ? st->culprit : -1;
                 if (st->scenario_hash != l->hash) {
                     /* the message first: the loan is gone once returned */
                     ives_err_set(err, "the %s (pid %d) runs another scenario (hash %016" PRIx64
                                  ", ours %016" PRIx64 "): start every service with the same "
-                                 "scenario and --set options", lab_services[s].name,
+                                 "scenario and --set options", lab_service_name(s),
                                  (int)st->pid, st->scenario_hash, l->hash);
                     dds_return_loan(l->status_reader, ptrs, n);
                     return -1;
@@ -620,27 +538,33 @@ int lab_poll_status(struct ives_lab *l, struct ives_err *err)
         /* A peer that stopped because of another passes that one's message on:
          * report the first failure, not the chain. */
         if (l->peer_state[s] == ives_SERVICE_FAILED &&
-            strncmp(l->peer_message[s], LAB_STOPPING, strlen(LAB_STOPPING)) == 0)
-            return ives_err_set(err, "%s", l->peer_message[s]);
-        if (l->peer_state[s] == ives_SERVICE_FAILED)
-            return ives_err_set(err, LAB_STOPPING "the %s (pid %d) failed: %s", lab_services[s].name,
-                                l->peer_pid[s], l->peer_message[s]);
-        if (l->peer_state[s] == ives_SERVICE_STOPPED)
-            return ives_err_set(err, LAB_STOPPING "the %s (pid %d) was stopped by a signal",
-                                lab_services[s].name, l->peer_pid[s]);
+            strncmp(l->peer_message[s], LAB_STOPPING, strlen(LAB_STOPPING)) == 0) {
+            ives_err_set(err, "%s", l->peer_message[s]);
+            return lab_blame(err, lab_peer_culprit(l, (enum ives_service)s));
+        }
+        if (l->peer_state[s] == ives_SERVICE_FAILED) {
+            ives_err_set(err, LAB_STOPPING "the %s (pid %d) failed: %s", lab_service_name(s), l->peer_pid[s],
+                         l->peer_message[s]);
+            return lab_blame(err, lab_peer_culprit(l, (enum ives_service)s));
+        }
+        if (l->peer_state[s] == ives_SERVICE_STOPPED) {
+            ives_err_set(err, LAB_STOPPING "the %s (pid %d) was stopped by a signal", lab_service_name(s),
+                         l->peer_pid[s]);
+            return lab_blame(err, (enum ives_service)s);
+        }
     }
     return 0;
 }
 
-int ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
+ives_return_t ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
 {
     const double deadline = ives_clock_s() + l->o.timeout_s;
     bool announced = false;
     for (;;) {
         if (lab_signalled())
-            return IVES_LAB_STOPPED;
+            return IVES_RC_STOPPED;
         if (lab_poll_status(l, err) < 0)
-            return lab_signal_follows() ? IVES_LAB_STOPPED : -1;
+            return lab_signal_follows() ? IVES_RC_STOPPED : -1;
         char missing[512] = "";
         size_t len = 0;
         /* Every process's status reader, our own included, must see our
@@ -680,13 +604,13 @@ int ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
                 if (sm.current_count < 1)
                     len += (size_t)snprintf(missing + len, sizeof missing - len, "%s%s writer (the %s)",
                                             len ? ", " : "", name,
-                                            lab_services[ives_topic_table[t].publisher].name);
+                                            lab_service_name(ives_topic_table[t].publisher));
             }
             if (len >= sizeof missing)
                 len = sizeof missing - 1;
         }
         if (!missing[0] && !announced) {
-            if (lab_status_put(l, ives_SERVICE_READY, 0, NULL, err) < 0)
+            if (lab_status_put(l, ives_SERVICE_READY, 0, NULL, -1, err) < 0)
                 return -1;
             announced = true;
         }
@@ -699,7 +623,7 @@ int ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
             all_ready = false;
             if (announced)
                 len += (size_t)snprintf(missing + len, sizeof missing - len, "%sREADY of the %s",
-                                        len ? ", " : "", lab_services[s].name);
+                                        len ? ", " : "", lab_service_name(s));
             if (len >= sizeof missing)
                 len = sizeof missing - 1;
         }
@@ -769,14 +693,16 @@ void lab_pool_free(struct lab_pool *p)
 
 /* Takes one arrived sample into the queue. Returns 1 if one was taken, 0 if
  * none was there, -1 on error. */
-static int lab_take_one(struct ives_lab *l, enum ives_topic t, struct ives_err *err)
+/* One sample of t into its queue: IVES_RC_OK, IVES_RC_NONE when none is
+ * waiting, or IVES_RC_ERROR. */
+static ives_return_t lab_take_one(struct ives_lab *l, enum ives_topic t, struct ives_err *err)
 {
     const struct ives_topic_info *ti = &ives_topic_table[t];
     struct lab_input *in = &l->in[t];
     void *idl = NULL;
     struct lab_header h;
-    int rc = lab_take(l, in->reader, t, &idl, &h, err);
-    if (rc <= 0)
+    ives_return_t rc = lab_take(l, in->reader, t, &idl, &h, err);
+    if (rc != IVES_RC_OK)
         return rc;
     lab_count_seq(in, h.seq);
     void *mem = lab_pool_get(&in->pool, ti->mem_size);
@@ -787,7 +713,7 @@ static int lab_take_one(struct ives_lab *l, enum ives_topic t, struct ives_err *
     if (ti->to_mem(idl, mem, err) < 0) {
         lab_pool_put(&in->pool, mem);
         rc = ives_err_prefix(err, "%s sample of run %u at t = %.6f s from the %s: ", ti->name,
-                             (unsigned)h.run_index, h.t_ns * 1e-9, lab_services[ti->publisher].name);
+                             (unsigned)h.run_index, h.t_ns * 1e-9, lab_service_name(ti->publisher));
         goto out_return_loan;
     }
     if (ti->mem_t_ns(mem) != h.t_ns) {
@@ -847,7 +773,7 @@ int lab_hidden_publisher_err(const struct ives_lab *l, enum ives_topic t, struct
                         lab_service_name(ti->publisher), n, ti->name, n == 1 ? " is" : "s are", LAB_DEAD_NS * 1e-9);
 }
 
-int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int64_t t_ns,
+ives_return_t ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int64_t t_ns,
                  bool allow_missing, const void **sample, struct ives_lab_meta *meta, struct ives_err *err)
 {
     const struct ives_topic_info *ti = &ives_topic_table[t];
@@ -855,11 +781,11 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
     double deadline = -1.0, dead_since = -1.0;
     bool last_look = false;
     if (in->reader <= 0)
-        return ives_err_set(err, "the %s does not read %s", lab_services[l->self].name, ti->name);
+        return ives_err_set(err, "the %s does not read %s", lab_service_name(l->self), ti->name);
     l->run_index = run_index;
     l->t_ns = t_ns;
     if (lab_signalled())
-        return IVES_LAB_STOPPED;
+        return IVES_RC_STOPPED;
     for (;;) {
         /* Drop what is older than the request; the front is then the answer,
          * a sample after it (one was lost), or nothing yet. */
@@ -879,16 +805,16 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
                 return 0;
             }
             if (allow_missing)
-                return IVES_LAB_MISSING;
+                return IVES_RC_MISSING;
             return ives_err_set(err, "%s of run %u at t = %.6f s is missing: the next sample from "
                                 "the %s is for run %u at t = %.6f s", ti->name, (unsigned)run_index,
-                                t_ns * 1e-9, lab_services[ti->publisher].name,
+                                t_ns * 1e-9, lab_service_name(ti->publisher),
                                 (unsigned)f->run_index, f->t_ns * 1e-9);
         }
-        int got = lab_take_one(l, t, err);
-        if (got < 0)
-            return -1;
-        if (got > 0) {
+        ives_return_t got = lab_take_one(l, t, err);
+        if (got == IVES_RC_ERROR)
+            return IVES_RC_ERROR;
+        if (got == IVES_RC_OK) {
             /* The publisher is progressing, if on earlier stamps: --timeout
              * bounds a silent publisher, not the length of its runs. */
             deadline = -1.0;
@@ -896,9 +822,9 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
         }
         /* Nothing there: is anybody still going to send it? */
         if (lab_signalled())
-            return IVES_LAB_STOPPED;
+            return IVES_RC_STOPPED;
         if (lab_poll_status(l, err) < 0)
-            return lab_signal_follows() ? IVES_LAB_STOPPED : -1;
+            return lab_signal_follows() ? IVES_RC_STOPPED : -1;
         bool matched = false, alive = false;
         if (lab_writer_state(l, t, &matched, &alive, err) < 0)
             return -1;
@@ -908,18 +834,21 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
              * it one more tick and look again before giving up. */
             if (dead_since < 0)
                 dead_since = now;
-            if (!matched && last_look)
-                return ives_err_set(err, "lost the %s: its %s writer is gone while the %s waits for "
-                                    "run %u at t = %.6f s", lab_services[ti->publisher].name, ti->name,
-                                    lab_services[l->self].name, (unsigned)run_index, t_ns * 1e-9);
+            if (!matched && last_look) {
+                ives_err_set(err, "lost the %s: its %s writer is gone while the %s waits for run %u at t = %.6f s",
+                             lab_service_name(ti->publisher), ti->name, lab_service_name(l->self),
+                             (unsigned)run_index, t_ns * 1e-9);
+                return lab_blame(err, ti->publisher);
+            }
             if (now - dead_since > LAB_DEAD_NS * 1e-9 && matched && lab_publisher_hidden(l, t))
                 return lab_hidden_publisher_err(l, t, err);
-            if (now - dead_since > LAB_DEAD_NS * 1e-9)
-                return ives_err_set(err, "lost the %s: its %s writer has not been alive for %g s "
-                                    "(lease %g s) while the %s waits for run %u at t = %.6f s",
-                                    lab_services[ti->publisher].name, ti->name, LAB_DEAD_NS * 1e-9,
-                                    LAB_LEASE_NS * 1e-9, lab_services[l->self].name,
-                                    (unsigned)run_index, t_ns * 1e-9);
+            if (now - dead_since > LAB_DEAD_NS * 1e-9) {
+                ives_err_set(err, "lost the %s: its %s writer has not been alive for %g s (lease %g s) while the "
+                             "%s waits for run %u at t = %.6f s", lab_service_name(ti->publisher), ti->name,
+                             LAB_DEAD_NS * 1e-9, LAB_LEASE_NS * 1e-9, lab_service_name(l->self),
+                             (unsigned)run_index, t_ns * 1e-9);
+                return lab_blame(err, ti->publisher);
+            }
             last_look = !matched;
         } else {
             dead_since = -1.0;
@@ -927,10 +856,12 @@ int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int6
         }
         if (deadline < 0)
             deadline = now + l->o.timeout_s;
-        else if (now > deadline)
-            return ives_err_set(err, "timeout: no %s for run %u at t = %.6f s from the %s within %g s "
-                                "(its writer is alive, and silent)", ti->name, (unsigned)run_index, t_ns * 1e-9,
-                                lab_services[ti->publisher].name, l->o.timeout_s);
+        else if (now > deadline) {
+            ives_err_set(err, "timeout: no %s for run %u at t = %.6f s from the %s within %g s (its writer is "
+                         "alive, and silent)", ti->name, (unsigned)run_index, t_ns * 1e-9,
+                         lab_service_name(ti->publisher), l->o.timeout_s);
+            return lab_blame(err, ti->publisher);
+        }
         dds_return_t rc = dds_waitset_wait(in->waitset, NULL, 0, LAB_TICK_NS);
         if (rc < 0)
             return ives_err_set(err, "dds_waitset_wait: %s", dds_strretcode(rc));
@@ -959,8 +890,8 @@ static void lab_read_header(enum ives_topic t, const void *idl_in, struct lab_he
     }
 }
 
-int lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **loan, struct lab_header *h,
-             struct ives_err *err)
+ives_return_t lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **loan,
+                       struct lab_header *h, struct ives_err *err)
 {
     for (;;) {
         void *ptrs[1] = {NULL};
@@ -970,7 +901,7 @@ int lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **
             return ives_err_set(err, "taking %s: %s", t < IVES_NTOPICS ? ives_topic_table[t].name : "ives_run_stats",
                                 dds_strretcode(n));
         if (n == 0)
-            return 0;
+            return IVES_RC_NONE;
         int64_t now = ives_mono_ns();
         const char *run_id = NULL;
         uint64_t hash = 0;
@@ -1002,7 +933,7 @@ int lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **
             const ives_RunStats *st = ptrs[0];
             int from = -1;
             for (int s = 0; s < IVES_NSERVICES; s++)
-                if (strncmp(st->service, lab_services[s].name, sizeof st->service) == 0)
+                if (strncmp(st->service, lab_service_name(s), sizeof st->service) == 0)
                     from = s;
             believed = lab_pin_writer(l, reader, &l->stats_pins, from, info.publication_handle,
                                       "ives_run_stats") == 1;
@@ -1023,7 +954,7 @@ int lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **
             return -1;
         }
         *loan = ptrs[0];
-        return 1;
+        return IVES_RC_OK;
     }
 }
 
@@ -1056,13 +987,13 @@ void lab_count_seq(struct lab_input *in, uint64_t seq)
         in->counts.late++;
 }
 
-int ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, const void *sample,
+ives_return_t ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, const void *sample,
                  const struct ives_lab_meta *meta, struct ives_err *err)
 {
     const struct ives_topic_info *ti = &ives_topic_table[t];
     struct lab_output *o = &l->out[t];
     if (o->writer <= 0)
-        return ives_err_set(err, "the %s does not write %s", lab_services[l->self].name, ti->name);
+        return ives_err_set(err, "the %s does not write %s", lab_service_name(l->self), ti->name);
     ti->to_idl(sample, o->idl, o->scratch);
     char *idl = o->idl;
     int64_t t_ns = ti->mem_t_ns(sample);
@@ -1097,7 +1028,7 @@ void ives_lab_counts(struct ives_lab *l, enum ives_topic t, struct ives_lab_coun
     c->foreign = lab_pin_foreign(l, &l->in[t].pins);
 }
 
-void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const char *message)
+void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const struct ives_err *failure)
 {
     if (!l)
         return;
@@ -1107,7 +1038,8 @@ void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const char *messa
         [IVES_LAB_END_STOPPED] = ives_SERVICE_STOPPED,
     };
     struct ives_err err;
-    (void)lab_status_put(l, states[end], 0, message, &err);
+    (void)lab_status_put(l, states[end], 0, failure ? failure->msg : NULL,
+                         failure && failure->culprit > 0 ? failure->culprit - 1 : -1, &err);
     /* Deleting a writer drops what its readers have not acknowledged (after
      * Cyclone's 1 s linger): wait for the acknowledgements first, as long as
      * a process may be late (--timeout) after a complete run; after a failure
@@ -1124,8 +1056,9 @@ void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const char *messa
         /* the data no longer matter, only the reason */
         (void)dds_wait_for_acks(l->status_writer, DDS_SECS(1));
     }
-    atomic_store(&lab_guard, 0);
-    lab_rt_stop(l);
+    lab_guard_unregister(l->guard);
+    if (l->rt_ops)
+        l->rt_ops->stop(l);
     /* One delete frees the whole entity tree. */
     dds_delete(l->participant);
     lab_free_memory(l);

@@ -48,6 +48,20 @@ enum ives_service {
 
 #define IVES_RUN_ID_MAX 48
 
+/*
+ * The lab's one return code, as dds_return_t is Cyclone DDS's: every
+ * function of the lab and every component hook that can end otherwise than
+ * by success or failure returns one of these, each with one meaning
+ * wherever it comes from.
+ */
+typedef enum ives_return {
+    IVES_RC_ERROR = -1,  /* failed: err says why */
+    IVES_RC_OK = 0,      /* done (a sample got, taken, put) */
+    IVES_RC_STOPPED = 1, /* a signal arrived: stop cleanly */
+    IVES_RC_MISSING = 2, /* (allow_missing) the sample asked for was lost: a later one came */
+    IVES_RC_NONE = 3     /* no sample there: none waiting, or (real time) none of this run yet */
+} ives_return_t;
+
 /* The plant_state topic in memory: the state at t_ns and the records of the
  * exchange step that ended at t_ns. */
 struct ives_plant_msg {
@@ -61,6 +75,7 @@ struct ives_lab_opts {
     char run_id[IVES_RUN_ID_MAX]; /* key and partition of every sample */
     int domain;                   /* DDS domain id, -1: the configuration's default */
     double timeout_s;             /* longest wait for any one input or for the start */
+    FILE *log;                    /* where the lab speaks for the service: stderr, or its file in a container */
 };
 
 /* Parses the options shared by every lab executable at argv[*i]: --run-id,
@@ -116,12 +131,8 @@ void ives_lab_log_start(const struct ives_lab *l, FILE *out, const char *rate);
  * matched the readers of every subscribing service and every reader its
  * writer, announces READY, then waits for READY from every other service.
  */
-int ives_lab_handshake(struct ives_lab *l, struct ives_err *err);
+ives_return_t ives_lab_handshake(struct ives_lab *l, struct ives_err *err);
 
-/* Return codes of ives_lab_get and ives_lab_rt_latest besides 0 and -1. */
-#define IVES_LAB_STOPPED 1   /* a signal arrived: stop cleanly */
-#define IVES_LAB_MISSING 2   /* (allow_missing) the sample was lost: a later one came */
-#define IVES_LAB_NONE 3      /* (real time) no sample of this run has reached this process yet */
 
 /* What the lab carries beside a sample's payload. Wall stamps are
  * CLOCK_MONOTONIC ns (docs/architecture.md, "Real time"). */
@@ -143,15 +154,15 @@ struct ives_lab_meta {
  * stamped earlier are dropped, later ones kept for later calls; requests for
  * one topic must not go back in (run_index, t_ns). Waits as long as the
  * publisher is alive and the timeout allows. With allow_missing, a gap in the
- * stamps (a lost sample) returns IVES_LAB_MISSING instead of failing.
+ * stamps (a lost sample) returns IVES_RC_MISSING instead of failing.
  */
-int ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int64_t t_ns,
+ives_return_t ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_index, int64_t t_ns,
                  bool allow_missing, const void **sample, struct ives_lab_meta *meta, struct ives_err *err);
 
 /* Publishes sample (in-memory struct of topic t) for run_index, stamped by
  * the struct's own t_ns; fills in run id, sequence number, scenario hash and
  * the wall stamps of meta (NULL: produced now, no reference). */
-int ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, const void *sample,
+ives_return_t ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, const void *sample,
                  const struct ives_lab_meta *meta, struct ives_err *err);
 
 /* ------------------------------------------------------------------------
@@ -168,57 +179,59 @@ struct ives_pace;
 
 struct ives_realtime_params;
 /* Asks for the scheduling of [realtime] (SCHED_FIFO, memory locking, a
- * 1 us timer slack) for the whole process: call it before ives_lab_open, so
- * that every thread, Cyclone's included, inherits it. What was obtained is
- * reported, granted or refused (ives_lab_rt_sched). */
-void ives_lab_rt_schedule(const struct ives_realtime_params *p);
-/* Starts real-time reception (after the handshake). */
-int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, struct ives_err *err);
+ * 1 us timer slack) for the calling thread: call it before ives_lab_open,
+ * so that the threads made after it (the receive thread, and Cyclone's when
+ * its participant is the process's first) inherit it. What was obtained,
+ * granted or refused, is written in words into buf (len bytes). */
+void ives_lab_rt_schedule(const struct ives_realtime_params *p, char *buf, size_t len);
+/* Starts real-time reception (after the handshake); sched: what
+ * ives_lab_rt_schedule obtained, for the run statistics. */
+int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, const char *sched, struct ives_err *err);
 /* The scheduling this process obtained, in words ("SCHED_OTHER", ...). */
 const char *ives_lab_rt_sched(const struct ives_lab *l);
 /* A new run: the run's counters start from zero, injection is seeded for
  * it, and the control link's delay gains extra_control_ms (the run's tau). */
-int ives_lab_rt_run_begin(struct ives_lab *l, uint32_t run, double extra_control_ms, struct ives_err *err);
+ives_return_t ives_lab_rt_run_begin(struct ives_lab *l, uint32_t run, double extra_control_ms, struct ives_err *err);
 /* The sample of topic t stamped 0 in run, waiting for it (the start of a
- * run is exchanged as in lockstep, without injection); IVES_LAB_NONE when
+ * run is exchanged as in lockstep, without injection); IVES_RC_NONE when
  * its producer is lost (ives_lab_rt_lost). */
-int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const void **sample,
+ives_return_t ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const void **sample,
                       struct ives_lab_meta *meta, struct ives_err *err);
 /* The newest sample of topic t in run handed over so far (valid until the
  * next call for t; once the next run's samples arrive, the last one of run),
- * or IVES_LAB_NONE when none of run has come. *stale (may be NULL) tells whether it
+ * or IVES_RC_NONE when none of run has come. *stale (may be NULL) tells whether it
  * is older, at simulation time t_now_ns, than the staleness bound of its
  * link (a command's age from the state it was computed from); a stale use
  * is counted, and logged once per episode. On a physics link, a stale
  * stretch of more than realtime.max_stale_periods consecutive periods of
  * its producer is a physics outage, logged and counted in the run's
  * statistics, dated from the instant the input went stale. */
-int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
+ives_return_t ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
                        const void **sample, struct ives_lab_meta *meta, bool *stale, struct ives_err *err);
 /* The start barrier of a run: announces SERVICE_ARMED and waits for the
  * plant's SERVICE_START; the plant waits for every other service's ARMED,
  * then chooses the common start (now + realtime.start_lead_ms) and
  * announces it. *t0_ns: the start, CLOCK_MONOTONIC. */
-int ives_lab_rt_arm(struct ives_lab *l, uint32_t run, int64_t *t0_ns, struct ives_err *err);
+ives_return_t ives_lab_rt_arm(struct ives_lab *l, uint32_t run, int64_t *t0_ns, struct ives_err *err);
 /* Peers' status, the receive thread's errors and signals, without waiting:
- * 0, -1 (err) or IVES_LAB_STOPPED. A producer whose writer has not been
+ * 0, -1 (err) or IVES_RC_STOPPED. A producer whose writer has not been
  * alive for the liveliness grace fails it, except the controller's: in real
  * time the lab survives its loss (the plant runs passive), and it is then
  * taken for lost, once, for the rest of the lab run. */
-int ives_lab_rt_check(struct ives_lab *l, struct ives_err *err);
+ives_return_t ives_lab_rt_check(struct ives_lab *l, struct ives_err *err);
 /* Whether service s was taken for lost (only the controller can be): the
  * start barrier and the recorder no longer wait for it, and the plant's
- * first control sample of a run (ives_lab_rt_first) is IVES_LAB_NONE. */
+ * first control sample of a run (ives_lab_rt_first) is IVES_RC_NONE. */
 bool ives_lab_rt_lost(const struct ives_lab *l, enum ives_service s);
 /* What ives_lab_rt_latest would hand over now, without taking it or counting
  * it as a use: its stamps (meta: release_ns, when it was handed over), its
  * own stamp, and whether it is stale at t_now_ns (a command's age runs from
- * the state it was computed from). 0, or IVES_LAB_NONE when none of run has
+ * the state it was computed from). 0, or IVES_RC_NONE when none of run has
  * come. */
-int ives_lab_rt_peek(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
+ives_return_t ives_lab_rt_peek(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
                      struct ives_lab_meta *meta, int64_t *stamp_ns, bool *stale, struct ives_err *err);
 /* Sends the run's statistics (pacing from pace, the plant's tau, may be NULL). */
-int ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace *pace,
+ives_return_t ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace *pace,
                         const struct ives_hist *tau, const struct ives_hist *tau_sched, struct ives_err *err);
 
 /* One service's statistics of a run, as the recorder receives them. */
@@ -254,8 +267,8 @@ struct ives_lab_event {
 };
 /* The recorder in real time: the next sample or statistics to arrive, in
  * arrival order, waiting until until_ns at most (IVES_LAB_EV_NONE then).
- * Returns 0, -1 (err) or IVES_LAB_STOPPED. */
-int ives_lab_rt_next(struct ives_lab *l, int64_t until_ns, struct ives_lab_event *ev, struct ives_err *err);
+ * Returns 0, -1 (err) or IVES_RC_STOPPED. */
+ives_return_t ives_lab_rt_next(struct ives_lab *l, int64_t until_ns, struct ives_lab_event *ev, struct ives_err *err);
 
 /* Per-topic reception counts of this process, from the sequence numbers of
  * its pinned writer: lost = numbers skipped, late = numbers at or below one
@@ -284,8 +297,9 @@ void ives_lab_distrust(const struct ives_lab_counts *k, int n, uint64_t forged, 
 /* How a service ends, as it tells the others. */
 enum ives_lab_end { IVES_LAB_END_DONE, IVES_LAB_END_FAILED, IVES_LAB_END_STOPPED };
 
-/* Announces the end (with the error message for FAILED) and deletes the
- * participant, which frees every DDS entity; l may be NULL. */
-void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const char *message);
+/* Announces the end (for FAILED, failure: its message, and the peer it is
+ * owed to, which the others pass on) and deletes the participant, which
+ * frees every DDS entity; l may be NULL. */
+void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const struct ives_err *failure);
 
 #endif

@@ -130,6 +130,7 @@ struct ives_lab {
     uint64_t status_seq;
     int peer_state[IVES_NSERVICES];        /* ives_ServiceState, -1 unknown */
     char peer_message[IVES_NSERVICES][256];
+    int peer_culprit[IVES_NSERVICES];   /* a FAILED peer's culprit (its status), -1: its own */
     int peer_pid[IVES_NSERVICES];
     uint32_t peer_run[IVES_NSERVICES];     /* the run_index of its last status */
     int64_t peer_start_ns[IVES_NSERVICES]; /* its last status's start_ns */
@@ -140,6 +141,7 @@ struct ives_lab {
     uint32_t run_index;                    /* progress, reported in the status */
     int64_t t_ns;
     struct lab_rt *rt;
+    const struct lab_rt_ops *rt_ops;   /* set with rt by ives_lab_rt_start; NULL in lockstep */
     struct lab_peer_pin peer_pin[IVES_NSERVICES];
     bool handshake_done;                   /* pins are set: no new peer is believed */
     struct lab_pin_cache status_pins, stats_pins;
@@ -152,13 +154,22 @@ const char *lab_service_name(enum ives_service s);
 /* How many services read topic t. */
 int lab_readers_of(enum ives_topic t);
 /* True once SIGINT or SIGTERM arrived; and whether it arrives within 0.1 s. */
+/* The control topics' names, and whether a service writes run statistics
+ * (ives_lab_table.c). */
+extern const char lab_status_topic[], lab_stats_topic[];
+bool lab_writes_stats(enum ives_service s);
 bool lab_signalled(void);
+/* Owes the failure in err to peer culprit (err->culprit, the exit status
+ * 10 + culprit of ives_service.h); returns -1. */
+int lab_blame(struct ives_err *err, enum ives_service culprit);
+
 bool lab_signal_follows(void);
-/* Publishes this service's status; start_ns for SERVICE_START, else 0. */
+/* Publishes this service's status; start_ns for SERVICE_START, else 0;
+ * culprit: for SERVICE_FAILED, the service it owes the failure to, -1: its own. */
 int lab_status_put(struct ives_lab *l, ives_ServiceState state, int64_t start_ns, const char *message,
-                   struct ives_err *err);
+                   int culprit, struct ives_err *err);
 /* Takes every status sample that arrived; fails when a peer failed or stopped. */
-int lab_poll_status(struct ives_lab *l, struct ives_err *err);
+ives_return_t lab_poll_status(struct ives_lab *l, struct ives_err *err);
 /* Whether topic t's writer is still matched, and whether it is alive. */
 int lab_writer_state(struct ives_lab *l, enum ives_topic t, bool *matched, bool *alive, struct ives_err *err);
 /* Whether foreign writers are matched beside topic t's own, so that its
@@ -174,13 +185,13 @@ struct lab_header {
     struct ives_lab_meta meta;   /* wall stamps; arrival_ns and release_ns: when it was taken */
 };
 /* Takes the next sample of this lab's run from reader (topic t's, or its
- * run statistics' with t = IVES_NTOPICS): 1 with the loan in *loan, to be
- * given back with dds_return_loan(reader, loan, 1), and its header; 0 when
- * none is waiting. Invalid samples and samples of another run sharing the
- * partition are given back and skipped; one of another scenario is an
- * error naming its publisher. */
-int lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **loan, struct lab_header *h,
-             struct ives_err *err);
+ * run statistics' with t = IVES_NTOPICS): IVES_RC_OK with the loan in
+ * *loan, to be given back with dds_return_loan(reader, loan, 1), and its
+ * header; IVES_RC_NONE when none is waiting. Invalid samples and samples of
+ * another run sharing the partition are given back and skipped; one of
+ * another scenario is an error naming its publisher. */
+ives_return_t lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **loan,
+                       struct lab_header *h, struct ives_err *err);
 /* Counts a sample's sequence number on its input: received, and late
  * (not after the last seen) or the gap before it as lost. */
 void lab_count_seq(struct lab_input *in, uint64_t seq);
@@ -219,9 +230,12 @@ int lab_pin_lab_readers(struct ives_lab *l, dds_entity_t writer);
 /* c's count of dropped samples, read under the lock. */
 uint64_t lab_pin_foreign(struct ives_lab *l, const struct lab_pin_cache *c);
 
-/* Real-time reception, ives_rt.c: stops the receive thread (before the
- * participant goes), and frees what it held. */
-void lab_rt_stop(struct ives_lab *l);
-void lab_rt_free(struct ives_lab *l);
+/* The teardown of real-time reception (ives_rt.c), which the lab's core
+ * calls through l->rt_ops without depending on it: stop the receive
+ * thread (before the participant goes), and free what it held. */
+struct lab_rt_ops {
+    void (*stop)(struct ives_lab *l);
+    void (*free)(struct ives_lab *l);
+};
 
 #endif

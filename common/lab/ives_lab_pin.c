@@ -152,7 +152,7 @@ static void lab_pin_log_foreign(struct ives_lab *l, dds_entity_t reader, struct 
         lab_pin_guid_str(&g, gs);
         lab_pin_participant_info(l, &g, host, sizeof host, &pid);
     }
-    fprintf(stderr, "ives-%s: dropping %s from a foreign writer: participant %s on host %s (pid %d), "
+    fprintf(l->o.log, "ives-%s: dropping %s from a foreign writer: participant %s on host %s (pid %d), "
             "not the %s's pinned at the start; it is counted as foreign%s\n",
             lab_service_name(l->self), what, gs, host, pid,
             s >= 0 && s < IVES_NSERVICES ? lab_service_name((enum ives_service)s) : "lab",
@@ -361,7 +361,7 @@ static int lab_pin_status_locked(struct ives_lab *l, int s, dds_instance_handle_
                             lab_service_name((enum ives_service)s), p->pid, p->host, p->guid_str, pid, host, gs);
     struct lab_writer_seen *w = seen ? seen : lab_pin_remember(l->status_reader, &l->status_pins, h, true);
     if (w ? !w->status_logged : !l->status_pins.overflow_logged)
-        fprintf(stderr, "ives-%s: ignoring a forged status (state %d) that claims to be the %s (pid %d): it comes "
+        fprintf(l->o.log, "ives-%s: ignoring a forged status (state %d) that claims to be the %s (pid %d): it comes "
                 "from participant %s on host %s (pid %d), not the %s's%s\n", lab_service_name(l->self), state,
                 lab_service_name((enum ives_service)s), claimed_pid, gs, host, pid,
                 lab_service_name((enum ives_service)s), p->pinned ? " pinned at the start" : "");
@@ -394,7 +394,7 @@ int lab_pin_handshake_done(struct ives_lab *l, struct ives_err *err)
             len += (size_t)snprintf(line + len, sizeof line - len, "%s%s pid %d on %s (%s)", len ? ", " : "",
                                     lab_service_name((enum ives_service)s), l->peer_pin[s].pid,
                                     l->peer_pin[s].host, l->peer_pin[s].guid_str);
-    fprintf(stderr, "ives-%s: peers pinned: %s\n", lab_service_name(l->self), line);
+    fprintf(l->o.log, "ives-%s: peers pinned: %s\n", lab_service_name(l->self), line);
     for (int t = 0; t < IVES_NTOPICS; t++)
         if (l->in[t].reader > 0)
             (void)lab_pin_classify_locked(l, l->in[t].reader, &l->in[t].pins,
@@ -423,7 +423,7 @@ uint64_t ives_lab_foreign_writers(struct ives_lab *l)
     uint64_t unsorted = 0;
     if (lab_pin_sort_lab_locked(l, l->status_reader, &l->status_pins, "ives_status") < 0 ||
         lab_pin_sort_lab_locked(l, l->stats_reader, &l->stats_pins, "ives_run_stats") < 0) {
-        fprintf(stderr, "ives-%s: cannot list the writers matched on the status or run statistics: counted as a "
+        fprintf(l->o.log, "ives-%s: cannot list the writers matched on the status or run statistics: counted as a "
                 "foreign one\n", lab_service_name(l->self));
         unsorted = 1;
     }

@@ -201,9 +201,11 @@ static int rt_take_topic(struct ives_lab *l, enum ives_topic t, struct ives_err 
     for (;;) {
         void *idl = NULL;
         struct lab_header hd;
-        int rc = lab_take(l, l->in[t].reader, t, &idl, &hd, err);
-        if (rc <= 0)
-            return rc;
+        ives_return_t rc = lab_take(l, l->in[t].reader, t, &idl, &hd, err);
+        if (rc == IVES_RC_NONE)
+            return IVES_RC_OK;
+        if (rc != IVES_RC_OK)
+            return IVES_RC_ERROR;
         int64_t arrival = hd.meta.arrival_ns;
         struct rt_held h = {.run_index = hd.run_index, .t_ns = hd.t_ns, .seq = hd.seq, .meta = hd.meta};
         h.mem = lab_pool_get(&in->pool, ti->mem_size);
@@ -286,7 +288,7 @@ static void *rt_thread(void *arg)
         int64_t now = ives_mono_ns();
         int64_t wait = next < now + RT_CHECK_NS ? next - now : RT_CHECK_NS;
         dds_return_t w = dds_waitset_wait(rt->waitset, NULL, 0, wait > 0 ? wait : 0);
-        struct ives_err err = {{0}};
+        struct ives_err err = {{0}, 0};
         if (w < 0) {
             ives_err_set(&err, "dds_waitset_wait: %s", dds_strretcode(w));
             rt_fail(rt, &err);
@@ -305,17 +307,12 @@ static void *rt_thread(void *arg)
 
 /* Setup and teardown ------------------------------------------------------ */
 
-/* The scheduling obtained, in words: set once per process, before the DDS
- * participant exists, so that every thread (Cyclone's too) inherits it. */
-static char rt_sched_text[96] = "SCHED_OTHER";
-
-void ives_lab_rt_schedule(const struct ives_realtime_params *p)
+void ives_lab_rt_schedule(const struct ives_realtime_params *p, char *buf, size_t len)
 {
     /* the kernel's default 50 us of timer slack would be most of the wake-up
      * jitter; every thread created after this inherits it */
     (void)prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL);
-    char *buf = rt_sched_text;
-    size_t len = sizeof rt_sched_text, n;
+    size_t n;
     if (p->sched_fifo > 0) {
         struct sched_param sp = {.sched_priority = p->sched_fifo};
         int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
@@ -332,12 +329,17 @@ void ives_lab_rt_schedule(const struct ives_realtime_params *p)
     }
 }
 
-int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, struct ives_err *err)
+static void lab_rt_stop(struct ives_lab *l);
+static void lab_rt_free(struct ives_lab *l);
+static const struct lab_rt_ops rt_ops = {.stop = lab_rt_stop, .free = lab_rt_free};
+
+int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, const char *sched, struct ives_err *err)
 {
     struct lab_rt *rt = calloc(1, sizeof *rt);
     if (!rt)
         return ives_err_set(err, "out of memory");
     l->rt = rt;
+    l->rt_ops = &rt_ops;
     pthread_mutex_init(&rt->lock, NULL);
     pthread_cond_init(&rt->handed, NULL);
     rt->s = s;
@@ -364,7 +366,7 @@ int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, struct 
     }
     for (size_t i = 0; i < sizeof rt->stats_hist / sizeof rt->stats_hist[0]; i++)
         ives_hist_reset(&rt->stats_hist[i]);
-    snprintf(rt->sched, sizeof rt->sched, "%s", rt_sched_text);
+    snprintf(rt->sched, sizeof rt->sched, "%s", sched);
     if (l->self == IVES_S_RECORDER)
         return 0;
     rt->waitset = dds_create_waitset(l->participant);
@@ -383,7 +385,7 @@ const char *ives_lab_rt_sched(const struct ives_lab *l)
     return l->rt ? l->rt->sched : "lockstep";
 }
 
-void lab_rt_stop(struct ives_lab *l)
+static void lab_rt_stop(struct ives_lab *l)
 {
     struct lab_rt *rt = l->rt;
     if (!rt || !rt->thread_started)
@@ -393,7 +395,7 @@ void lab_rt_stop(struct ives_lab *l)
     rt->thread_started = false;
 }
 
-void lab_rt_free(struct ives_lab *l)
+static void lab_rt_free(struct ives_lab *l)
 {
     struct lab_rt *rt = l->rt;
     if (!rt)
@@ -418,7 +420,7 @@ void lab_rt_free(struct ives_lab *l)
 
 /* Runs ---------------------------------------------------------------------- */
 
-int ives_lab_rt_run_begin(struct ives_lab *l, uint32_t run, double extra_control_ms, struct ives_err *err)
+ives_return_t ives_lab_rt_run_begin(struct ives_lab *l, uint32_t run, double extra_control_ms, struct ives_err *err)
 {
     struct lab_rt *rt = l->rt;
     if (!rt)
@@ -460,7 +462,16 @@ static void rt_copy_newest(struct rt_input *in, const struct ives_topic_info *ti
     in->copy_inject_ns = in->newest.inject_ns;
 }
 
-int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const void **sample,
+/* No first sample of t from its publisher within --timeout: blamed on it. */
+static int rt_first_timeout(const struct ives_lab *l, enum ives_topic t, uint32_t run, struct ives_err *err)
+{
+    const struct ives_topic_info *ti = &ives_topic_table[t];
+    ives_err_set(err, "timeout: no %s stamped 0 for run %u from the %s within %g s", ti->name, (unsigned)run,
+                 lab_service_name(ti->publisher), l->o.timeout_s);
+    return lab_blame(err, ti->publisher);
+}
+
+ives_return_t ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const void **sample,
                       struct ives_lab_meta *meta, struct ives_err *err)
 {
     struct lab_rt *rt = l->rt;
@@ -498,10 +509,9 @@ int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const
         /* a producer whose loss is survived: its liveliness is rt_check's */
         if (rt_survivable(t)) {
             if (rt->lost[ti->publisher])
-                return IVES_LAB_NONE;
+                return IVES_RC_NONE;
             if (ives_clock_s() > deadline)
-                return ives_err_set(err, "timeout: no %s stamped 0 for run %u from the %s within %g s", ti->name,
-                                    (unsigned)run, lab_service_name(ti->publisher), l->o.timeout_s);
+                return rt_first_timeout(l, t, run, err);
             continue;
         }
         bool matched = false, alive = false;
@@ -513,16 +523,17 @@ int ives_lab_rt_first(struct ives_lab *l, enum ives_topic t, uint32_t run, const
                 dead_since = now;
             else if (now - dead_since > LAB_DEAD_NS * 1e-9 && matched && lab_publisher_hidden(l, t))
                 return lab_hidden_publisher_err(l, t, err);
-            else if (now - dead_since > LAB_DEAD_NS * 1e-9)
-                return ives_err_set(err, "lost the %s: its %s writer is %s while the %s waits for the start "
-                                    "of run %u", lab_service_name(ti->publisher), ti->name,
-                                    matched ? "not alive" : "gone", lab_service_name(l->self), (unsigned)run);
+            else if (now - dead_since > LAB_DEAD_NS * 1e-9) {
+                ives_err_set(err, "lost the %s: its %s writer is %s while the %s waits for the start of run %u",
+                             lab_service_name(ti->publisher), ti->name, matched ? "not alive" : "gone",
+                             lab_service_name(l->self), (unsigned)run);
+                return lab_blame(err, ti->publisher);
+            }
         } else {
             dead_since = -1.0;
         }
         if (now > deadline)
-            return ives_err_set(err, "timeout: no %s stamped 0 for run %u from the %s within %g s", ti->name,
-                                (unsigned)run, lab_service_name(ti->publisher), l->o.timeout_s);
+            return rt_first_timeout(l, t, run, err);
     }
 }
 
@@ -560,7 +571,7 @@ static bool rt_view(const struct rt_input *in, uint32_t run, int64_t t_now_ns, s
     return true;
 }
 
-int ives_lab_rt_peek(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
+ives_return_t ives_lab_rt_peek(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
                      struct ives_lab_meta *meta, int64_t *stamp_ns, bool *stale, struct ives_err *err)
 {
     struct lab_rt *rt = l->rt;
@@ -572,7 +583,7 @@ int ives_lab_rt_peek(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_
     bool got = rt_view(in, run, t_now_ns, &v);
     pthread_mutex_unlock(&rt->lock);
     if (!got)
-        return IVES_LAB_NONE;
+        return IVES_RC_NONE;
     if (meta)
         *meta = v.meta;
     if (stamp_ns)
@@ -630,7 +641,7 @@ static void rt_physics_close(struct rt_input *in)
         rt_physics_end(in, in->last_use_ns);
 }
 
-int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
+ives_return_t ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
                        const void **sample, struct ives_lab_meta *meta, bool *stale, struct ives_err *err)
 {
     struct lab_rt *rt = l->rt;
@@ -644,7 +655,7 @@ int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int6
     pthread_mutex_lock(&rt->lock);
     if (!rt_view(in, run, t_now_ns, &v)) {
         pthread_mutex_unlock(&rt->lock);
-        return IVES_LAB_NONE;
+        return IVES_RC_NONE;
     }
     if (v.newest)
         rt_copy_newest(in, ti);
@@ -664,7 +675,7 @@ int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int6
     const char *from = v.meta.ref_t_ns >= 0 ? "computed from the state stamped" : "stamped";
     const int64_t stamp = v.from_ns;
     if (outage > 0)
-        fprintf(stderr, "ives-%s: PHYSICS OUTAGE on %s (%s -> %s), stale from t = %.6f s: at t = %.6f s the "
+        fprintf(l->o.log, "ives-%s: PHYSICS OUTAGE on %s (%s -> %s), stale from t = %.6f s: at t = %.6f s the "
                 "newest, %s %.6f s, is %.3f ms old, stale for more than realtime.max_stale_periods = %lld periods "
                 "of the %s (%.3f ms)%s\n",
                 lab_service_name(l->self), ti->name, lab_service_name(ti->publisher), lab_service_name(l->self),
@@ -673,10 +684,10 @@ int ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t run, int6
                 in->outage_bound_ns * 1e-6,
                 outages == RT_OUTAGES_LOGGED ? "; later ones are counted, not logged" : "");
     else if (outage < 0)
-        fprintf(stderr, "ives-%s: physics outage on %s ends at t = %.6f s, after %.3f s\n", lab_service_name(l->self),
+        fprintf(l->o.log, "ives-%s: physics outage on %s ends at t = %.6f s, after %.3f s\n", lab_service_name(l->self),
                 ti->name, t_now_ns * 1e-9, (t_now_ns - outage_from) * 1e-9);
     if (begins)
-        fprintf(stderr, "ives-%s: stale %s at t = %.6f s: the newest, %s %.6f s, is %.3f ms old "
+        fprintf(l->o.log, "ives-%s: stale %s at t = %.6f s: the newest, %s %.6f s, is %.3f ms old "
                 "(bound %.3f ms)%s\n", lab_service_name(l->self), ti->name, t_now_ns * 1e-9, from,
                 stamp * 1e-9, v.age_ns * 1e-6, v.bound_ns * 1e-6,
                 t == IVES_T_CONTROL ? "; not applied" : "; holding it");
@@ -726,16 +737,18 @@ static int rt_watch_writers(struct ives_lab *l, bool survivable_only, struct ive
             if (!rt_survivable((enum ives_topic)t))
                 return -1;
             rt->lost[pub] = true;
-            fprintf(stderr, "ives-%s: %s; going on without it in real time: the plant runs passive (u = 0)\n",
+            fprintf(l->o.log, "ives-%s: %s; going on without it in real time: the plant runs passive (u = 0)\n",
                     lab_service_name(l->self), err->msg);
             continue;
         }
-        if (!rt_survivable((enum ives_topic)t))
-            return ives_err_set(err, "lost the %s: its %s writer has been %s for %g s (lease %g s)",
-                                lab_service_name(pub), ives_topic_table[t].name, matched ? "not alive" : "gone",
-                                LAB_DEAD_NS * 1e-9, LAB_LEASE_NS * 1e-9);
+        if (!rt_survivable((enum ives_topic)t)) {
+            ives_err_set(err, "lost the %s: its %s writer has been %s for %g s (lease %g s)", lab_service_name(pub),
+                         ives_topic_table[t].name, matched ? "not alive" : "gone", LAB_DEAD_NS * 1e-9,
+                         LAB_LEASE_NS * 1e-9);
+            return lab_blame(err, pub);
+        }
         rt->lost[pub] = true;
-        fprintf(stderr, "ives-%s: lost the %s: its %s writer has been %s for %g s (lease %g s); going on "
+        fprintf(l->o.log, "ives-%s: lost the %s: its %s writer has been %s for %g s (lease %g s); going on "
                 "without it in real time: the plant runs passive (u = 0), and no later run waits for it\n",
                 lab_service_name(l->self), lab_service_name(pub), ives_topic_table[t].name,
                 matched ? "not alive" : "gone", LAB_DEAD_NS * 1e-9, LAB_LEASE_NS * 1e-9);
@@ -748,11 +761,11 @@ bool ives_lab_rt_lost(const struct ives_lab *l, enum ives_service s)
     return l->rt && s < IVES_NSERVICES && l->rt->lost[s];
 }
 
-int ives_lab_rt_check(struct ives_lab *l, struct ives_err *err)
+ives_return_t ives_lab_rt_check(struct ives_lab *l, struct ives_err *err)
 {
     struct lab_rt *rt = l->rt;
     if (lab_signalled())
-        return IVES_LAB_STOPPED;
+        return IVES_RC_STOPPED;
     pthread_mutex_lock(&rt->lock);
     bool failed = rt->failed;
     if (failed)
@@ -765,7 +778,7 @@ int ives_lab_rt_check(struct ives_lab *l, struct ives_err *err)
         return 0;
     rt->last_check_ns = now;
     if (lab_poll_status(l, err) < 0)
-        return lab_signal_follows() ? IVES_LAB_STOPPED : -1;
+        return lab_signal_follows() ? IVES_RC_STOPPED : -1;
     return rt_watch_writers(l, false, err);
 }
 
@@ -777,9 +790,9 @@ static int rt_wait_status(struct ives_lab *l, uint32_t run, bool (*done)(const s
     const double deadline = ives_clock_s() + l->o.timeout_s;
     for (;;) {
         if (lab_signalled())
-            return IVES_LAB_STOPPED;
+            return IVES_RC_STOPPED;
         if (lab_poll_status(l, err) < 0)
-            return lab_signal_follows() ? IVES_LAB_STOPPED : -1;
+            return lab_signal_follows() ? IVES_RC_STOPPED : -1;
         if (l->rt && l->rt->failed) {
             *err = l->rt->err;
             return -1;
@@ -811,10 +824,10 @@ static bool rt_started(const struct ives_lab *l, uint32_t run)
     return l->peer_state[IVES_S_PLANT] == ives_SERVICE_START && l->peer_run[IVES_S_PLANT] == run;
 }
 
-int ives_lab_rt_arm(struct ives_lab *l, uint32_t run, int64_t *t0_ns, struct ives_err *err)
+ives_return_t ives_lab_rt_arm(struct ives_lab *l, uint32_t run, int64_t *t0_ns, struct ives_err *err)
 {
     l->run_index = run;
-    if (lab_status_put(l, ives_SERVICE_ARMED, 0, NULL, err) < 0)
+    if (lab_status_put(l, ives_SERVICE_ARMED, 0, NULL, -1, err) < 0)
         return -1;
     int rc;
     if (l->self == IVES_S_PLANT) {
@@ -823,7 +836,7 @@ int ives_lab_rt_arm(struct ives_lab *l, uint32_t run, int64_t *t0_ns, struct ive
             return rc;
         /* far enough ahead for every process to hear of it and sleep to it */
         *t0_ns = ives_mono_ns() + (int64_t)llround(l->rt->s->realtime.start_lead_ms * 1e6);
-        return lab_status_put(l, ives_SERVICE_START, *t0_ns, NULL, err);
+        return lab_status_put(l, ives_SERVICE_START, *t0_ns, NULL, -1, err);
     }
     rc = rt_wait_status(l, run, rt_started, "the plant's START", err);
     if (rc != 0)
@@ -864,7 +877,7 @@ static int rt_hist_from_idl(const ives_Hist *o, struct ives_hist *h, const char 
     return 0;
 }
 
-int ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace *pace,
+ives_return_t ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace *pace,
                         const struct ives_hist *tau, const struct ives_hist *tau_sched, struct ives_err *err)
 {
     struct lab_rt *rt = l->rt;
@@ -999,7 +1012,9 @@ static int rt_decode_stats(struct lab_rt *rt, const ives_RunStats *st, struct iv
 }
 
 /* One sample or statistics from any reader that has one; 1 when ev is filled. */
-static int rt_pump_once(struct ives_lab *l, struct ives_lab_event *ev, struct ives_err *err)
+/* The next sample or statistics waiting, into ev: IVES_RC_OK, IVES_RC_NONE
+ * when nothing waits, or IVES_RC_ERROR. */
+static ives_return_t rt_pump_once(struct ives_lab *l, struct ives_lab_event *ev, struct ives_err *err)
 {
     struct lab_rt *rt = l->rt;
     for (int t = 0; t < IVES_NTOPICS; t++) {
@@ -1008,11 +1023,11 @@ static int rt_pump_once(struct ives_lab *l, struct ives_lab_event *ev, struct iv
         const struct ives_topic_info *ti = &ives_topic_table[t];
         void *idl = NULL;
         struct lab_header h;
-        int rc = lab_take(l, l->in[t].reader, (enum ives_topic)t, &idl, &h, err);
-        if (rc < 0)
-            return -1;
-        if (rc == 0)
+        ives_return_t rc = lab_take(l, l->in[t].reader, (enum ives_topic)t, &idl, &h, err);
+        if (rc == IVES_RC_NONE)
             continue;
+        if (rc != IVES_RC_OK)
+            return IVES_RC_ERROR;
         memset(ev, 0, sizeof *ev);
         ev->kind = IVES_LAB_EV_SAMPLE;
         ev->topic = (enum ives_topic)t;
@@ -1032,11 +1047,11 @@ static int rt_pump_once(struct ives_lab *l, struct ives_lab_event *ev, struct iv
     if (l->stats_reader > 0) {
         void *loan = NULL;
         struct lab_header h;
-        int rc = lab_take(l, l->stats_reader, IVES_NTOPICS, &loan, &h, err);
-        if (rc <= 0)
+        ives_return_t rc = lab_take(l, l->stats_reader, IVES_NTOPICS, &loan, &h, err);
+        if (rc != IVES_RC_OK)
             return rc;
         if (rt_decode_stats(rt, loan, err) < 0) {
-            rc = -1;
+            rc = IVES_RC_ERROR;
         } else {
             memset(ev, 0, sizeof *ev);
             ev->kind = IVES_LAB_EV_STATS;
@@ -1046,10 +1061,10 @@ static int rt_pump_once(struct ives_lab *l, struct ives_lab_event *ev, struct iv
         dds_return_loan(l->stats_reader, &loan, 1);
         return rc;
     }
-    return 0;
+    return IVES_RC_NONE;
 }
 
-int ives_lab_rt_next(struct ives_lab *l, int64_t until_ns, struct ives_lab_event *ev, struct ives_err *err)
+ives_return_t ives_lab_rt_next(struct ives_lab *l, int64_t until_ns, struct ives_lab_event *ev, struct ives_err *err)
 {
     struct lab_rt *rt = l->rt;
     if (!rt->waitset) {
@@ -1068,12 +1083,12 @@ int ives_lab_rt_next(struct ives_lab *l, int64_t until_ns, struct ives_lab_event
     }
     for (;;) {
         if (lab_signalled())
-            return IVES_LAB_STOPPED;
-        int got = rt_pump_once(l, ev, err);
-        if (got < 0)
-            return -1;
-        if (got > 0)
-            return 0;
+            return IVES_RC_STOPPED;
+        ives_return_t got = rt_pump_once(l, ev, err);
+        if (got == IVES_RC_ERROR)
+            return IVES_RC_ERROR;
+        if (got == IVES_RC_OK)
+            return IVES_RC_OK;
         int rc = ives_lab_rt_check(l, err);
         if (rc != 0)
             return rc;

@@ -5,6 +5,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
 
@@ -39,7 +40,7 @@ bool ives_topic_in_run(const struct ives_service_ctx *c, enum ives_topic t, int 
     return t != IVES_T_CONTROL || c->specs[r].structure == PLANT_ASS_DVAS;
 }
 
-static void service_usage(FILE *out, const struct ives_service_ops *ops, const char *prog)
+static void service_usage(FILE *out, const struct ives_component *comp, const char *prog)
 {
     fprintf(out,
             "usage: %s SCENARIO.ini [--set section.key=value ...] [options]\n"
@@ -48,7 +49,7 @@ static void service_usage(FILE *out, const struct ives_service_ops *ops, const c
             "  --print-topics  print the topics this service publishes and subscribes (its DDS\n"
             "                permissions: deploy/ives-pki) and exit\n"
             "%s%s",
-            prog, prog, ives_lab_opts_usage, ops->extra_usage ? ops->extra_usage : "");
+            prog, prog, ives_lab_opts_usage, comp->extra_usage ? comp->extra_usage : "");
 }
 
 static void service_rate_line(const struct ives_service_ctx *c, char *buf, size_t len)
@@ -72,7 +73,7 @@ static void service_rate_line(const struct ives_service_ctx *c, char *buf, size_
     }
 }
 
-int ives_service_input(struct ives_service_ctx *c, enum ives_topic t, uint32_t run, int64_t t_ns,
+ives_return_t ives_service_input(struct ives_service_ctx *c, enum ives_topic t, uint32_t run, int64_t t_ns,
                        const void **sample, struct ives_lab_meta *meta, struct ives_err *err)
 {
     if (!c->realtime)
@@ -83,24 +84,24 @@ int ives_service_input(struct ives_service_ctx *c, enum ives_topic t, uint32_t r
 }
 
 /* One run in lockstep: every boundary of the service's grid in simulation time. */
-static int service_run_lockstep(struct ives_service_ctx *c, const struct ives_service_ops *ops, uint32_t run,
+static ives_return_t service_run_lockstep(struct ives_service_ctx *c, const struct ives_component *comp, uint32_t run,
                                 struct ives_err *err)
 {
     const int64_t end = c->x.n_steps * c->x.h_ns;
-    int rc = 0;
+    ives_return_t rc = IVES_RC_OK;
     for (int64_t t = 0; rc == 0 && t < end; t += c->period_ns) {
         c->in_prologue = false;
-        rc = ops->boundary(c, run, t, err);
+        rc = comp->step(c, run, t, err);
     }
     return rc;
 }
 
 /* One run in real time: the start barrier, then one boundary per wall-clock
  * period, from the common start. */
-static int service_run_realtime(struct ives_service_ctx *c, const struct ives_service_ops *ops, uint32_t run,
+static ives_return_t service_run_realtime(struct ives_service_ctx *c, const struct ives_component *comp, uint32_t run,
                                 struct ives_pace *pace, struct ives_err *err)
 {
-    int rc = ives_lab_rt_arm(c->lab, run, &c->t0_ns, err);
+    ives_return_t rc = ives_lab_rt_arm(c->lab, run, &c->t0_ns, err);
     if (rc != 0)
         return rc;
     c->in_prologue = false;
@@ -110,7 +111,7 @@ static int service_run_realtime(struct ives_service_ctx *c, const struct ives_se
     for (int64_t k; (k = ives_pace_next(pace)) >= 0;) {
         rc = ives_lab_rt_check(c->lab, err);
         if (rc == 0)
-            rc = ops->boundary(c, run, k * c->period_ns, err);
+            rc = comp->step(c, run, k * c->period_ns, err);
         ives_pace_done(pace, ives_mono_ns());
         if (rc != 0)
             return rc;
@@ -121,7 +122,7 @@ static int service_run_realtime(struct ives_service_ctx *c, const struct ives_se
 }
 
 /* Every run of a periodic service. */
-static int service_runs(struct ives_service_ctx *c, const struct ives_service_ops *ops, struct ives_err *err)
+static ives_return_t service_runs(struct ives_service_ctx *c, const struct ives_component *comp, struct ives_err *err)
 {
     c->period_ns = ives_service_period_steps(&c->s, c->self) * c->x.h_ns;
     for (uint32_t run = 0; run < (uint32_t)c->n_runs; run++) {
@@ -129,7 +130,7 @@ static int service_runs(struct ives_service_ctx *c, const struct ives_service_op
         ives_pace_init(&pace, 0, c->period_ns, 0, 0);
         ives_hist_reset(&c->tau);
         ives_hist_reset(&c->tau_sched);
-        int rc = 0;
+        ives_return_t rc = IVES_RC_OK;
         if (c->realtime) {
             const struct ives_run_spec *spec = &c->specs[run];
             /* in real time the run's tau is latency on the control link */
@@ -137,145 +138,185 @@ static int service_runs(struct ives_service_ctx *c, const struct ives_service_op
         }
         c->in_prologue = true;
         if (rc == 0)
-            rc = ops->run_begin ? ops->run_begin(c, run, err) : 0;
+            rc = comp->run_begin ? comp->run_begin(c, run, err) : 0;
         if (rc == 0)
-            rc = ops->prologue(c, run, err);
+            rc = comp->prologue(c, run, err);
         if (rc == 0)
-            rc = c->realtime ? service_run_realtime(c, ops, run, &pace, err) : service_run_lockstep(c, ops, run, err);
-        if (rc == 0 && ops->epilogue)
-            rc = ops->epilogue(c, run, err);
+            rc = c->realtime ? service_run_realtime(c, comp, run, &pace, err) : service_run_lockstep(c, comp, run, err);
+        if (rc == 0 && comp->epilogue)
+            rc = comp->epilogue(c, run, err);
         if (rc == 0 && c->realtime)
             rc = ives_lab_rt_run_end(c->lab, run, &pace, c->self == IVES_S_PLANT ? &c->tau : NULL,
                                      c->tau_sched.count ? &c->tau_sched : NULL, err);
         if (c->realtime && pace.misses)
-            fprintf(stderr, "%s: run %u: %llu deadline misses (overrun %.3f ms at most, %.3f ms in all), "
+            fprintf(c->log, "%s: run %u: %llu deadline misses (overrun %.3f ms at most, %.3f ms in all), "
                     "%llu periods skipped\n", c->prog, (unsigned)run, (unsigned long long)pace.misses,
                     pace.overrun_max_ns * 1e-6, pace.overrun_total_ns * 1e-6, (unsigned long long)pace.skipped);
-        if (ops->run_end)
-            ops->run_end(c, run);
+        if (comp->run_end)
+            comp->run_end(c, run);
         if (rc != 0)
             return rc;
     }
     return 0;
 }
 
-/* The lab's options, then the service's own. */
+/* The lab's options, then the component's own. */
 struct service_parse_ctx {
     struct ives_service_ctx *c;
-    const struct ives_service_ops *ops;
+    const struct ives_component *comp;
 };
 
 static int service_parse_opt(void *user, int argc, char **argv, int *i, struct ives_err *err)
 {
     struct service_parse_ctx *pc = user;
     int taken = ives_lab_parse_opt(&pc->c->opts, argc, argv, i, err);
-    if (taken == 0 && pc->ops->parse_opt)
-        taken = pc->ops->parse_opt(pc->c, argc, argv, i, err);
+    if (taken == 0 && pc->comp->parse_opt)
+        taken = pc->comp->parse_opt(pc->c, argc, argv, i, err);
     return taken;
 }
 
-int ives_service_main(int argc, char **argv, const struct ives_service_ops *ops)
+/* The exit status of a failure (ives_service.h): owed to a peer, or its own. */
+static enum ives_component_exit service_failure_status(const struct ives_err *err)
 {
-    static struct ives_service_ctx ctx; /* large: keep it off the stack */
-    struct ives_service_ctx *c = &ctx;
-    struct ives_err err = {{0}};
-    char prog[32];
-    snprintf(prog, sizeof prog, "ives-%s", ives_service_name(ops->self));
-    memset(c, 0, sizeof *c);
-    c->self = ops->self;
-    c->prog = prog;
-    ives_lab_opts_default(&c->opts);
+    if (err->culprit > 0 && err->culprit <= IVES_NSERVICES)
+        return (enum ives_component_exit)(IVES_EXIT_PEER + err->culprit - 1);
+    return IVES_EXIT_FAILED;
+}
 
-    if (ives_lab_signals_init(&err) < 0) {
-        fprintf(stderr, "%s: %s\n", prog, err.msg);
-        return 1;
+/* After the handshake: the runs, and how they ended. */
+static enum ives_component_exit service_life(struct ives_service_ctx *c, const struct ives_component *comp,
+                                             struct ives_err *err)
+{
+    ives_return_t got = ives_lab_handshake(c->lab, err);
+    if (got == 0 && c->realtime) {
+        got = ives_lab_rt_start(c->lab, &c->s, c->sched, err);
+        if (got == 0)
+            fprintf(c->log, "%s: real time: %s\n", c->prog, c->sched);
     }
-    /* alone, without a scenario: deploy/ives-pki asks each service what it
-     * needs rather than keeping a copy of the service table */
-    if (argc == 2 && strcmp(argv[1], "--print-topics") == 0) {
-        ives_lab_print_topics(stdout, ops->self);
-        return fflush(stdout) == 0 ? 0 : 1;
+    if (got == 0) {
+        fprintf(c->log, "%s: all %d services ready; running\n", c->prog, IVES_NSERVICES);
+        got = comp->run ? comp->run(c, err) : service_runs(c, comp, err);
     }
-    struct service_parse_ctx pc = {.c = c, .ops = ops};
+    if (got == IVES_RC_STOPPED) {
+        fprintf(c->log, "%s: stopped by a signal\n", c->prog);
+        ives_lab_close(c->lab, IVES_LAB_END_STOPPED, NULL);
+        return IVES_EXIT_STOPPED;
+    }
+    if (got != 0) {
+        /* only 0 is a finished run: any other code that came up this far
+         * means the runs were left, and must not read as done */
+        if (got > 0)
+            ives_err_set(err, "internal error: the runs ended with code %d, not done", got);
+        fprintf(c->log, "%s: %s\n", c->prog, err->msg);
+        ives_lab_close(c->lab, IVES_LAB_END_FAILED, err);
+        return service_failure_status(err);
+    }
+    ives_lab_close(c->lab, IVES_LAB_END_DONE, NULL);
+    /* the CPU of its process: of every component in a container */
+    struct rusage ru;
+    memset(&ru, 0, sizeof ru);
+    (void)getrusage(RUSAGE_SELF, &ru);
+    fprintf(c->log, "%s: done; CPU time %.3f s user, %.3f s system\n", c->prog,
+            ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6, ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6);
+    return IVES_EXIT_DONE;
+}
+
+int ives_component_run(const struct ives_component *comp, int argc, char **argv,
+                       const struct ives_component_env *env)
+{
+    struct ives_err err = {{0}, 0};
+    char prog[32];
+    snprintf(prog, sizeof prog, "ives-%s", ives_service_name(comp->self));
+    /* large: off the stack */
+    struct ives_service_ctx *c = calloc(1, sizeof *c);
+    if (!c) {
+        fprintf(env->log, "%s: out of memory\n", prog);
+        return IVES_EXIT_FAILED;
+    }
+    c->self = comp->self;
+    c->prog = prog;
+    c->log = env->log;
+    c->out = env->out;
+    ives_lab_opts_default(&c->opts);
+    c->opts.log = env->log;
+    snprintf(c->sched, sizeof c->sched, "SCHED_OTHER");
+    int rc = IVES_EXIT_FAILED;
+    if (comp->state_size && !(c->user = calloc(1, comp->state_size))) {
+        fprintf(c->log, "%s: out of memory\n", prog);
+        goto out_free_ctx;
+    }
+
+    struct service_parse_ctx pc = {.c = c, .comp = comp};
     struct ives_args args;
     switch (ives_args_parse(&args, argc, argv, true, service_parse_opt, &pc, &err)) {
     case IVES_ARGS_HELP:
-        service_usage(stdout, ops, prog);
-        return 0;
+        service_usage(c->out, comp, prog);
+        rc = IVES_EXIT_DONE;
+        goto out_free_state;
     case IVES_ARGS_BAD:
-        fprintf(stderr, "%s: %s\n", prog, err.msg);
-        service_usage(stderr, ops, prog);
-        return 2;
+        fprintf(c->log, "%s: %s\n", prog, err.msg);
+        service_usage(c->log, comp, prog);
+        rc = IVES_EXIT_USAGE;
+        goto out_free_state;
     case IVES_ARGS_OK:
         break;
     }
 
-    int rc = 1;
     uint64_t hash = 0;
     if (ives_args_load_scenario(&args, &c->s, &err) < 0) {
-        fprintf(stderr, "%s: %s\n", prog, err.msg);
-        return 1;
+        fprintf(c->log, "%s: %s\n", prog, err.msg);
+        goto out_free_state;
     }
     /* the checks ives-sim --print-scenario makes for deploy/ives-lab */
     c->n_runs = ives_scenario_prepare(&c->s, c->specs, &hash, NULL, &err);
     if (c->n_runs < 0) {
-        fprintf(stderr, "%s: %s\n", prog, err.msg);
+        fprintf(c->log, "%s: %s\n", prog, err.msg);
         goto out_free_scenario;
     }
     ives_exchange_init(&c->x, &c->s);
     c->realtime = c->s.run.mode == IVES_MODE_REALTIME;
-    if (ops->prepare && ops->prepare(c, &err) < 0) {
-        fprintf(stderr, "%s: %s\n", prog, err.msg);
-        goto out_cleanup;
+    if (comp->init && comp->init(c, &err) < 0) {
+        fprintf(c->log, "%s: %s\n", prog, err.msg);
+        goto out_finish;
     }
     if (c->realtime)
-        ives_lab_rt_schedule(&c->s.realtime);
-    if (ives_lab_open(&c->lab, ops->self, &c->opts, hash, c->realtime, &err) < 0) {
-        fprintf(stderr, "%s: %s\n", prog, err.msg);
-        goto out_cleanup;
+        ives_lab_rt_schedule(&c->s.realtime, c->sched, sizeof c->sched);
+    if (ives_lab_open(&c->lab, comp->self, &c->opts, hash, c->realtime, &err) < 0) {
+        fprintf(c->log, "%s: %s\n", prog, err.msg);
+        goto out_finish;
     }
     char rate[256];
     service_rate_line(c, rate, sizeof rate);
-    ives_lab_log_start(c->lab, stderr, rate);
-
-    int got = ives_lab_handshake(c->lab, &err);
-    if (got == 0 && c->realtime) {
-        got = ives_lab_rt_start(c->lab, &c->s, &err);
-        if (got == 0)
-            fprintf(stderr, "%s: real time: %s\n", prog, ives_lab_rt_sched(c->lab));
-    }
-    if (got == 0) {
-        fprintf(stderr, "%s: all %d processes ready; running\n", prog, IVES_NSERVICES);
-        got = ops->run ? ops->run(c, &err) : service_runs(c, ops, &err);
-    }
-    if (got == IVES_LAB_STOPPED) {
-        fprintf(stderr, "%s: stopped by a signal\n", prog);
-        ives_lab_close(c->lab, IVES_LAB_END_STOPPED, NULL);
-        rc = 0;
-    } else if (got != 0) {
-        /* only 0 is a finished run: any other code that came up this far
-         * means the runs were left, and must not read as done */
-        if (got > 0)
-            ives_err_set(&err, "internal error: the runs ended with code %d, not done", got);
-        fprintf(stderr, "%s: %s\n", prog, err.msg);
-        ives_lab_close(c->lab, IVES_LAB_END_FAILED, err.msg);
-    } else {
-        ives_lab_close(c->lab, IVES_LAB_END_DONE, NULL);
-        /* the launcher takes this line as the proof of a complete run */
-        struct rusage ru;
-        memset(&ru, 0, sizeof ru);
-        (void)getrusage(RUSAGE_SELF, &ru);
-        fprintf(stderr, "%s: done; CPU time %.3f s user, %.3f s system\n", prog,
-                ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6,
-                ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6);
-        rc = 0;
-    }
+    ives_lab_log_start(c->lab, c->log, rate);
+    /* service_life closes the lab: the participant is deleted once */
+    rc = service_life(c, comp, &err);
     c->lab = NULL;
 
-out_cleanup:
-    if (ops->cleanup)
-        ops->cleanup(c);
+out_finish:
+    if (comp->finish)
+        comp->finish(c);
 out_free_scenario:
     ives_scenario_free(&c->s);
+out_free_state:
+    free(c->user);
+out_free_ctx:
+    free(c);
     return rc;
+}
+
+int ives_component_main(int argc, char **argv, const struct ives_component *comp)
+{
+    struct ives_err err = {{0}, 0};
+    if (ives_lab_signals_init(&err) < 0) {
+        fprintf(stderr, "ives-%s: %s\n", ives_service_name(comp->self), err.msg);
+        return IVES_EXIT_FAILED;
+    }
+    /* alone, without a scenario: deploy/ives-pki asks each service what it
+     * needs rather than keeping a copy of the service table */
+    if (argc == 2 && strcmp(argv[1], "--print-topics") == 0) {
+        ives_lab_print_topics(stdout, comp->self);
+        return fflush(stdout) == 0 ? IVES_EXIT_DONE : IVES_EXIT_FAILED;
+    }
+    const struct ives_component_env env = {.log = stderr, .out = stdout};
+    return ives_component_run(comp, argc, argv, &env);
 }

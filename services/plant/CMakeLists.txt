@@ -5,6 +5,9 @@ target_include_directories(ives_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ives_plant PUBLIC ives_common
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense m)
 
-# ives-plant: the plant service of the lab (main.c: its loop; common/lab: DDS).
+# The plant component of the lab (plant_service.c: its steps; common/lab: DDS),
+# and ives-plant, which runs it alone in its process (main.c).
+add_library(ives_plant_component STATIC plant_service.c)
+target_link_libraries(ives_plant_component PUBLIC ives_plant ives_scenario ives_lab)
 add_executable(ives-plant main.c)
-target_link_libraries(ives-plant PRIVATE ives_plant ives_scenario ives_lab)
+target_link_libraries(ives-plant PRIVATE ives_plant_component)

@@ -1,6 +1,6 @@
 /*
- * recorder: the state of ives-recorder, shared by its lockstep path
- * (main.c) and its real-time path (recorder_rt.c).
+ * recorder: the state of the recorder component, shared by its lockstep
+ * path (recorder_service.c) and its real-time path (recorder_rt.c).
  */
 #ifndef RECORDER_H
 #define RECORDER_H
@@ -24,7 +24,7 @@ struct recorder {
     bool incomplete;                   /* real time: plant records were lost */
 };
 
-/* Opens run `run`'s result (named by its case and controller). */
+/* Opens run `run`'s result (named by its case and controller; recorder_take.c). */
 int recorder_begin_run(struct ives_service_ctx *c, struct recorder *r, uint32_t run, struct ives_err *err);
 /* One sample of a run: its topic CSV row, and its records for the results. */
 int recorder_take(struct recorder *r, enum ives_topic t, uint32_t run, const void *sample,

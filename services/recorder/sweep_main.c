@@ -299,7 +299,7 @@ int main(int argc, char **argv)
         sweep_usage(stderr);
         return 2;
     }
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     struct sweep *w = calloc(1, sizeof *w);
     if (!w) {
         fprintf(stderr, "ives-sweep-report: out of memory\n");

@@ -69,7 +69,7 @@ int main(int argc, char **argv)
     const char *json = o.json, *outdir = o.outdir;
 
     rc = 1;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     struct ives_scenario s;
     if (ives_args_load_scenario(&args, &s, &err) < 0) {
         fprintf(stderr, "ives-sim: %s\n", err.msg);

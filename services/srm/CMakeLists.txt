@@ -7,6 +7,9 @@ target_link_libraries(ives_srm PUBLIC ives_common m)
 add_executable(ives-srm-sweep srm_sweep_main.c)
 target_link_libraries(ives-srm-sweep PRIVATE ives_srm ives_scenario)
 
-# ives-srm: the srm service of the lab (main.c: its loop; common/lab: DDS).
+# The srm component of the lab (srm_service.c: its steps; common/lab: DDS),
+# and ives-srm, which runs it alone in its process (main.c).
+add_library(ives_srm_component STATIC srm_service.c)
+target_link_libraries(ives_srm_component PUBLIC ives_srm ives_scenario ives_lab)
 add_executable(ives-srm main.c)
-target_link_libraries(ives-srm PRIVATE ives_srm ives_scenario ives_lab)
+target_link_libraries(ives-srm PRIVATE ives_srm_component)

@@ -73,7 +73,7 @@ int main(int argc, char **argv)
     int rc = ives_args_main(&args, argc, argv, "ives-srm-sweep", false, sweep_parse_opt, &revs, sweep_usage);
     if (rc >= 0)
         return rc;
-    struct ives_err err = { { 0 } };
+    struct ives_err err = {{0}, 0};
     struct ives_scenario sc;
     if (ives_args_load_scenario(&args, &sc, &err) < 0) {
         fprintf(stderr, "ives-srm-sweep: %s\n", err.msg);

@@ -136,17 +136,20 @@ rt_scenario="--set run.mode=realtime --set run.duration_s=1.0 --set run.rms_star
 # time by tests/cli/test_security_lab.sh, which checks its permissions, not
 # its timing.
 rt_security="--insecure --set realtime.sched_fifo=10"
+# IVES_TEST_COMPOSE (tests/CMakeLists.txt, the *_composed variants): the
+# same real-time tests with those services composed in one ives-container
+[ -z "${IVES_TEST_COMPOSE:-}" ] || rt_security="$rt_security --compose $IVES_TEST_COMPOSE"
 # The lab's verdict on real time (realtime.max_miss_pct, max_stale_periods)
 # judges the machine's timing. On this 2-core machine a healthy run with
 # SCHED_FIFO still sees physics outages of 7-40 ms (9 of 10 quiet 6-s runs
 # of case 4, bench/rt_trust.sh; docs/reliability.md), beside which the RMS
 # values stay within a few % of lockstep: the tests of the plumbing allow
 # 50 periods (50 ms at the plant's 1 kHz) rather than the default 5, and
-# keep the default share of missed periods. In a sanitizer build, where no
-# process keeps its periods, they lift both. tests/cli/test_rt_outage.sh,
+# keep the default share of missed periods, in every build: a sanitizer
+# build is judged by the same verdict, which there is almost always that
+# the machine could not keep real time (rt_try). tests/cli/test_rt_outage.sh,
 # the test of the verdict itself, sets the defaults again.
 rt_verdict="--set realtime.max_stale_periods=50"
-[ "${IVES_SANITIZED:-0}" = 0 ] || rt_verdict="--set realtime.max_miss_pct=100 --set realtime.max_stale_periods=1000000"
 rt_sets="$rt_scenario $rt_security $rt_verdict"
 
 # A real-time test reads the lab's own verdict first. A run the lab did not
@@ -157,7 +160,10 @@ rt_sets="$rt_scenario $rt_security $rt_verdict"
 # (tests/CMakeLists.txt): this machine's speed drifts (ives-sim --jobs 1 on
 # the paper scenario took 8.0 to 12.9 s within one hour, quiet), and in its
 # slow spells no real-time run keeps its periods, which is what the lab then
-# says; a failure would say nothing of the code.
+# says; a failure would say nothing of the code. In a sanitizer build, whose
+# processes run several times slower (the srm missed 93-97 % of its periods
+# in quiet runs), one run is tried: what it can still show is a sanitizer's
+# report, which fails the test (rt_sanitizer_reports).
 # rt_untimely OUT: whether the lab's stdout OUT gives such a verdict
 rt_untimely() {
     grep -q -e "the machine could not keep real time" -e "NOT TRUSTED: a physics outage" "$1" 2>/dev/null
@@ -166,17 +172,32 @@ rt_untimely() {
 rt_reason() {
     grep -o -e "NOT TRUSTED: .*" "$1" | head -n 1 | head -c 400
 }
+# The lab's own log folders (those of runs without --out, kept when a
+# process failed) go under $tmp, where rt_sanitizer_reports looks.
+export TMPDIR="$tmp"
+# rt_sanitizer_reports: the files under $tmp (the runs' stdout, stderr and
+# logs) that hold an AddressSanitizer, LeakSanitizer or UBSan report
+rt_sanitizer_reports() {
+    grep -rl -e "ERROR: AddressSanitizer" -e "ERROR: LeakSanitizer" -e "runtime error:" "$tmp" 2>/dev/null
+}
 # rt_try FN OUT: runs FN (one attempt: it runs the lab with its stdout in
 # OUT) until the lab gives a verdict on its timing that is not against it,
-# up to 3 times; when it never did, the test ends as skipped (exit 77),
-# after the checks so far and the reason
+# up to 3 times (once in a sanitizer build); when it never did, the test
+# ends as skipped (exit 77), after the checks so far, the reason and the
+# check that no sanitizer reported an error
 rt_try() {
-    for _try in 1 2 3; do
+    _tries=3
+    timing_representative || _tries=1
+    _try=0
+    while [ $_try -lt $_tries ]; do
+        _try=$((_try + 1))
         "$1"
         rt_untimely "$2" || return 0
-        echo "  run $_try of 3 not trusted for its timing: $(rt_reason "$2")"
+        echo "  run $_try of $_tries not trusted for its timing: $(rt_reason "$2")"
     done
-    echo "SKIPPED: the machine could not keep real time in 3 runs (the last: $(rt_reason "$2"))"
+    _reports=$(rt_sanitizer_reports)
+    [ -z "$_reports" ]; check "no sanitizer report in the untrusted runs' output and logs ($_reports)" $?
+    echo "SKIPPED: the machine could not keep real time in $_tries run(s) (the last: $(rt_reason "$2"))"
     echo "$passes passed, $fails failed, 1 skipped"
     [ "$fails" -eq 0 ] || exit 1
     exit 77

@@ -1,8 +1,10 @@
 # Failures: a service killed in the middle of a run makes the launcher name
 # it, show its log and exit 1 with nothing left running; without the
 # launcher, the others notice through liveliness and stop with a message in
-# bounded time; SIGTERM stops a service cleanly (exit 0) and the others stop;
-# SIGTERM to every process stops each with exit 0; a pause of 3 s (SIGSTOP)
+# bounded time, each exiting 10 + the service it owes its failure to (the
+# contract of docs/architecture.md, "How a service ends"); SIGTERM stops a
+# service cleanly (exit 3) and the others stop, blaming it (13 for the
+# controller); SIGTERM to every process stops each with exit 3; a pause of 3 s (SIGSTOP)
 # is survived; Ctrl-C (SIGINT) and SIGTERM on the launcher stop every process.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
@@ -51,11 +53,19 @@ check "hand-started lab is running" $?
 kill -9 "$lab_pid_srm"
 start=$(date +%s)
 ok=0
+statuses=""
 for s in road tire controller plant recorder; do
     eval "p=\$lab_pid_$s"
-    wait "$p" && ok=1
+    wait "$p"
+    st=$?
+    statuses="$statuses $s:$st"
+    [ $st -eq 0 ] && ok=1
 done
 took=$(( $(date +%s) - start ))
+# the plant and the tire read the srm: they blame it (10 + 1); the others
+# blame it or the first that stopped because of it, named in its status
+case "$statuses" in *" plant:11"*) st_ok=0 ;; *) st_ok=1 ;; esac
+check "the plant exits 11, failed because of the srm ($statuses)" $st_ok
 check "every other service exits non-zero" $ok
 [ "$took" -le 20 ]
 check "they stop within 20 s (took $took s)" $?
@@ -71,15 +81,19 @@ lab_start $d term-$id "$paper" $long
 lab_wait_running term-$id $lab_services
 kill -TERM "$lab_pid_controller"
 wait "$lab_pid_controller"
-check "SIGTERM: the controller exits 0" $?
+st=$?
+[ $st -eq 3 ]; check "SIGTERM: the controller exits 3, stopped (exit $st)" $?
 grep -q "ives-controller: stopped by a signal" "$tmp/term-$id.controller.log"
 check "SIGTERM: the controller logs it" $?
 ok=0
 for s in road srm tire plant recorder; do
     eval "p=\$lab_pid_$s"
-    wait "$p" && ok=1
+    wait "$p"
+    st=$?
+    # 13: failed because of the controller (the chain passes its name on)
+    [ $st -eq 13 ] || { ok=1; echo "     ives-$s exited $st"; }
 done
-check "SIGTERM: the others exit non-zero" $ok
+check "SIGTERM: the others exit 13, failed because of the controller" $ok
 grep -q "stopping: the controller (pid $lab_pid_controller) was stopped by a signal" "$tmp/term-$id.plant.log"
 check "SIGTERM: the plant says why" $?
 
@@ -92,8 +106,8 @@ for s in $lab_services; do
 done
 kill -TERM $pids
 ok=0
-for p in $pids; do wait "$p" || ok=1; done
-check "SIGTERM to all: every process exits 0" $ok
+for p in $pids; do wait "$p"; st=$?; [ $st -eq 3 ] || ok=1; done
+check "SIGTERM to all: every process exits 3, stopped" $ok
 n=$(cat "$tmp"/all-$id.*.log | grep -c ": stopped by a signal")
 [ "$n" -eq 6 ]
 check "SIGTERM to all: every process logs that it was stopped ($n of 6)" $?

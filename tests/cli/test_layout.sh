@@ -7,6 +7,9 @@
 #                                      no scenario, no other model
 #   sim       services/sim/sim_runner* ground, scenario, models, sim
 #   synth     services/synth/* (lib)   ground, scenario, models, sim, synth
+#   component:x services/x/x_service.* (and the recorder's other files)
+#                                      ground, scenario, lab, its own model
+#                                      and component: no other model
 #   exe       the executables' sources anything below them
 #   top       tests/, bench/           anything
 # Only common/lab/, the services' main.c and the test tools of tests/tools/
@@ -24,7 +27,10 @@ floor_of() {
         services/sim/sim_runner.*) echo sim ;;
         services/synth/synth_main.c) echo exe ;;
         services/synth/*) echo synth ;;
-        services/*/main.c | services/*/*_main.c | services/recorder/*) echo exe ;;
+        services/*/main.c | services/*/*_main.c) echo exe ;;
+        services/*/*_service.[ch] | services/recorder/*)
+            _x=${1#services/}; _x=${_x%%/*}
+            echo "component:$_x" ;;
         services/*/*_model.[ch])
             _x=${1#services/}; _x=${_x%%/*}
             [ "$1" = "services/$_x/${_x}_model.c" ] || [ "$1" = "services/$_x/${_x}_model.h" ] &&
@@ -42,6 +48,8 @@ allowed() {
         "sim>scenario" | "sim>model:"* | "sim>sim") return 0 ;;
         "synth>scenario" | "synth>model:"* | "synth>sim" | "synth>synth") return 0 ;;
         "model:"*">model:"*) [ "${1#model:}" = "${2#model:}" ] ;;
+        "component:"*">scenario" | "component:"*">lab") return 0 ;;
+        "component:"*">model:"* | "component:"*">component:"*) [ "${1#component:}" = "${2#*:}" ] ;;
         *) return 1 ;;
     esac
 }
@@ -112,4 +120,7 @@ allowed ground "model:road"; check "common/ may not include a model" "$([ $? -ne
 allowed scenario lab; check "the scenario may not include the lab" "$([ $? -ne 0 ]; echo $?)"
 [ "$(floor_of services/tire/tire_model.c)" = "model:tire" ]; check "tire_model.c is a model" $?
 [ "$(resolve road_model.h)" = "model:road" ]; check "road_model.h resolves to the road model" $?
+allowed "component:plant" "model:srm"; check "a component may not include another model" "$([ $? -ne 0 ]; echo $?)"
+allowed lab "component:plant"; check "the lab may not include a component" "$([ $? -ne 0 ]; echo $?)"
+[ "$(floor_of services/plant/plant_service.c)" = "component:plant" ]; check "plant_service.c is a component" $?
 finish

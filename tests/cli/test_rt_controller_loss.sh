@@ -103,7 +103,7 @@ zero=$(awk -v a="$w_zero" -v b="$w_first" 'BEGIN { if (a != "" && b != "") print
 echo "  the last command applied, u = $u_last N, from the step at $t_first s: its last step began $held ms" \
     "later (wall clock), the first at u = 0 $zero ms later; 3 controller periods are 3 ms"
 # 1 ms for the step's granularity, and 2 more for the grace a late plant
-# gives (services/plant/main.c, plant_watch_commands)
+# gives (services/plant/plant_service.c, plant_watch_commands)
 margin=3
 timing_representative || margin=20
 within "$held" 0 "$(awk -v m=$margin 'BEGIN { print 3 + m }')"

@@ -29,7 +29,7 @@ late_start() {
 }
 rt_try late_start "$tmp/recorder.log"
 check "every process, the late srm too, exits 0" $st
-grep -q "^ives-srm: all 6 processes ready" "$tmp/$id.srm.log"; check "the late srm joined the start" $?
+grep -q "^ives-srm: all 6 services ready" "$tmp/$id.srm.log"; check "the late srm joined the start" $?
 grep -q "done;" "$tmp/$id.plant.log"; check "the plant finished the run" $?
 a=$(jq_num "$tmp/ls.json" '.runs[0].rms.sma'); b=$(jq_num "$tmp/rt.json" '.runs[0].rms.sma')
 awk -v a="$a" -v b="$b" 'BEGIN { d = (b - a) / a; if (d < 0) d = -d; exit !(d <= 0.05) }'

@@ -34,9 +34,12 @@ frozen() {
         --json "$tmp/$_id.json" --out "$tmp/$_id" >"$tmp/$_id.txt" 2>"$tmp/$_id.err" &
     _lab=$!
     stop_during $_id "$1" 1.5 3 $_lab
-    check "$1: found and frozen for 3 s at 1.5 s into the run" $?
+    _frozen=$?
     wait $_lab
     _rc=$?
+    # a freeze that failed shows why: the lab's last words, and the service's
+    check_run "$1: found and frozen for 3 s at 1.5 s into the run" $_frozen "$tmp/$_id.err"
+    [ $_frozen -eq 0 ] || tail -n 15 "$tmp/$_id/logs/$1.log" 2>/dev/null | sed 's/^/     | /'
     [ $_rc -eq 1 ]; check_run "$1 frozen: the lab exits 1 (exit $_rc)" $((_rc != 1)) "$tmp/$_id.err"
     head -n 1 "$tmp/$_id.txt" | grep -q "^PHYSICS OUTAGE, run 1 (case 4, "
     check "$1 frozen: the first output line is a physics outage: $(head -n 1 "$tmp/$_id.txt" | head -c 200)" $?

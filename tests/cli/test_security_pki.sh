@@ -122,4 +122,26 @@ check "a folder named with --pki is refused (exit 1) and left alone" $?
 check "--domain 231 refused (exit 2), nothing made" $?
 "$pki" "$tmp/y" --partition 'a b' >/dev/null 2>&1; st=$?
 [ $st -eq 2 ]; check "a bad --partition: exit 2" $?
+
+# --add-composition: one identity for the composed services, signed by the
+# PKI's CA, granting the union of their topics and nothing else
+"$pki" "$tmp/pki" --add-composition plant,srm >/dev/null 2>"$tmp/comp.err"
+check_run "--add-composition plant,srm exits 0" $? "$tmp/comp.err"
+id="$tmp/pki/compose-srm-plant"
+openssl verify -CAfile "$tmp/pki/ca.pem" "$id.pem" >/dev/null 2>&1
+check "its certificate (the table's order: compose-srm-plant) is signed by the PKI's CA" $?
+"$IVES_BIN/ives-srm" --print-topics >"$tmp/u" && "$IVES_BIN/ives-plant" --print-topics >>"$tmp/u"
+sort -u "$tmp/u" | cmp -s - "$id.topics"; check "its topics are the union of the srm's and the plant's" $?
+openssl smime -verify -in "$id.permissions.p7s" -CAfile "$tmp/pki/ca.pem" -text >/dev/null 2>&1 &&
+    grep -q "<subject_name>CN=ives-compose-srm-plant,O=IVES lab</subject_name>" "$id.permissions.xml" &&
+    ! grep -q "ives_road_window" "$id.permissions.xml"
+check "its permissions, signed by the CA, name it and grant no other service's topic" $?
+"$pki" "$tmp/none" --add-composition srm,plant >/dev/null 2>"$tmp/nc.err"; st=$?
+[ $st -eq 1 ] && grep -q "holds no CA" "$tmp/nc.err" && [ ! -e "$tmp/none/compose-srm-plant.pem" ]
+check "--add-composition without a CA: exit 1, nothing made" $?
+"$pki" "$tmp/pki" --add-composition srm,wheel >/dev/null 2>"$tmp/bc.err"; st=$?
+[ $st -eq 2 ] && grep -q 'no service "wheel"' "$tmp/bc.err"
+check "--add-composition srm,wheel: exit 2" $?
+"$pki" "$tmp/pki" --add-composition srm,srm >/dev/null 2>&1; st=$?
+[ $st -eq 2 ]; check "--add-composition srm,srm: exit 2" $?
 finish

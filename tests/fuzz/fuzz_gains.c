@@ -19,7 +19,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     memcpy(text, data, size);
     struct controller_gains g;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     (void)ives_gains_parse_text("fuzz.json", text, size, &g, &err);
     free(text);
     return 0;

@@ -17,7 +17,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     static struct ives_scenario s;
     static int loaded;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     if (!loaded) {
         if (ives_scenario_load(&s, NULL, NULL, 0, &err) < 0)
             return 0;

@@ -45,7 +45,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         sets[n_sets++] = tok;
 
     static struct ives_scenario s;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     if (ives_scenario_load_text(&s, "fuzz.ini", text, ini_len, sets, n_sets, &err) == 0) {
         static struct ives_run_spec runs[IVES_MAX_RUNS];
         (void)ives_scenario_runs(&s, runs, IVES_MAX_RUNS, &err);

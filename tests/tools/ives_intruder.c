@@ -391,6 +391,7 @@ static int intruder_forge(struct intruder *x)
     st.state = x->o.forge_state;
     st.pid = 4242;
     snprintf(st.message, sizeof st.message, "forged");
+    st.culprit = -1;
     dds_return_t rc = dds_write(x->status_writer, &st);
     if (rc < 0) {
         printf("intruder: writer refused: %s\n", dds_strretcode(rc));

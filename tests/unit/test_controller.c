@@ -25,7 +25,7 @@ static void test_delay_line_shift(void)
     for (size_t di = 0; di < sizeof delays / sizeof delays[0]; di++) {
         int d = delays[di];
         struct controller_delay *line = NULL;
-        struct ives_err err = {{0}};
+        struct ives_err err = {{0}, 0};
         CHECK(controller_delay_create(&line, d, &err) == 0, "create d=%d: %s", d, err.msg);
         if (!line)
             continue;
@@ -64,7 +64,7 @@ static void test_delay_line_shift(void)
 static void test_delay_line_zeros_before_start(void)
 {
     struct controller_delay *line = NULL;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(controller_delay_create(&line, 4, &err) == 0, "create: %s", err.msg);
     if (!line)
         return;
@@ -86,7 +86,7 @@ static void test_delay_line_zeros_before_start(void)
 static void test_delay_line_rejects_bad_length(void)
 {
     struct controller_delay *line = (struct controller_delay *)&line; /* overwritten with NULL on error */
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(controller_delay_create(&line, -1, &err) != 0, "negative delay accepted");
     CHECK(line == NULL, "output not cleared on error");
     CHECK(strstr(err.msg, "delay_steps") != NULL, "message: %s", err.msg);
@@ -149,7 +149,7 @@ static void test_controller_step_combines_delay_gain_saturation(void)
     const double period_s = 1e-3, tau_s = 3e-3, u_max = 400.0;
     const int64_t period_ns = 1000000;
     struct controller_model *c = NULL;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(controller_model_create(&c, &g, tau_s, period_s, u_max, &err) == 0, "create: %s", err.msg);
     if (!c)
         return;
@@ -186,7 +186,7 @@ static void test_controller_step_rejects_bad_input(void)
     struct controller_gains g = simple_gains();
     const int64_t period_ns = 1000000;
     struct controller_model *c = NULL;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(controller_model_create(&c, &g, 2e-3, 1e-3, 1e6, &err) == 0, "create: %s", err.msg);
     if (!c)
         return;
@@ -230,7 +230,7 @@ static void test_controller_create_checks(void)
 {
     struct controller_gains g = simple_gains();
     struct controller_model *c = NULL;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
 
     CHECK(controller_model_create(&c, &g, 15.5e-3, 1e-3, 2500.0, &err) != 0,
           "tau = 15.5 ms with a 1 ms period accepted");
@@ -294,7 +294,7 @@ static void test_presets_are_the_paper_numbers(void)
         char path[4096];
         preset_path(path, sizeof path, presets[p].file);
         struct controller_gains g;
-        struct ives_err err = {{0}};
+        struct ives_err err = {{0}, 0};
         int rc = ives_gains_load(path, &g, &err);
         CHECK(rc == 0, "%s: %s", path, err.msg);
         if (rc != 0)
@@ -334,7 +334,7 @@ static void expect_rejected(const char *file, const char *text, const char *cons
     struct controller_gains g;
     memset(&g, 0x5a, sizeof g);
     struct controller_gains before = g;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     int rc = ives_gains_load(path, &g, &err);
     CHECK(rc != 0, "%s accepted", file);
     CHECK(strstr(err.msg, path) != NULL, "%s: message does not name the file: %s", file, err.msg);
@@ -406,7 +406,7 @@ static void test_gains_rejected(void)
         snprintf(path, sizeof path, "%s/big.json", tmp_dir);
         ives_test_write_file(path, big, big_len);
         struct controller_gains g;
-        struct ives_err err = {{0}};
+        struct ives_err err = {{0}, 0};
         CHECK(ives_gains_load(path, &g, &err) != 0, "1 MiB + 1 byte file accepted");
         CHECK(strstr(err.msg, "1 MiB") != NULL, "message: %s", err.msg);
         /* Exactly 1 MiB is still accepted. */
@@ -419,7 +419,7 @@ static void test_gains_rejected(void)
     char missing[256];
     snprintf(missing, sizeof missing, "%s/does-not-exist.json", tmp_dir);
     struct controller_gains g;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(ives_gains_load(missing, &g, &err) != 0, "missing file accepted");
     CHECK(strstr(err.msg, missing) && strstr(err.msg, "cannot open"), "message: %s", err.msg);
     CHECK(ives_gains_load(tmp_dir, &g, &err) != 0, "directory accepted");
@@ -432,7 +432,7 @@ static void test_gains_optional_keys(void)
     const char *text = "{\"K\": [1e-3, -2, 3.5, 4, 5, 6, 7, 8, -9e4], \"name\": \"minimal\"}";
     ives_test_write_file(path, text, strlen(text));
     struct controller_gains g;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(ives_gains_load(path, &g, &err) == 0, "minimal file refused: %s", err.msg);
     CHECK(strcmp(g.name, "minimal") == 0, "name");
     CHECK(g.k[0] == 1e-3 && g.k[2] == 3.5 && g.k[8] == -9e4, "K values");

@@ -61,7 +61,7 @@ static char *long_comment(size_t n, const char *tail, size_t *len)
 static void test_long_lines(void)
 {
     static struct ives_scenario s;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     size_t len;
     /* a comment of 4000 bytes with a key inside it: read whole, not applied */
     char *t = long_comment(3999, "duration_s = 2.0\n", &len);
@@ -104,7 +104,7 @@ static void test_long_lines(void)
 static void test_nul_and_syntax(void)
 {
     static struct ives_scenario s;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     static const char nul[] = "[run]\nduration_s = 1.0\nspeed_mps = 2\0 0\n";
     CHECK(load_text(&s, nul, sizeof nul - 1, &err) < 0 && strstr(err.msg, "t.ini:3: a NUL byte at column 14"),
           "NUL byte: %s", err.msg);
@@ -124,7 +124,7 @@ static void test_nul_and_syntax(void)
  * plain open(2) for ever, so the test itself relies on O_NONBLOCK. */
 static void test_named_inputs(void)
 {
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     char fifo[300], big[300], reg[300];
     snprintf(fifo, sizeof fifo, "%s/fifo", tmp_dir);
     snprintf(big, sizeof big, "%s/big", tmp_dir);
@@ -201,7 +201,7 @@ static void test_named_inputs(void)
 
 static void test_outputs(void)
 {
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     char target[300], link[300], fifo[300], fresh[300];
     snprintf(target, sizeof target, "%s/target", tmp_dir);
     snprintf(link, sizeof link, "%s/link", tmp_dir);
@@ -285,7 +285,7 @@ static void test_numbers(void)
 
     /* in a scenario, a list, a keyed list and --set: named by file, line and key */
     static struct ives_scenario s;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     static const char hex[] = "[run]\nduration_s = 0x1p1\n";
     CHECK(load_text(&s, hex, sizeof hex - 1, &err) < 0 && strstr(err.msg, "t.ini:2: key 'run.duration_s': "
           "value '0x1p1' is a hexadecimal number"), "scenario hex: %s", err.msg);
@@ -319,7 +319,7 @@ static int csv_road(const char *text, struct ives_err *err)
  * other text is an error naming the line, and its numbers are decimal. */
 static void test_csv_header(void)
 {
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(csv_road("# a road\n distance_m , elevation_m \r\n0,0\n10,0\n", &err) == 0, "the header: %s", err.msg);
     CHECK(csv_road("0,0\n10,0\n", &err) == 0, "no header: %s", err.msg);
     static const struct {
@@ -348,7 +348,7 @@ static void test_csv_header(void)
  * their keys, and the report's path checks use them. */
 static void test_outputs_not_inputs(void)
 {
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     char gains[300], other[300], spelled[320], hard[300], ini[300], out[300], in_out[340];
     snprintf(gains, sizeof gains, "%s/g.json", tmp_dir);
     snprintf(other, sizeof other, "%s/other.json", tmp_dir);
@@ -418,7 +418,7 @@ static void test_outputs_not_inputs(void)
  * failed run created is removed, one that existed stays. */
 static void test_write_errors(void)
 {
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     FILE *fp = fopen("/dev/full", "w");
     CHECK(fp != NULL, "/dev/full: %s", strerror(errno));
     if (fp) {

@@ -81,7 +81,7 @@ static void test_control_checks(void)
     ives_Control idl;
     memset(&idl, 0, sizeof idl);
     ti->to_idl(&in, &idl, NULL);
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(ti->to_mem(&idl, &out, &err) == 0, "clean control refused: %s", err.msg);
     CHECK(out.t_ns == in.t_ns && out.u_n == in.u_n && out.u_raw_n == in.u_raw_n, "control round trip");
     idl.u_raw_n = NAN;
@@ -104,7 +104,7 @@ static void test_block_checks(void)
     ives_TireBlock idl;
     memset(&idl, 0, sizeof idl);
     ti->to_idl(&in, &idl, scratch);
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(ti->to_mem(&idl, &out, &err) == 0, "clean tire block refused: %s", err.msg);
     CHECK(out.count == 11 && out.fz_n[10] == 3010.0 && out.zr_m[3] == 3e-3, "tire block round trip");
     scratch[4].dfz_dzdot = INFINITY;
@@ -128,7 +128,7 @@ static void test_plant_checks(void)
     ives_PlantState idl;
     memset(&idl, 0, sizeof idl);
     ti->to_idl(&in, &idl, scratch);
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(ti->to_mem(&idl, &out, &err) == 0, "clean plant state refused: %s", err.msg);
     CHECK(out.n_rec == 2 && out.rec[1].sma == 0.75 && out.st.x22[8] == -0.5 && out.st.v_mps == 40.0,
           "plant state round trip");
@@ -169,7 +169,7 @@ static void test_road_checks(void)
     ives_RoadWindow idl;
     memset(&idl, 0, sizeof idl);
     ti->to_idl(&in, &idl, scratch);
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(ti->to_mem(&idl, &out, &err) == 0, "clean road window refused: %s", err.msg);
     CHECK(out.count == 300 && out.z_m[299] == in.z_m[299], "road window round trip");
     idl.dx_m = 0.0;
@@ -198,7 +198,7 @@ static void test_scenario_hash(void)
     fputs("{\"K\": [1]}\n", f);
     fclose(f);
     uint64_t h0 = 0, h1 = 0, h2 = 0, h3 = 0;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(ives_scenario_hash(&s, &h0, &err) == 0, "hash: %s", err.msg);
     CHECK(ives_scenario_hash(&s, &h1, &err) == 0 && h1 == h0, "the hash is not repeatable");
     f = fopen(s.cases[3].gains, "w");

@@ -29,7 +29,7 @@ static double max_eig_of(const struct lmi_problem *p, int lmi)
 {
     static double f[MAXN * MAXN], w[MAXN];
     int n = 0;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     if (lmi_evaluate(p, lmi, NULL, &n, &err) || n > MAXN || lmi_evaluate(p, lmi, f, &n, &err)) {
         fprintf(stderr, "evaluate LMI %d: %s\n", lmi, err.msg);
         return INFINITY;
@@ -122,7 +122,7 @@ static double hinf_sweep(int n, int nz, const double *a, const double *b, const 
 /* min trace X s.t. A^T X + X A <= -I (margin 1), -X <= -I (margin 1). */
 static struct lmi_problem *lyapunov_problem(const double *a, int *xid)
 {
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     struct lmi_problem *p = NULL;
     int n3 = 3;
     double at[9];
@@ -156,7 +156,7 @@ static void test_lyapunov_diagonal(void)
     int x;
     struct lmi_problem *p = lyapunov_problem(a, &x);
     struct lmi_result res;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(lmi_solve(p, &res, &err) == 0, "solve: %s", err.msg);
     CHECK(res.status == 0, "status %d (%s)", res.status, res.status_text);
     const double *v = lmi_value(p, x);
@@ -206,7 +206,7 @@ static void test_lyapunov_general(void)
     int x;
     struct lmi_problem *p = lyapunov_problem(a, &x);
     struct lmi_result res;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(lmi_solve(p, &res, &err) == 0, "solve: %s", err.msg);
     CHECK(res.status == 0, "status %d (%s)", res.status, res.status_text);
     const double *v = lmi_value(p, x);
@@ -230,7 +230,7 @@ static void test_lyapunov_general(void)
 static double brl_gamma(int n, const double *a, const double *b, const double *c, int variant,
                         struct lmi_problem **out)
 {
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     struct lmi_problem *p = NULL;
     double at[16];
     for (int i = 0; i < n; i++)
@@ -315,7 +315,7 @@ static void test_state_feedback_hinf(void)
     const double a[4] = {0.0, 1.0, 1.0, -0.5}, bu[2] = {0.0, 1.0}, bw[2] = {0.3, 1.0};
     const double cz[4] = {1.0, 0.0, 0.0, 0.0}, dz[2] = {0.0, 1.0};
     const double czt[4] = {1.0, 0.0, 0.0, 0.0}, dzt[2] = {0.0, 1.0}; /* C^T, D^T */
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     struct lmi_problem *p = NULL;
     int sizes[3] = {2, 1, 2}, two = 2;
     int ok = lmi_problem_create(&p, &err) == 0;
@@ -393,7 +393,7 @@ static void test_state_feedback_hinf(void)
 
 static void test_infeasible_and_unbounded(void)
 {
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     struct lmi_result res;
     int two = 2, one = 1;
 
@@ -461,7 +461,7 @@ static void test_infeasible_and_unbounded(void)
 
 static void test_api_errors(void)
 {
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     struct lmi_problem *p = NULL;
     CHECK(lmi_problem_create(&p, &err) == 0, "create");
     int x = lmi_var_sym(p, 2, "X", &err);
@@ -590,7 +590,7 @@ static void test_timing_150_vars(void)
     LAPACKE_dsyev(LAPACK_ROW_MAJOR, 'N', 'U', N, s, N, ev);
     double cshift = ev[N - 1] + 2.0;
 
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     struct lmi_problem *p = NULL;
     int ok = lmi_problem_create(&p, &err) == 0;
     int xs[3], n40 = N, n9 = NX;

@@ -182,7 +182,7 @@ static void test_first_order_margin(void)
         double a = cases[c][0], k = cases[c][1];
         struct loop_system s = first_order(a, k);
         struct loop_report r;
-        struct ives_err err = {{0}};
+        struct ives_err err = {{0}, 0};
         CHECK(loop_analyse(&s, 1e-3, 1e3, &r, &err) == 0, "analyse a=%g k=%g: %s", a, k, err.msg);
         double wc = sqrt(k * k - a * a);
         double tau = (M_PI - atan(wc / a)) / wc;
@@ -201,7 +201,7 @@ static void test_first_order_margin(void)
         double a = 100.0, k = 1e5;
         struct loop_system s = first_order(a, k);
         struct loop_report r;
-        struct ives_err err = {{0}};
+        struct ives_err err = {{0}, 0};
         CHECK(loop_analyse(&s, 1e-2, 1e3, &r, &err) == 0, "analyse: %s", err.msg);
         double wc = sqrt(k * k - a * a);
         double tau = (M_PI - atan(wc / a)) / wc;
@@ -216,7 +216,7 @@ static void test_first_order_margin(void)
     {
         struct loop_system s = first_order(2.0, 1.5);
         struct loop_report r;
-        struct ives_err err = {{0}};
+        struct ives_err err = {{0}, 0};
         CHECK(loop_analyse(&s, 1e-3, 1e3, &r, &err) == 0, "analyse: %s", err.msg);
         CHECK(r.closed_loop_stable, "k < a is stable");
         CHECK(isinf(r.delay_margin_s) && r.delay_margin_s > 0, "k < a: margin %g, want +inf",
@@ -233,7 +233,7 @@ static void test_first_order_margin(void)
         const double ws[] = {0.0, 0.3, 2.0, 150.0, -7.0};
         for (size_t i = 0; i < sizeof ws / sizeof ws[0]; i++) {
             double re = 0.0, im = 0.0;
-            struct ives_err err = {{0}};
+            struct ives_err err = {{0}, 0};
             CHECK(loop_gain(&s, ws[i], &re, &im, &err) == 0, "loop_gain: %s", err.msg);
             double complex want = k / (I * ws[i] + a);
             CHECK_NEAR(re, creal(want), 1e-14 * k / a, "Re L");
@@ -251,7 +251,7 @@ static void test_first_order_time_domain(void)
         double a = cases[c][0], k = cases[c][1];
         struct loop_system s = first_order(a, k);
         struct loop_report r;
-        struct ives_err err = {{0}};
+        struct ives_err err = {{0}, 0};
         CHECK(loop_analyse(&s, 1e-3, 1e3, &r, &err) == 0, "analyse: %s", err.msg);
         double period = 1.0 / r.crossover_hz;
         const double x0[1] = {1.0}, scale[1] = {1.0};
@@ -283,7 +283,7 @@ static void test_msd_delay_margin(void)
     double m = 1.0, wn = 2.0 * M_PI, k = wn * wn, c = 0.4, g = 3.0;
     struct loop_system s = msd_velocity_feedback(m, k, c, g);
     struct loop_report r;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(loop_analyse(&s, 1e-2, 1e3, &r, &err) == 0, "analyse: %s", err.msg);
     double wc_cf = NAN;
     double tau_cf = msd_margin_closed_form(m, k, c, g, &wc_cf);
@@ -326,7 +326,7 @@ static void test_narrow_resonance(void)
     double m = 1.0, wn = 2.0 * M_PI * 50.0, k = wn * wn, c = 2.0 * 1e-4 * wn, g = 2.0 * c;
     struct loop_system s = msd_velocity_feedback(m, k, c, g);
     struct loop_report r;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(loop_analyse(&s, 1e-1, 1e3, &r, &err) == 0, "analyse: %s", err.msg);
     double wc_cf = NAN;
     double tau_cf = msd_margin_closed_form(m, k, c, g, &wc_cf);
@@ -349,7 +349,7 @@ static void test_free_mass_pd(void)
     s.k[0] = -kp;
     s.k[1] = -kd;
     struct loop_report r;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(loop_analyse(&s, 1e-3, 1e3, &r, &err) == 0, "analyse: %s", err.msg);
     double w2 = (kd * kd + sqrt(kd * kd * kd * kd + 4.0 * m * m * kp * kp)) / (2.0 * m * m);
     double wc = sqrt(w2);
@@ -392,7 +392,7 @@ static void test_companion_eigs(void)
     for (int j = 0; j < NR; j++)
         s.k[j] = -creal(poly[j]);
     double re[LOOP_MAX_N], im[LOOP_MAX_N];
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(loop_closed_loop_eigs(&s, re, im, &err) == 0, "eigs: %s", err.msg);
     /* each known root has its own computed eigenvalue within 1e-8 */
     bool used[NR] = {false};
@@ -439,7 +439,7 @@ static void test_hinf_second_order(void)
         s.c[0] = 1.0 - s.d[0] * s.k[0];
         s.c[1] = -s.d[0] * s.k[1];
         struct loop_report r;
-        struct ives_err err = {{0}};
+        struct ives_err err = {{0}, 0};
         CHECK(loop_analyse(&s, 1e-2, 1e3, &r, &err) == 0, "analyse: %s", err.msg);
         if (zeta < 1.0 / sqrt(2.0)) {
             double peak = 1.0 / (2.0 * zeta * sqrt(1.0 - zeta * zeta)) / (w0 * w0);
@@ -539,7 +539,7 @@ static void test_hinf_mimo(void)
     s.k[0] = -20.0;
     s.k[2] = -3.0;
     struct loop_report r;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     double f_min = 1e-2, f_max = 1e2;
     CHECK(loop_analyse(&s, f_min, f_max, &r, &err) == 0, "analyse: %s", err.msg);
     CHECK(r.closed_loop_stable, "two-mass loop should be stable");
@@ -578,7 +578,7 @@ static void test_unstable_and_validation(void)
     s.bw[1] = 1.0;
     s.c[0] = 1.0;
     struct loop_report r;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(loop_analyse(&s, 1e-2, 1e2, &r, &err) == 0, "unstable loop is reported, not an error: %s",
           err.msg);
     CHECK(!r.closed_loop_stable, "eigenvalue +1: unstable");

@@ -54,7 +54,7 @@ static double catmull_rom_bound(double h, double d3, double d4)
  * so that a check cannot pass on a value left over from an earlier read. */
 static double elevation(const struct road_model *m, double x)
 {
-    struct ives_err err = {""};
+    struct ives_err err = {"", 0};
     double z;
     if (road_elevation(m, x, &z, &err) < 0) {
         fprintf(stderr, "road_elevation(%g): %s\n", x, err.msg);
@@ -97,7 +97,7 @@ static void test_iso_psd(void)
     if (n % 2)
         n--;
     struct road_model *m = NULL;
-    struct ives_err err = {""};
+    struct ives_err err = {"", 0};
     int rc = road_model_create(&m, &p, 40.0, 0.0, length, &err);
     CHECK(rc == 0, "create: %s", err.msg);
     if (rc != 0)
@@ -197,7 +197,7 @@ static void test_iso_direct_sum(void)
     struct road_params p;
     p = ives_test_defaults()->road;
     struct road_model *m = NULL;
-    struct ives_err err = {""};
+    struct ives_err err = {"", 0};
     double t0 = now_s();
     int rc = road_model_create(&m, &p, 40.0, 0.0, 130.0, &err);
     double t1 = now_s();
@@ -264,7 +264,7 @@ static void test_seed(void)
     struct road_params p;
     p = ives_test_defaults()->road;
     struct road_model *a = NULL, *b = NULL, *c = NULL;
-    struct ives_err err = {""};
+    struct ives_err err = {"", 0};
     CHECK(road_model_create(&a, &p, 40.0, 0.0, 50.0, &err) == 0, "a: %s", err.msg);
     CHECK(road_model_create(&b, &p, 40.0, 0.0, 50.0, &err) == 0, "b: %s", err.msg);
     p.seed = 2;
@@ -327,7 +327,7 @@ static void test_simple_profiles(void)
 {
     struct road_params p;
     struct road_model *m = NULL;
-    struct ives_err err = {""};
+    struct ives_err err = {"", 0};
     double z = 0.0;
 
     p = ives_test_defaults()->road;
@@ -445,7 +445,7 @@ static void test_simple_profiles(void)
 static void expect_reject(struct road_params *p, double x_min, double x_max, const char *key)
 {
     struct road_model *m = NULL;
-    struct ives_err err = {""};
+    struct ives_err err = {"", 0};
     int rc = road_model_create(&m, p, 40.0, x_min, x_max, &err);
     CHECK(rc < 0 && strstr(err.msg, key) != NULL, "expected rejection naming %s, got rc %d '%s'",
           key, rc, err.msg);
@@ -498,7 +498,7 @@ static void test_window(void)
     struct road_params p;
     p = ives_test_defaults()->road;
     struct road_model *m = NULL;
-    struct ives_err err = {""};
+    struct ives_err err = {"", 0};
     CHECK(road_model_create(&m, &p, 40.0, 0.0, 130.0, &err) == 0, "create: %s", err.msg);
     if (!m)
         return;

@@ -40,7 +40,7 @@ static struct tire_model *make_model(int kind, double omega0)
     p = ives_test_defaults()->tire;
     p.model = kind;
     struct tire_model *m = NULL;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     if (tire_model_create(&m, &p, K_T, R_T, STATIC_LOAD, omega0, &err) < 0) {
         fprintf(stderr, "tire_model_create: %s\n", err.msg);
         return NULL;
@@ -54,7 +54,7 @@ static double force(const struct tire_model *m, const struct ives_road_window *r
 {
     struct tire_contact_input in = {x, z, zdot, v, omega};
     struct tire_force_parts tmp;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     if (!parts)
         parts = &tmp;
     /* zeros, not stack garbage, for callers that read parts after a failure */
@@ -220,7 +220,7 @@ static void test_continuity_and_liftoff(void)
     double clear = tire_static_deflection(m) + p.q_v1 * 50.0 * 50.0 + 1e-6;
     struct tire_contact_input in = {0.0, clear, -0.5, 15.0, 50.0};
     double f = -1.0, dz = -1.0, dzd = -1.0, zr = -1.0;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(tire_vertical_force(m, &in, flat, &f, &dz, &dzd, &zr, &err) == 0, "%s", err.msg);
     CHECK(f == 0.0 && dz == 0.0 && dzd == 0.0, "clear: F %g dF/dz %g dF/dzdot %g", f, dz, dzd);
     CHECK(zr == 0.0, "flat road zr %g", zr);
@@ -330,7 +330,7 @@ static void test_spring_linear(void)
     }
     struct tire_contact_input in = {0.0, 0.3 * rho0, 1.0, 20.0, omega};
     double f, dz, dzd;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(tire_vertical_force(m, &in, flat, &f, &dz, &dzd, NULL, &err) == 0, "%s", err.msg);
     CHECK_NEAR(dz, -q[0], 1e-9 * q[0], "spring dF/dz");
     CHECK(dzd == 0.0, "spring has no damping: %g", dzd);
@@ -457,7 +457,7 @@ static void test_frm_replica(void)
     }
     CHECK(bad == 0, "%d of 401 states differ from the documented eq. 15-17", bad);
     struct tire_contact_input in = {x_hi + 0.006, 0.0, 0.0, 25.0, 30.0};
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     double f;
     CHECK(tire_vertical_force(m, &in, road, &f, NULL, NULL, NULL, &err) < 0 &&
           strstr(err.msg, "road slope") != NULL, "slope beyond the window rejected: %s",
@@ -475,7 +475,7 @@ static void check_derivatives(const struct tire_model *m, const struct ives_road
     CHECK(kink_distance(m, road, x, z, zdot, v) > 1e3 * hz, "%s: state away from kinks", what);
     struct tire_contact_input in = {x, z, zdot, v, omega};
     double f, dz, dzd;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(tire_vertical_force(m, &in, road, &f, &dz, &dzd, NULL, &err) == 0, "%s", err.msg);
     double fd_z = (force(m, road, x, z + hz, zdot, v, omega, NULL) -
                    force(m, road, x, z - hz, zdot, v, omega, NULL)) / (2.0 * hz);
@@ -599,7 +599,7 @@ static void test_block(void)
     int64_t t_start = 6000000;
     double dt = 1e-4;
     int count = 11;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     CHECK(tire_compute_block(m, &ref, road, t_start, dt, count, blk, &err) == 0, "%s", err.msg);
     CHECK(blk->t_ns == t_start && blk->dt_s == dt && blk->count == count, "block header");
     double zr_min = INFINITY, zr_max = -INFINITY;
@@ -670,7 +670,7 @@ static void test_errors(void)
 {
     struct tire_params p;
     struct tire_model *m = NULL;
-    struct ives_err err = {{0}};
+    struct ives_err err = {{0}, 0};
     p = ives_test_defaults()->tire;
     CHECK(tire_model_create(&m, &p, 1.0e5, R_T, STATIC_LOAD, 0.0, &err) < 0 && !m,
           "k_t below q_Fz1 rejected");
