@@ -159,6 +159,10 @@ int lab_readers_of(enum ives_topic t);
 extern const char lab_status_topic[], lab_stats_topic[];
 bool lab_writes_stats(enum ives_service s);
 bool lab_signalled(void);
+/* The guard condition of one of the process's services, triggered on a
+ * signal (ives_lab_signals.c); unregistered before it is deleted. */
+void lab_guard_register(dds_entity_t gc);
+void lab_guard_unregister(dds_entity_t gc);
 /* Owes the failure in err to peer culprit (err->culprit, the exit status
  * 10 + culprit of ives_service.h); returns -1. */
 int lab_blame(struct ives_err *err, enum ives_service culprit);

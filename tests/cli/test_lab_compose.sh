@@ -40,6 +40,20 @@ check "the launcher says it runs 4 processes, the container's components named" 
 grep -q " 1 processes (ives-container: road,srm,tire,controller,plant,recorder)" "$tmp/all.err"
 check "--compose all: one process" $?
 
+# Every shipped scenario, 0.5-s runs, all six composed: ives-sim's JSON,
+# byte for byte (in a sanitizer build, two of them: the time)
+n=0
+for f in "$IVES_SOURCE_DIR"/deploy/scenarios/*.ini; do
+    n=$((n + 1))
+    timing_representative || [ $n -le 2 ] || break
+    b=$(basename "$f" .ini)
+    half="--set run.duration_s=0.5 --set run.rms_start_s=0.1 --set run.rms_end_s=0.5"
+    "$sim" "$f" $half --json "$tmp/sim-$b.json" >/dev/null 2>"$tmp/sim-$b.err"
+    "$lab" run "$f" $half --insecure --compose all --json "$tmp/all-$b.json" >/dev/null 2>"$tmp/all-$b.err"
+    check_run "$b.ini, --compose all: exit 0" $? "$tmp/all-$b.err"
+    cmp -s "$tmp/sim-$b.json" "$tmp/all-$b.json"; check "$b.ini, --compose all: JSON == ives-sim JSON" $?
+done
+
 # A service beside the container killed: named by the launcher (the
 # container's components blame it by their exit statuses, not their logs).
 long="--set run.duration_s=20"
