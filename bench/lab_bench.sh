@@ -14,11 +14,10 @@
 #      time after the handshake and of the whole ives-lab command
 #      (authentication included);
 #   6. the deployments of docs/architecture.md ("Components and
-#      deployments"), --insecure (composition is refused under DDS Security,
-#      docs/security.md): six processes, --compose srm,tire,plant and
-#      --compose all, each once: time after the handshake, us per step,
-#      datagrams per step, the CPU of each process, and the JSON against
-#      ives-sim's;
+#      deployments"), under DDS Security and --insecure: six processes,
+#      --compose srm,tire,plant and --compose all, each once: time after the
+#      handshake, us per step, datagrams per step, the CPU of each process,
+#      and the JSON against ives-sim's;
 # then prints the ratios as Markdown tables. The critical path of a step is
 # counted two ways (docs/performance.md): the 2 hops of its causal chain
 # (state out, block back), and the 8 messages the plant handles one after the
@@ -133,18 +132,23 @@ for s in road srm tire controller plant recorder; do
     sed -n "s/^ives-$s: done; CPU time \([0-9.]*\) s user, \([0-9.]*\) s system/| $s | \1 | \2 |/p" "$tmp/lab/logs/$s.log"
 done
 
-# 6. the deployments, --insecure
+# 6. the deployments, secure (the PKI of 5.; a composition's identity is
+# added to it on first use) and --insecure
 echo
-echo "| deployment (--insecure) | after the handshake | x real time | us per step | datagrams per step | JSON == ives-sim | CPU s (user + system) per process |"
+echo "| deployment | after the handshake | x real time | us per step | datagrams per step | JSON == ives-sim | CPU s (user + system) per process |"
 echo "| --- | --- | --- | --- | --- | --- | --- |"
+for sec in secure insecure; do
 for dep in six srm,tire,plant all; do
     opts=""
     [ "$dep" = six ] || opts="--compose $dep"
+    secopt="--pki $tmp/pki"
+    [ "$sec" = insecure ] && secopt=--insecure
     u0=$(udp)
     # shellcheck disable=SC2086
-    lab_round "dep-$dep" --insecure $opts
+    lab_round "dep-$dep" $secopt $opts
     u1=$(udp)
     wall=$(awk '{ print $2 }' "$tmp/dep-$dep.times")
+    rm -f "$tmp/dep-$dep.times"
     cmp -s "$tmp/sim.json" "$tmp/dep-$dep.json" && js=yes || js=NO
     # a container's components each report the CPU of their one process
     cpu=$(for s in road srm tire controller plant recorder; do
@@ -152,6 +156,7 @@ for dep in six srm,tire,plant all; do
     done | awk -v dep="$dep" '{ c = $2 + $3
         if (dep == "all" || index("," dep ",", "," $1 ",")) { if (c > cmax) cmax = c } else out = out sprintf("%s %.2f; ", $1, c) }
         END { if (cmax > 0) out = sprintf("container %.2f; ", cmax) out; print out }')
-    awk -v dep="$dep" -v w="$wall" -v sims="$sim_seconds" -v steps="$steps" -v dg=$((u1 - u0)) -v js="$js" -v cpu="$cpu" 'BEGIN {
+    awk -v dep="$dep, $sec" -v w="$wall" -v sims="$sim_seconds" -v steps="$steps" -v dg=$((u1 - u0)) -v js="$js" -v cpu="$cpu" 'BEGIN {
         printf "| %s | %.3f s | %.2f | %.1f | %.1f | %s | %s |\n", dep, w, sims / w, w / steps * 1e6, dg / steps, js, cpu }'
+done
 done

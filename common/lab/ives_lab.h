@@ -117,6 +117,12 @@ struct ives_lab;
 /* Signals first: blocks SIGINT and SIGTERM in every thread (call before any
  * other thread exists) and starts the thread that waits for them. */
 int ives_lab_signals_init(struct ives_err *err);
+/* Stops every service of this process as a signal would, because service
+ * failed did (a container's component: its siblings must not wait for it
+ * until --timeout); and whether a stop was that, not a signal (*failed:
+ * which). */
+void ives_lab_stop_process(enum ives_service failed);
+bool ives_lab_stopped_by_process(enum ives_service *failed);
 
 /* Creates the participant, topics, readers and writers of service self.
  * realtime: run.mode = realtime (bounded reader histories, run statistics). */
@@ -230,6 +236,9 @@ bool ives_lab_rt_lost(const struct ives_lab *l, enum ives_service s);
  * come. */
 ives_return_t ives_lab_rt_peek(struct ives_lab *l, enum ives_topic t, uint32_t run, int64_t t_now_ns,
                      struct ives_lab_meta *meta, int64_t *stamp_ns, bool *stale, struct ives_err *err);
+/* The physics outages this service's inputs had in the current run so far,
+ * the one going on included (called from the thread that reads them). */
+uint32_t ives_lab_rt_outages(const struct ives_lab *l);
 /* Sends the run's statistics (pacing from pace, the plant's tau, may be NULL). */
 ives_return_t ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace *pace,
                         const struct ives_hist *tau, const struct ives_hist *tau_sched, struct ives_err *err);

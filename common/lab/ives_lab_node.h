@@ -153,11 +153,12 @@ struct ives_lab {
 const char *lab_service_name(enum ives_service s);
 /* How many services read topic t. */
 int lab_readers_of(enum ives_topic t);
-/* True once SIGINT or SIGTERM arrived; and whether it arrives within 0.1 s. */
 /* The control topics' names, and whether a service writes run statistics
  * (ives_lab_table.c). */
 extern const char lab_status_topic[], lab_stats_topic[];
 bool lab_writes_stats(enum ives_service s);
+/* True once SIGINT or SIGTERM arrived (or the process is stopping:
+ * ives_lab_stop_process); and whether it arrives within 0.1 s. */
 bool lab_signalled(void);
 /* The guard condition of one of the process's services, triggered on a
  * signal (ives_lab_signals.c); unregistered before it is deleted. */

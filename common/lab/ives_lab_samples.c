@@ -58,8 +58,6 @@ void lab_pool_free(struct lab_pool *p)
     memset(p, 0, sizeof *p);
 }
 
-/* Takes one arrived sample into the queue. Returns 1 if one was taken, 0 if
- * none was there, -1 on error. */
 /* One sample of t into its queue: IVES_RC_OK, IVES_RC_NONE when none is
  * waiting, or IVES_RC_ERROR. */
 static ives_return_t lab_take_one(struct ives_lab *l, enum ives_topic t, struct ives_err *err)

@@ -104,3 +104,27 @@ bool lab_signal_follows(void)
     }
     return lab_signalled();
 }
+
+/* The sigwait thread stores the signal's number; a stop of the process
+ * (ives_lab_stop_process) stores -1 - the failed service, which no signal
+ * has. */
+void ives_lab_stop_process(enum ives_service failed)
+{
+    int none = 0;
+    /* the first failure is the one told: a signal, or an earlier stop, stays */
+    (void)atomic_compare_exchange_strong(&lab_signal_received, &none, -1 - (int)failed);
+    for (int i = 0; i < LAB_GUARDS; i++) {
+        dds_entity_t gc = (dds_entity_t)atomic_load(&lab_guards[i]);
+        if (gc > 0)
+            (void)dds_set_guardcondition(gc, true);
+    }
+}
+
+bool ives_lab_stopped_by_process(enum ives_service *failed)
+{
+    int v = atomic_load(&lab_signal_received);
+    if (v >= 0)
+        return false;
+    *failed = (enum ives_service)(-1 - v);
+    return true;
+}

@@ -117,6 +117,8 @@ ives_return_t ives_lab_rt_check(struct ives_lab *l, struct ives_err *err)
 
 /* Waits on the status until done(l, run) holds, failing on a peer's end,
  * a signal or the timeout; `what` names what is awaited. */
+static bool rt_armed(const struct ives_lab *l, enum ives_service s, uint32_t run);
+
 static int rt_wait_status(struct ives_lab *l, uint32_t run, bool (*done)(const struct ives_lab *, uint32_t),
                           const char *what, struct ives_err *err)
 {
@@ -126,28 +128,47 @@ static int rt_wait_status(struct ives_lab *l, uint32_t run, bool (*done)(const s
             return IVES_RC_STOPPED;
         if (lab_poll_status(l, err) < 0)
             return lab_signal_follows() ? IVES_RC_STOPPED : -1;
-        if (l->rt && l->rt->failed) {
-            *err = l->rt->err;
-            return -1;
+        if (l->rt) {
+            pthread_mutex_lock(&l->rt->lock);
+            const bool failed = l->rt->failed;
+            if (failed)
+                *err = l->rt->err;
+            pthread_mutex_unlock(&l->rt->lock);
+            if (failed)
+                return -1;
         }
         /* a controller lost before it armed is not waited for */
         if (l->rt && rt_watch_writers(l, true, err) < 0)
             return -1;
         if (done(l, run))
             return 0;
-        if (ives_clock_s() > deadline)
-            return ives_err_set(err, "start of run %u: after %g s still waiting for %s", (unsigned)run,
-                                l->o.timeout_s, what);
+        if (ives_clock_s() > deadline) {
+            ives_err_set(err, "start of run %u: after %g s still waiting for %s", (unsigned)run, l->o.timeout_s,
+                         what);
+            /* owed to the one still silent: the plant's START, or the first
+             * service the plant waits for that has not armed */
+            if (l->self != IVES_S_PLANT)
+                return lab_blame(err, IVES_S_PLANT);
+            for (int s = 0; s < IVES_NSERVICES; s++)
+                if (s != (int)l->self && !rt_armed(l, (enum ives_service)s, run))
+                    return lab_blame(err, (enum ives_service)s);
+            return -1;
+        }
         dds_return_t rc = dds_waitset_wait(l->status_waitset, NULL, 0, DDS_MSECS(10));
         if (rc < 0)
             return ives_err_set(err, "dds_waitset_wait: %s", dds_strretcode(rc));
     }
 }
 
+static bool rt_armed(const struct ives_lab *l, enum ives_service s, uint32_t run)
+{
+    return l->rt->lost[s] || (l->peer_state[s] == ives_SERVICE_ARMED && l->peer_run[s] == run);
+}
+
 static bool rt_all_armed(const struct ives_lab *l, uint32_t run)
 {
     for (int s = 0; s < IVES_NSERVICES; s++)
-        if (s != (int)l->self && !l->rt->lost[s] && !(l->peer_state[s] == ives_SERVICE_ARMED && l->peer_run[s] == run))
+        if (s != (int)l->self && !rt_armed(l, (enum ives_service)s, run))
             return false;
     return true;
 }

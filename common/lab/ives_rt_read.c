@@ -282,3 +282,15 @@ ives_return_t ives_lab_rt_latest(struct ives_lab *l, enum ives_topic t, uint32_t
         *stale = old;
     return 0;
 }
+
+uint32_t ives_lab_rt_outages(const struct ives_lab *l)
+{
+    uint32_t n = 0;
+    if (!l->rt)
+        return 0;
+    /* the reading thread's own counts (an outage is counted as it begins):
+     * this is that thread */
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        n += l->rt->in[t].outages;
+    return n;
+}

@@ -199,7 +199,6 @@ static int rt_decode_stats(struct lab_rt *rt, const ives_RunStats *st, struct iv
     return 0;
 }
 
-/* One sample or statistics from any reader that has one; 1 when ev is filled. */
 /* The next sample or statistics waiting, into ev: IVES_RC_OK, IVES_RC_NONE
  * when nothing waits, or IVES_RC_ERROR. */
 static ives_return_t rt_pump_once(struct ives_lab *l, struct ives_lab_event *ev, struct ives_err *err)

@@ -96,6 +96,24 @@ static ives_return_t service_run_lockstep(struct ives_service_ctx *c, const stru
     return rc;
 }
 
+/* A step that failed in real time after the machine lost real time (a
+ * physics outage of this service's inputs, or more of its periods missed
+ * than realtime.max_miss_pct) failed on inputs the run should not have had:
+ * a model integrated on blocks held too long can leave its domain (the
+ * UEMF's gap closing). Its error says so first, in the words of the
+ * verdict, so that the failure reads as the machine's, not the model's. */
+static void service_untimely_context(const struct ives_service_ctx *c, const struct ives_pace *pace, int64_t k,
+                                     struct ives_err *err)
+{
+    const uint32_t outages = ives_lab_rt_outages(c->lab);
+    const uint64_t missed = pace->misses + pace->skipped;
+    const bool missing = (double)missed * 100.0 > c->s.realtime.max_miss_pct * (double)(k + 1);
+    if (outages > 0 || missing)
+        ives_err_prefix(err, "the machine could not keep real time (%u physics outage%s of its inputs, %llu of "
+                        "%lld periods missed so far in this run), and then: ", (unsigned)outages,
+                        outages == 1 ? "" : "s", (unsigned long long)missed, (long long)(k + 1));
+}
+
 /* One run in real time: the start barrier, then one boundary per wall-clock
  * period, from the common start. */
 static ives_return_t service_run_realtime(struct ives_service_ctx *c, const struct ives_component *comp, uint32_t run,
@@ -110,8 +128,11 @@ static ives_return_t service_run_realtime(struct ives_service_ctx *c, const stru
     ives_pace_init(pace, c->t0_ns, c->period_ns, phase, (end + c->period_ns - 1) / c->period_ns);
     for (int64_t k; (k = ives_pace_next(pace)) >= 0;) {
         rc = ives_lab_rt_check(c->lab, err);
-        if (rc == 0)
+        if (rc == 0) {
             rc = comp->step(c, run, k * c->period_ns, err);
+            if (rc == IVES_RC_ERROR)
+                service_untimely_context(c, pace, k, err);
+        }
         ives_pace_done(pace, ives_mono_ns());
         if (rc != 0)
             return rc;
@@ -140,7 +161,7 @@ static ives_return_t service_runs(struct ives_service_ctx *c, const struct ives_
         if (rc == 0)
             rc = comp->run_begin ? comp->run_begin(c, run, err) : 0;
         if (rc == 0)
-            rc = comp->prologue(c, run, err);
+            rc = comp->prologue ? comp->prologue(c, run, err) : IVES_RC_OK;
         if (rc == 0)
             rc = c->realtime ? service_run_realtime(c, comp, run, &pace, err) : service_run_lockstep(c, comp, run, err);
         if (rc == 0 && comp->epilogue)
@@ -196,6 +217,13 @@ static enum ives_component_exit service_life(struct ives_service_ctx *c, const s
     if (got == 0) {
         fprintf(c->log, "%s: all %d services ready; running\n", c->prog, IVES_NSERVICES);
         got = comp->run ? comp->run(c, err) : service_runs(c, comp, err);
+    }
+    enum ives_service failed;
+    if (got == IVES_RC_STOPPED && ives_lab_stopped_by_process(&failed)) {
+        /* not a signal: a sibling of this process failed, and is the cause */
+        ives_err_set(err, "stopping: the %s, in this process, failed", ives_service_name(failed));
+        err->culprit = 1 + (int)failed;
+        got = IVES_RC_ERROR;
     }
     if (got == IVES_RC_STOPPED) {
         fprintf(c->log, "%s: stopped by a signal\n", c->prog);
@@ -275,7 +303,7 @@ int ives_component_run(const struct ives_component *comp, int argc, char **argv,
     }
     ives_exchange_init(&c->x, &c->s);
     c->realtime = c->s.run.mode == IVES_MODE_REALTIME;
-    if (comp->init && comp->init(c, &err) < 0) {
+    if (comp->init && comp->init(c, &err) != IVES_RC_OK) {
         fprintf(c->log, "%s: %s\n", prog, err.msg);
         goto out_finish;
     }

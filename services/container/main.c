@@ -19,13 +19,18 @@
  * DIR/<name>.log, as the lone executables' stderr; else all on stderr. The
  * recorder's tables go to stdout.
  *
+ * A component that fails stops its siblings (ives_lab_stop_process), which
+ * end failed because of it (10 + it), and say so in their statuses: they
+ * might otherwise wait for a status it never sent (a failure before it
+ * joined DDS) until --timeout.
  * Exit status: 0 every component done; 2 a bad command line; 3 stopped by a
  * signal; 10 + s the run failed and the cause is service s (enum
- * ives_service), whether s is one of these components that failed on its
- * own or a peer one of them blamed; 1 the container itself failed (memory,
- * threads, a log file).
+ * ives_service): the first of these components to fail on its own, else
+ * the peer they blamed; 1 the container itself failed (memory, threads, a
+ * log file).
  */
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -51,12 +56,20 @@ struct container_slot {
     struct ives_component_env env;
     pthread_t thread;
     int status;
+    int order;                 /* when it ended, among its siblings: 0 first */
+    atomic_int *ended;         /* how many have ended (main's) */
 };
 
 static void *container_thread(void *arg)
 {
     struct container_slot *s = arg;
     s->status = ives_component_run(s->comp, s->argc, s->argv, &s->env);
+    s->order = atomic_fetch_add(s->ended, 1);
+    /* a component that failed leaves its siblings nothing to wait for: each
+     * would otherwise wait for its status, which it may never have sent
+     * (a failure before it joined DDS), until --timeout */
+    if (s->status != IVES_EXIT_DONE && s->status != IVES_EXIT_STOPPED)
+        ives_lab_stop_process(s->comp->self);
     return NULL;
 }
 
@@ -123,7 +136,8 @@ static int container_status(const struct container_slot *slot, const bool chosen
         if (!chosen[s])
             continue;
         int st = slot[s].status;
-        if (st == IVES_EXIT_FAILED && own < 0)
+        /* the first to fail on its own: the others may have failed after it */
+        if (st == IVES_EXIT_FAILED && (own < 0 || slot[s].order < slot[own].order))
             own = s;
         else if (st >= IVES_EXIT_PEER && st < IVES_EXIT_PEER + IVES_NSERVICES) {
             int culprit = st - IVES_EXIT_PEER;
@@ -154,6 +168,7 @@ int main(int argc, char **argv)
     char **rest = calloc((size_t)argc + 1, sizeof *rest);
     struct container_slot slot[IVES_NSERVICES];
     memset(slot, 0, sizeof slot);
+    atomic_int ended = 0;
     int rc = IVES_EXIT_FAILED, n_rest = 0, started = 0;
     if (!rest) {
         fprintf(stderr, "ives-container: out of memory\n");
@@ -197,6 +212,7 @@ int main(int argc, char **argv)
             continue;
         struct container_slot *c = &slot[s];
         c->comp = container_all[s];
+        c->ended = &ended;
         c->argv = calloc((size_t)n_rest + 2, sizeof *c->argv);
         if (!c->argv) {
             fprintf(stderr, "ives-container: out of memory\n");

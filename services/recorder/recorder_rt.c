@@ -215,12 +215,20 @@ static int recorder_rt_one_run(struct ives_service_ctx *c, struct recorder *r, s
         /* a run lasts duration_s; past that, a silent lab is a fault */
         if (now - last_event > timeout_ns && now > t0 + (int64_t)(c->s.run.duration_s * 1e9)) {
             char missing[128] = "";
+            int first = -1;
             for (int s = 0; s < IVES_NSERVICES; s++)
-                if (s != IVES_S_RECORDER && !q->stats_from[s])
+                if (s != IVES_S_RECORDER && !q->stats_from[s]) {
                     snprintf(missing + strlen(missing), sizeof missing - strlen(missing), "%s%s",
                              missing[0] ? ", " : "", ives_service_name((enum ives_service)s));
-            return ives_err_set(err, "timeout: run %u ended, but no statistics from the %s within %g s",
-                                (unsigned)run, missing, c->opts.timeout_s);
+                    if (first < 0)
+                        first = s;
+                }
+            ives_err_set(err, "timeout: run %u ended, but no statistics from the %s within %g s", (unsigned)run,
+                         missing, c->opts.timeout_s);
+            /* owed to the first silent one (exit 10 + s) */
+            if (first >= 0)
+                err->culprit = 1 + first;
+            return IVES_RC_ERROR;
         }
     }
     if (rt->link[IVES_T_PLANT_STATE].recorder_lost)

@@ -164,13 +164,19 @@ rt_sets="$rt_scenario $rt_security $rt_verdict"
 # processes run several times slower (the srm missed 93-97 % of its periods
 # in quiet runs), one run is tried: what it can still show is a sanitizer's
 # report, which fails the test (rt_sanitizer_reports).
-# rt_untimely OUT: whether the lab's stdout OUT gives such a verdict
+# rt_untimely OUT: whether the lab's stdout OUT gives such a verdict, or
+# its stderr beside it (OUT with .err for its extension) names a process
+# that failed after the machine lost real time (a model integrated on
+# inputs held too long can leave its domain: common/lab/ives_service.c,
+# service_untimely_context)
 rt_untimely() {
-    grep -q -e "the machine could not keep real time" -e "NOT TRUSTED: a physics outage" "$1" 2>/dev/null
+    grep -q -e "the machine could not keep real time" -e "NOT TRUSTED: a physics outage" "$1" 2>/dev/null ||
+        grep -q -e "the machine could not keep real time" "${1%.*}.err" 2>/dev/null
 }
 # rt_reason OUT: the lab's reason, for the log
 rt_reason() {
-    grep -o -e "NOT TRUSTED: .*" "$1" | head -n 1 | head -c 400
+    { grep -o -e "NOT TRUSTED: .*" "$1"; grep -o -e "the machine could not keep real time.*" "${1%.*}.err"; } 2>/dev/null |
+        head -n 1 | head -c 400
 }
 # The lab's own log folders (those of runs without --out, kept when a
 # process failed) go under $tmp, where rt_sanitizer_reports looks.

@@ -97,6 +97,16 @@ check "--compose srm,wheel: exit 2, the name refused" $?
 "$lab" run "$paper" --insecure --compose srm,srm >/dev/null 2>"$tmp/bad.err"; st=$?
 [ $st -eq 2 ] && grep -q '"srm" twice' "$tmp/bad.err"
 check "--compose srm,srm: exit 2" $?
+# a component that fails before it joins DDS (the recorder, its --json in
+# a folder that does not exist) stops its siblings at once, not after
+# --timeout, and the container's status names it (15: the recorder)
+d=$((120 + $$ % 20))
+t0=$(date +%s)
+timeout 60 "$IVES_BIN/ives-container" --components all "$paper" --domain $d --run-id early-$$ --timeout 40 \
+    --json "$tmp/no/such/folder/r.json" >/dev/null 2>"$tmp/early.err"; st=$?
+took=$(( $(date +%s) - t0 ))
+[ $st -eq 15 ] && [ $took -lt 30 ] && [ "$(grep -c "stopping: the recorder, in this process, failed" "$tmp/early.err")" -eq 5 ]
+check "a component failing at its start: the container exits 15 (the recorder) in $took s, its 5 siblings stopped because of it (exit $st)" $?
 "$IVES_BIN/ives-container" --components wheel "$paper" >/dev/null 2>"$tmp/bad.err"; st=$?
 [ $st -eq 2 ] && grep -q 'no component "wheel"' "$tmp/bad.err"
 check "ives-container --components wheel: exit 2" $?

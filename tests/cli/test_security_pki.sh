@@ -136,6 +136,15 @@ openssl smime -verify -in "$id.permissions.p7s" -CAfile "$tmp/pki/ca.pem" -text 
     grep -q "<subject_name>CN=ives-compose-srm-plant,O=IVES lab</subject_name>" "$id.permissions.xml" &&
     ! grep -q "ives_road_window" "$id.permissions.xml"
 check "its permissions, signed by the CA, name it and grant no other service's topic" $?
+# in the PKI's own scope: "$tmp/other" was made for run-7 on domain 42
+"$pki" "$tmp/other" --add-composition tire >/dev/null 2>&1 &&
+    grep -q "<partition>run-7</partition>" "$tmp/other/compose-tire.permissions.xml" &&
+    grep -q "<min>42</min><max>42</max>" "$tmp/other/compose-tire.permissions.xml" &&
+    "$IVES_BIN/ives-tire" --print-topics | sort -u | cmp -s - "$tmp/other/compose-tire.topics"
+check "a composition of one service, in the PKI's partition and domain, its topics sorted" $?
+# a new CA removes the compositions of the old, which it would not sign
+"$pki" "$tmp/other" --force --partition run-7 --domain 42 >/dev/null 2>&1 && [ ! -e "$tmp/other/compose-tire.pem" ]
+check "--force removes the compositions' identities of the old CA" $?
 "$pki" "$tmp/none" --add-composition srm,plant >/dev/null 2>"$tmp/nc.err"; st=$?
 [ $st -eq 1 ] && grep -q "holds no CA" "$tmp/nc.err" && [ ! -e "$tmp/none/compose-srm-plant.pem" ]
 check "--add-composition without a CA: exit 1, nothing made" $?
