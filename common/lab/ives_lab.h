@@ -239,6 +239,10 @@ ives_return_t ives_lab_rt_peek(struct ives_lab *l, enum ives_topic t, uint32_t r
 /* The physics outages this service's inputs had in the current run so far,
  * the one going on included (called from the thread that reads them). */
 uint32_t ives_lab_rt_outages(const struct ives_lab *l);
+/* Those outages in words into buf ("ives_srm_block (srm -> plant) stale
+ * from t = 2.856 s, still", the longest or the current of each input), and
+ * how many inputs had one. */
+int ives_lab_rt_outage_text(const struct ives_lab *l, char *buf, size_t len);
 /* Sends the run's statistics (pacing from pace, the plant's tau, may be NULL). */
 ives_return_t ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct ives_pace *pace,
                         const struct ives_hist *tau, const struct ives_hist *tau_sched, struct ives_err *err);

@@ -294,3 +294,25 @@ uint32_t ives_lab_rt_outages(const struct ives_lab *l)
         n += l->rt->in[t].outages;
     return n;
 }
+
+int ives_lab_rt_outage_text(const struct ives_lab *l, char *buf, size_t len)
+{
+    int n = 0;
+    size_t used = 0;
+    buf[0] = '\0';
+    if (!l->rt)
+        return 0;
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        const struct rt_input *in = &l->rt->in[t];
+        if (!in->outages)
+            continue;
+        const struct ives_topic_info *ti = &ives_topic_table[t];
+        const int64_t from = in->in_outage ? in->outage_from_ns : in->outage_start_ns;
+        if (used < len)
+            used += (size_t)snprintf(buf + used, len - used, "%s%s (%s -> %s) stale from t = %.3f s%s", n ? ", " : "",
+                                     ti->name, lab_service_name(ti->publisher), lab_service_name(l->self),
+                                     from * 1e-9, in->in_outage ? ", still" : "");
+        n++;
+    }
+    return n;
+}

@@ -108,10 +108,13 @@ static void service_untimely_context(const struct ives_service_ctx *c, const str
     const uint32_t outages = ives_lab_rt_outages(c->lab);
     const uint64_t missed = pace->misses + pace->skipped;
     const bool missing = (double)missed * 100.0 > c->s.realtime.max_miss_pct * (double)(k + 1);
+    char links[320];
+    (void)ives_lab_rt_outage_text(c->lab, links, sizeof links);
     if (outages > 0 || missing)
-        ives_err_prefix(err, "the machine could not keep real time (%u physics outage%s of its inputs, %llu of "
+        ives_err_prefix(err, "the machine could not keep real time (%u physics outage%s of its inputs%s%s; %llu of "
                         "%lld periods missed so far in this run), and then: ", (unsigned)outages,
-                        outages == 1 ? "" : "s", (unsigned long long)missed, (long long)(k + 1));
+                        outages == 1 ? "" : "s", links[0] ? ": " : "", links, (unsigned long long)missed,
+                        (long long)(k + 1));
 }
 
 /* One run in real time: the start barrier, then one boundary per wall-clock

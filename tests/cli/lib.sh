@@ -150,6 +150,11 @@ rt_security="--insecure --set realtime.sched_fifo=10"
 # the machine could not keep real time (rt_try). tests/cli/test_rt_outage.sh,
 # the test of the verdict itself, sets the defaults again.
 rt_verdict="--set realtime.max_stale_periods=50"
+# A test that judges the physics (an RMS against lockstep, or against the
+# passive DVAS) judges it only on a run the lab trusts at its own defaults:
+# no relaxed bound (a run trusted under the 50 periods above came out 16 %
+# off lockstep in case 4, with the physics composed).
+rt_physics_verdict=""
 rt_sets="$rt_scenario $rt_security $rt_verdict"
 
 # A real-time test reads the lab's own verdict first. A run the lab did not

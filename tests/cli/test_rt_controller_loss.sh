@@ -22,7 +22,7 @@ kill_run() {
     n=$((n + 1))
     id=rt-closs-$$-$n
     rm -rf "$tmp/out" "$tmp/rt.json"
-    "$lab" run "$paper" $rt_sets $rt_case4 --set run.duration_s=3 --set tables.table2_cases=4,2,3 --run-id $id \
+    "$lab" run "$paper" $rt_scenario $rt_security $rt_physics_verdict $rt_case4 --set run.duration_s=3 --set tables.table2_cases=4,2,3 --run-id $id \
         --json "$tmp/rt.json" --out "$tmp/out" >"$tmp/rt.txt" 2>"$tmp/rt.err" &
     lab_pid=$!
     # the controller by its run id, first: nothing stands between the start and the kill but the sleep

@@ -36,7 +36,7 @@ check "the lockstep reference" $?
 # security does not change (tests/cli/test_security_lab.sh runs real time
 # secure).
 run_rt() {
-    "$lab" run "$paper" $sets $rt_only $rt_security $rt_verdict --set run.mode=realtime --run-id rt-ls-$$ \
+    "$lab" run "$paper" $sets $rt_only $rt_security $rt_physics_verdict --set run.mode=realtime --run-id rt-ls-$$ \
         --json "$tmp/rt.json" >"$tmp/rt.txt" 2>"$tmp/rt.err"
     rc=$?
 }

@@ -9,7 +9,9 @@
 # bound after the resume (tau_real stays far below the stop), and counts
 # the ones it refused. The stops are timed on the wall clock from the
 # plant's "run 0 (case 4) started" line; what they cause does not depend on
-# the machine's load: a 3-s stop is 3000 periods, against a bound of 5.
+# the machine's load: a 3-s stop is 3000 periods, against a bound of 5. A
+# run in which the plant's model fails during the outage (on one held block)
+# ends with that failure, which names the outage: the other verdict.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
 # the verdict is under test: its bounds at their defaults, in every build
@@ -41,6 +43,20 @@ frozen() {
     check_run "$1: found and frozen for 3 s at 1.5 s into the run" $_frozen "$tmp/$_id.err"
     [ $_frozen -eq 0 ] || tail -n 15 "$tmp/$_id/logs/$1.log" 2>/dev/null | sed 's/^/     | /'
     [ $_rc -eq 1 ]; check_run "$1 frozen: the lab exits 1 (exit $_rc)" $((_rc != 1)) "$tmp/$_id.err"
+    # The plant may not live through the outage: integrated for seconds on
+    # one held block, its model can leave its domain (the UEMF's gap
+    # closing). Then no tables come, and the plant's failure names the
+    # outage first (service_untimely_context): that is the verdict.
+    _failed=$(grep -o -m 1 "the machine could not keep real time ([0-9]* physics outages\{0,1\} of its inputs: .*" "$tmp/$_id.err")
+    if [ ! -s "$tmp/$_id.txt" ] && [ -n "$_failed" ]; then
+        _from=$(echo "$_failed" | sed -n "s/.*$2 ($1 -> $3) stale from t = \([0-9.]*\) s.*/\1/p")
+        echo "  the plant failed in the outage: $(echo "$_failed" | head -c 300)"
+        within "$_from" 1.0 3.0
+        check "$1 frozen: the failure names the outage of $2 ($1 -> $3), from t = $_from s" $?
+        [ ! -e "$tmp/$_id.json" ] && [ ! -d "$tmp/$_id/topics" ]; check "$1 frozen: no result file" $?
+        [ -z "$(lab_leftovers $_id)" ]; check "$1 frozen: nothing left running" $?
+        return
+    fi
     head -n 1 "$tmp/$_id.txt" | grep -q "^PHYSICS OUTAGE, run 1 (case 4, "
     check "$1 frozen: the first output line is a physics outage: $(head -n 1 "$tmp/$_id.txt" | head -c 200)" $?
     # the stopped link's line: its start and its length

@@ -30,7 +30,7 @@ check "at 20 ms it is neither design ($s20 against $(sma "$tmp/d.json" 4 20) and
 
 # real time: 0 ms, then 30 ms on the control link from 0.8 s of a 2 s run
 run_step() {
-    "$lab" run "$sched" $rt_security $rt_verdict --set run.mode=realtime --set run.duration_s=2.0 \
+    "$lab" run "$sched" $rt_security $rt_physics_verdict --set run.mode=realtime --set run.duration_s=2.0 \
         --set run.rms_start_s=0.5 --set run.rms_end_s=2.0 --set tables.table2_cases=2,5 --set tables.table3_cases= \
         --set latency.control_step_ms=30 --set latency.control_step_at_s=0.8 --run-id rt-sched-$$ \
         --json "$tmp/rt.json" >"$tmp/rt.txt" 2>"$tmp/rt.err"
