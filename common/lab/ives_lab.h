@@ -4,7 +4,7 @@
  *  - One table of the topics (name, IDL type, publisher, subscribers) and one
  *    of the services (inputs, outputs, period), in ives_lab.c: the only place
  *    that says who talks to whom (docs/topics.md prints the same table).
- *  - The DDS entities and their QoS: one participant per process, in the run's
+ *  - The DDS entities and their QoS: one participant per service (several in a container), in the run's
  *    partition, on the run's domain; deleting it frees everything.
  *  - The start handshake and the lockstep wait of docs/architecture.md:
  *    ives_lab_get() returns the sample of an input stamped exactly t_ns for a
@@ -193,8 +193,6 @@ void ives_lab_rt_schedule(const struct ives_realtime_params *p, char *buf, size_
 /* Starts real-time reception (after the handshake); sched: what
  * ives_lab_rt_schedule obtained, for the run statistics. */
 int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, const char *sched, struct ives_err *err);
-/* The scheduling this process obtained, in words ("SCHED_OTHER", ...). */
-const char *ives_lab_rt_sched(const struct ives_lab *l);
 /* A new run: the run's counters start from zero, injection is seeded for
  * it, and the control link's delay gains extra_control_ms (the run's tau). */
 ives_return_t ives_lab_rt_run_begin(struct ives_lab *l, uint32_t run, double extra_control_ms, struct ives_err *err);

@@ -51,6 +51,16 @@ void lab_guard_unregister(dds_entity_t gc)
     }
 }
 
+/* Wakes every service of the process: the guard conditions registered. */
+static void lab_guards_trigger(void)
+{
+    for (int i = 0; i < LAB_GUARDS; i++) {
+        dds_entity_t gc = (dds_entity_t)atomic_load(&lab_guards[i]);
+        if (gc > 0)
+            (void)dds_set_guardcondition(gc, true);
+    }
+}
+
 static void *lab_signal_thread(void *arg)
 {
     sigset_t *set = arg;
@@ -59,11 +69,7 @@ static void *lab_signal_thread(void *arg)
         if (sigwait(set, &sig) != 0)
             continue;
         atomic_store(&lab_signal_received, sig);
-        for (int i = 0; i < LAB_GUARDS; i++) {
-            dds_entity_t gc = (dds_entity_t)atomic_load(&lab_guards[i]);
-            if (gc > 0)
-                (void)dds_set_guardcondition(gc, true);
-        }
+        lab_guards_trigger();
     }
     return NULL;
 }
@@ -113,11 +119,7 @@ void ives_lab_stop_process(enum ives_service failed)
     int none = 0;
     /* the first failure is the one told: a signal, or an earlier stop, stays */
     (void)atomic_compare_exchange_strong(&lab_signal_received, &none, -1 - (int)failed);
-    for (int i = 0; i < LAB_GUARDS; i++) {
-        dds_entity_t gc = (dds_entity_t)atomic_load(&lab_guards[i]);
-        if (gc > 0)
-            (void)dds_set_guardcondition(gc, true);
-    }
+    lab_guards_trigger();
 }
 
 bool ives_lab_stopped_by_process(enum ives_service *failed)

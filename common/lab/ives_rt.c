@@ -6,7 +6,7 @@
  * and the recorder's pump ives_rt_stats.c (shared: ives_rt_node.h). The
  * whole:
  *
- *  - Reception. A thread per process takes every sample the moment it
+ *  - Reception. A thread per service takes every sample the moment it
  *    arrives (a waitset over the process's readers), stamps its arrival on
  *    CLOCK_MONOTONIC, draws the latency the scenario injects on its link,
  *    and holds it until its wall stamp plus that delay. Then it hands it
@@ -303,10 +303,6 @@ int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, const c
     return 0;
 }
 
-const char *ives_lab_rt_sched(const struct ives_lab *l)
-{
-    return l->rt ? l->rt->sched : "lockstep";
-}
 
 static void lab_rt_stop(struct ives_lab *l)
 {
