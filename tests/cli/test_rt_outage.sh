@@ -66,9 +66,11 @@ frozen() {
     _all=$(echo "$_line" | sed -n 's/.*, \([0-9.]*\) s in all$/\1/p')
     echo "  $2 ($1 -> $3): stale from $_from s for $_len s (the longest); $_all s in all"
     # the stop lasts 3 s; the outage is that, plus the catching up after
-    # the resume. In a sanitizer build, where a resumed process may not
-    # catch up at all, only the total is judged.
-    if timing_representative; then
+    # the resume. Where the lab says that the machine could not keep real
+    # time besides (a sanitizer build; beside CPU hogs, where the stop
+    # itself comes late and the run's end cuts the outage: 3.110 s from
+    # 3.132 s), only the total is judged.
+    if timing_representative && ! grep -q "the machine could not keep real time" "$tmp/$_id.txt"; then
         within "$_len" 2.5 4.5 && within "$_from" 1.0 3.0
     else
         within "$_all" 2.5 6
@@ -102,8 +104,12 @@ echo "  tau_real max $tau_max ms; commands refused as stale: $refused"
 # The bound is 2 controller periods (2 ms) from the state a command was
 # computed from; tau_real adds the plant's own lateness on the wall clock.
 # Before issue 14 the plant applied a command 4982 ms old here.
+# Where the lab says that the machine could not keep real time (a sanitizer
+# build; beside CPU hogs: the plant missed 45 % of its periods, tau_real max
+# 56.46 ms), the plant's own lateness is judged only against the stop's
+# 5000 ms, at a tenth of it.
 bound=50
-timing_representative || bound=500
+timing_representative && ! grep -q "the machine could not keep real time" "$tmp/$id.txt" || bound=500
 within "$tau_max" 0 $bound
 check "controller frozen: no command applied older than its bound after the resume (tau_real max $tau_max ms <= $bound ms)" $?
 within "$refused" 1 1000000
