@@ -2,7 +2,11 @@
 # A recorder killed in mid-run (SIGKILL, nothing flushed at exit) leaves in
 # DIR/topics.incomplete/ CSVs of whole rows only: each file ends with a
 # newline and every row has its header's number of columns
-# (docs/reliability.md, "Inputs": recorder_csv.c writes whole rows).
+# (docs/reliability.md, "A killed recorder"). recorder_csv.c writes whole
+# rows, but a SIGKILL can stop its last write(2) at a page's edge; the lab
+# then cuts the file back to its last whole row. So that this path runs in
+# every run, the recorder is first stopped (SIGSTOP) and the test leaves a
+# cut row at the end of the road window's CSV, as that write would have.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
 id=rkill-$$
@@ -20,10 +24,17 @@ done
 rec=$(log_pid "$tmp/rk/logs/recorder.log" recorder)
 [ -n "$rec" ] && [ "$bytes" -gt 600000 ]
 check_run "the recorder (pid $rec) has written $bytes bytes of rows" $? "$tmp/rk.err"
-[ -n "$rec" ] && kill -9 "$rec"
+road_csv="$inc/ives_road_window.csv"
+if [ -n "$rec" ]; then
+    kill -STOP "$rec"
+    printf '0,1.25,3' >>"$road_csv"
+    kill -9 "$rec"
+fi
 wait "$lab_pid"
 [ $? -eq 1 ]
 check "the launcher exits 1" $?
+grep -q "ives_road_window.csv: the recorder died in the middle of a row; its last 8 bytes" "$tmp/rk.err"
+check_run "the lab cut the road window's CSV back to its last whole row, and says so" $? "$tmp/rk.err"
 
 n=0
 for f in "$inc"/*.csv; do
