@@ -14,32 +14,6 @@
 #include "ives_pace.h"
 #include "ives_prepare.h"
 
-int64_t ives_topic_period_ns(const struct ives_scenario *s, enum ives_topic t)
-{
-    return ives_service_period_steps(s, ives_topic_publisher(t)) * ives_exchange_ns(s);
-}
-
-int64_t ives_topic_visible_stamp(const struct ives_scenario *s, enum ives_topic t, int64_t t_ns)
-{
-    int64_t p = ives_topic_period_ns(s, t);
-    return t_ns / p * p;
-}
-
-int64_t ives_topic_last_stamp(const struct ives_service_ctx *c, enum ives_topic t)
-{
-    if (t == IVES_T_PLANT_STATE)
-        return c->x.n_steps * c->x.h_ns;
-    /* boundaries k < n_steps on the publisher's grid, each stamped k h + P */
-    int64_t p = ives_topic_period_ns(&c->s, t);
-    int64_t last_boundary = (c->x.n_steps - 1) * c->x.h_ns / p * p;
-    return last_boundary + p;
-}
-
-bool ives_topic_in_run(const struct ives_service_ctx *c, enum ives_topic t, int r)
-{
-    return t != IVES_T_CONTROL || c->specs[r].structure == PLANT_ASS_DVAS;
-}
-
 static void service_usage(FILE *out, const struct ives_component *comp, const char *prog)
 {
     fprintf(out,
@@ -74,114 +48,57 @@ static void service_rate_line(const struct ives_service_ctx *c, char *buf, size_
 }
 
 ives_return_t ives_service_input(struct ives_service_ctx *c, enum ives_topic t, uint32_t run, int64_t t_ns,
-                       const void **sample, struct ives_lab_meta *meta, struct ives_err *err)
+                                 const void **sample, struct ives_lab_meta *meta, struct ives_err *err)
 {
-    if (!c->realtime)
-        return ives_lab_get(c->lab, t, run, ives_topic_visible_stamp(&c->s, t, t_ns), false, sample, meta, err);
-    if (c->in_prologue)
-        return ives_lab_rt_first(c->lab, t, run, sample, meta, err);
-    return ives_lab_rt_latest(c->lab, t, run, t_ns, sample, meta, NULL, err);
+    return c->tp->get(c, t, run, t_ns, sample, meta, err);
 }
 
-/* One run in lockstep: every boundary of the service's grid in simulation time. */
-static ives_return_t service_run_lockstep(struct ives_service_ctx *c, const struct ives_component *comp, uint32_t run,
-                                struct ives_err *err)
+ives_return_t ives_service_output(struct ives_service_ctx *c, enum ives_topic t, uint32_t run, const void *sample,
+                                  const struct ives_lab_meta *meta, struct ives_err *err)
 {
-    const int64_t end = c->x.n_steps * c->x.h_ns;
-    ives_return_t rc = IVES_RC_OK;
-    for (int64_t t = 0; rc == 0 && t < end; t += c->period_ns) {
-        c->in_prologue = false;
-        rc = comp->step(c, run, t, err);
-    }
-    return rc;
+    return c->tp->put(c, t, run, sample, meta, err);
 }
 
-/* A step that failed in real time after the machine lost real time (a
- * physics outage of this service's inputs, or more of its periods missed
- * than realtime.max_miss_pct) failed on inputs the run should not have had:
- * a model integrated on blocks held too long can leave its domain (the
- * UEMF's gap closing). Its error says so first, in the words of the
- * verdict, so that the failure reads as the machine's, not the model's. */
-static void service_untimely_context(const struct ives_service_ctx *c, const struct ives_pace *pace, int64_t k,
-                                     struct ives_err *err)
+ives_return_t ives_service_peek(struct ives_service_ctx *c, enum ives_topic t, uint32_t run, int64_t t_now_ns,
+                                struct ives_lab_meta *meta, int64_t *stamp_ns, bool *stale, struct ives_err *err)
 {
-    const uint32_t outages = ives_lab_rt_outages(c->lab);
-    const uint64_t missed = pace->misses + pace->skipped;
-    const bool missing = (double)missed * 100.0 > c->s.realtime.max_miss_pct * (double)(k + 1);
-    char links[320];
-    (void)ives_lab_rt_outage_text(c->lab, links, sizeof links);
-    if (outages > 0 || missing)
-        ives_err_prefix(err, "the machine could not keep real time (%u physics outage%s of its inputs%s%s; %llu of "
-                        "%lld periods missed so far in this run), and then: ", (unsigned)outages,
-                        outages == 1 ? "" : "s", links[0] ? ": " : "", links, (unsigned long long)missed,
-                        (long long)(k + 1));
+    if (!c->tp->peek)
+        return IVES_RC_NONE;
+    return c->tp->peek(c, t, run, t_now_ns, meta, stamp_ns, stale, err);
 }
 
-/* One run in real time: the start barrier, then one boundary per wall-clock
- * period, from the common start. */
-static ives_return_t service_run_realtime(struct ives_service_ctx *c, const struct ives_component *comp, uint32_t run,
-                                struct ives_pace *pace, struct ives_err *err)
-{
-    ives_return_t rc = ives_lab_rt_arm(c->lab, run, &c->t0_ns, err);
-    if (rc != 0)
-        return rc;
-    c->in_prologue = false;
-    const int64_t end = c->x.n_steps * c->x.h_ns;
-    const int64_t phase = c->self == IVES_S_PLANT ? 0 : (int64_t)c->s.realtime.phase_us * 1000;
-    ives_pace_init(pace, c->t0_ns, c->period_ns, phase, (end + c->period_ns - 1) / c->period_ns);
-    for (int64_t k; (k = ives_pace_next(pace)) >= 0;) {
-        rc = ives_lab_rt_check(c->lab, err);
-        if (rc == 0) {
-            rc = comp->step(c, run, k * c->period_ns, err);
-            if (rc == IVES_RC_ERROR)
-                service_untimely_context(c, pace, k, err);
-        }
-        ives_pace_done(pace, ives_mono_ns());
-        if (rc != 0)
-            return rc;
-    }
-    /* the run ends for everybody at the same instant */
-    ives_sleep_until_ns(c->t0_ns + end);
-    return 0;
-}
-
-/* Every run of a periodic service. */
+/* Every run of a periodic service, its boundaries driven by its transport. */
 static ives_return_t service_runs(struct ives_service_ctx *c, const struct ives_component *comp, struct ives_err *err)
 {
+    const struct ives_transport *tp = c->tp;
     c->period_ns = ives_service_period_steps(&c->s, c->self) * c->x.h_ns;
     for (uint32_t run = 0; run < (uint32_t)c->n_runs; run++) {
-        struct ives_pace pace;
-        ives_pace_init(&pace, 0, c->period_ns, 0, 0);
+        ives_pace_init(&c->pace, 0, c->period_ns, 0, 0);
         ives_hist_reset(&c->tau);
         ives_hist_reset(&c->tau_sched);
-        ives_return_t rc = IVES_RC_OK;
-        if (c->realtime) {
-            const struct ives_run_spec *spec = &c->specs[run];
-            /* in real time the run's tau is latency on the control link */
-            rc = ives_lab_rt_run_begin(c->lab, run, spec->structure == PLANT_ASS_DVAS ? spec->tau_ms : 0.0, err);
-        }
+        ives_return_t rc = tp->run_begin ? tp->run_begin(c, run, err) : IVES_RC_OK;
         c->in_prologue = true;
-        if (rc == 0)
-            rc = comp->run_begin ? comp->run_begin(c, run, err) : 0;
-        if (rc == 0)
-            rc = comp->prologue ? comp->prologue(c, run, err) : IVES_RC_OK;
-        if (rc == 0)
-            rc = c->realtime ? service_run_realtime(c, comp, run, &pace, err) : service_run_lockstep(c, comp, run, err);
-        if (rc == 0 && comp->epilogue)
+        if (rc == IVES_RC_OK && comp->run_begin)
+            rc = comp->run_begin(c, run, err);
+        if (rc == IVES_RC_OK && comp->prologue)
+            rc = comp->prologue(c, run, err);
+        if (rc == IVES_RC_OK)
+            rc = tp->steps(c, comp, run, err);
+        if (rc == IVES_RC_OK && comp->epilogue)
             rc = comp->epilogue(c, run, err);
-        if (rc == 0 && c->realtime)
-            rc = ives_lab_rt_run_end(c->lab, run, &pace, c->self == IVES_S_PLANT ? &c->tau : NULL,
-                                     c->tau_sched.count ? &c->tau_sched : NULL, err);
-        if (c->realtime && pace.misses)
+        if (rc == IVES_RC_OK && tp->run_end)
+            rc = tp->run_end(c, run, err);
+        if (c->pace.misses) /* real time only */
             fprintf(c->log, "%s: run %u: %llu deadline misses (overrun %.3f ms at most, %.3f ms in all), "
-                    "%llu periods skipped\n", c->prog, (unsigned)run, (unsigned long long)pace.misses,
-                    pace.overrun_max_ns * 1e-6, pace.overrun_total_ns * 1e-6, (unsigned long long)pace.skipped);
+                    "%llu periods skipped\n", c->prog, (unsigned)run, (unsigned long long)c->pace.misses,
+                    c->pace.overrun_max_ns * 1e-6, c->pace.overrun_total_ns * 1e-6,
+                    (unsigned long long)c->pace.skipped);
         if (comp->run_end)
             comp->run_end(c, run);
-        if (rc != 0)
+        if (rc != IVES_RC_OK)
             return rc;
     }
-    return 0;
+    return IVES_RC_OK;
 }
 
 /* The lab's options, then the component's own. */
@@ -212,11 +129,8 @@ static enum ives_component_exit service_life(struct ives_service_ctx *c, const s
                                              struct ives_err *err)
 {
     ives_return_t got = ives_lab_handshake(c->lab, err);
-    if (got == 0 && c->realtime) {
-        got = ives_lab_rt_start(c->lab, &c->s, c->sched, err);
-        if (got == 0)
-            fprintf(c->log, "%s: real time: %s\n", c->prog, c->sched);
-    }
+    if (got == IVES_RC_OK && c->tp->start)
+        got = c->tp->start(c, err);
     if (got == 0) {
         fprintf(c->log, "%s: all %d services ready; running\n", c->prog, IVES_NSERVICES);
         got = comp->run ? comp->run(c, err) : service_runs(c, comp, err);
@@ -306,12 +220,13 @@ int ives_component_run(const struct ives_component *comp, int argc, char **argv,
     }
     ives_exchange_init(&c->x, &c->s);
     c->realtime = c->s.run.mode == IVES_MODE_REALTIME;
+    c->tp = c->realtime ? &ives_transport_realtime : &ives_transport_lockstep;
     if (comp->init && comp->init(c, &err) != IVES_RC_OK) {
         fprintf(c->log, "%s: %s\n", prog, err.msg);
         goto out_finish;
     }
-    if (c->realtime)
-        ives_lab_rt_schedule(&c->s.realtime, c->sched, sizeof c->sched);
+    if (c->tp->prepare)
+        c->tp->prepare(c);
     if (ives_lab_open(&c->lab, comp->self, &c->opts, hash, c->realtime, &err) < 0) {
         fprintf(c->log, "%s: %s\n", prog, err.msg);
         goto out_finish;

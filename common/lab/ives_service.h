@@ -5,13 +5,17 @@
  *   prepare -> DDS entities -> start line -> handshake -> runs -> end
  *   status -> delete the participant.
  * A component gives its steps as hooks (struct ives_component), and this
- * module runs them in either mode (docs/architecture.md):
- *   for every run:  run_begin, prologue (the samples stamped 0), then
- *     lockstep:  step(t) for t = 0, P, 2P, ... in simulation time,
- *                each input waited for at its exact stamp;
- *     realtime:  the start barrier, then step(k P) in the wall-clock
- *                slot of period k, each input the newest one received;
- *   then epilogue and run_end.
+ * module runs them over the DDS transport of its mode (ives_transport.h,
+ * docs/architecture.md, "Transports"):
+ *   for every run:  the transport's run_begin, run_begin, prologue (the
+ *     samples stamped 0), the transport's steps
+ *       lockstep:  step(t) for t = 0, P, 2P, ... in simulation time,
+ *                  each input waited for at its exact stamp;
+ *       realtime:  the start barrier, then step(k P) in the wall-clock
+ *                  slot of period k, each input the newest one received;
+ *     then epilogue, the transport's run_end and run_end.
+ * The same hooks run on the in-process transport, every component in one
+ * thread (ives_inproc.h): ives-sim.
  * The recorder, which has no period, gives one run hook instead. A process
  * runs one component (its main.c, ives_component_main) or several, one a
  * thread (ives-container).
@@ -34,9 +38,24 @@
 #include <stdio.h>
 
 #include "ives_exchange.h"
+#include "ives_exchange_rule.h"
 #include "ives_hist.h"
 #include "ives_lab.h"
+#include "ives_pace.h"
 #include "ives_scenario.h"
+#include "ives_transport.h"
+
+struct controller_gains;
+struct road_model;
+
+/* What a deployment that already holds them hands to its components, so
+ * that they are not built again: ives-sim's runs share one road model, and
+ * ives-synth simulates gains it has just designed. NULL in a lab process,
+ * where each component builds its own from the scenario. */
+struct ives_component_given {
+    const struct road_model *road;             /* the road's model (read only, may be shared) */
+    const struct controller_gains *gains;      /* the controller: the gains of the run's case */
+};
 
 struct ives_service_ctx {
     enum ives_service self;
@@ -54,8 +73,12 @@ struct ives_service_ctx {
     struct ives_hist tau;                      /* real time, the plant: its loop delays of the run */
     struct ives_hist tau_sched;                /* real time, the controller: the delays it scheduled for */
     char sched[96];                            /* real time: the scheduling its thread obtained, in words */
+    struct ives_pace pace;                     /* real time: the pacing of the current run */
     struct ives_lab_opts opts;
-    struct ives_lab *lab;
+    struct ives_lab *lab;                      /* the DDS transports' lab; NULL in-process */
+    const struct ives_transport *tp;           /* what carries its samples (ives_transport.h) */
+    struct ives_inproc *bus;                   /* the in-process transport's slots; NULL over DDS */
+    const struct ives_component_given *given;  /* NULL: the component builds its own */
     void *user;                                /* the component's own state (state_size bytes) */
 };
 
@@ -95,6 +118,9 @@ struct ives_component {
     ives_return_t (*epilogue)(struct ives_service_ctx *c, uint32_t run, struct ives_err *err);
     void (*run_end)(struct ives_service_ctx *c, uint32_t run);
     void (*finish)(struct ives_service_ctx *c);
+    /* the model's own internal steps in the run just stepped (the plant:
+     * CVODE's), asked before run_end by the benchmark (NULL: none) */
+    long (*internal_steps)(const struct ives_service_ctx *c);
 };
 
 enum ives_component_exit {
@@ -121,26 +147,24 @@ int ives_component_run(const struct ives_component *comp, int argc, char **argv,
                        const struct ives_component_env *env);
 
 /*
- * An input of the current step, in either mode: in lockstep, the sample of
- * topic t visible at t_ns (the latest stamp <= t_ns on its publisher's
- * grid), waited for; in real time, during the prologue, the sample stamped
- * 0 (waited for), and at a boundary the newest one handed over, or
- * IVES_RC_NONE. meta may be NULL.
+ * An input of the current step, through the component's transport: in
+ * lockstep and in-process, the sample of topic t visible at t_ns (the latest
+ * stamp <= t_ns on its publisher's grid, ives_exchange_rule.h), waited for
+ * over DDS; in real time, during the prologue, the sample stamped 0 (waited
+ * for), and at a boundary the newest one handed over, or IVES_RC_NONE.
+ * meta may be NULL.
  */
 ives_return_t ives_service_input(struct ives_service_ctx *c, enum ives_topic t, uint32_t run, int64_t t_ns,
-                       const void **sample, struct ives_lab_meta *meta, struct ives_err *err);
+                                 const void **sample, struct ives_lab_meta *meta, struct ives_err *err);
 
-/* Period of topic t's publisher, ns. */
-int64_t ives_topic_period_ns(const struct ives_scenario *s, enum ives_topic t);
+/* Publishes the component's sample of topic t for run, stamped by the
+ * struct's own t_ns; meta as ives_lab_put takes it (NULL: produced now). */
+ives_return_t ives_service_output(struct ives_service_ctx *c, enum ives_topic t, uint32_t run, const void *sample,
+                                  const struct ives_lab_meta *meta, struct ives_err *err);
 
-/* The stamp of topic t's sample that is visible at boundary t_ns: the latest
- * stamp <= t_ns on its publisher's grid. */
-int64_t ives_topic_visible_stamp(const struct ives_scenario *s, enum ives_topic t, int64_t t_ns);
-
-/* The last stamp topic t has in a run of n_steps base steps. */
-int64_t ives_topic_last_stamp(const struct ives_service_ctx *c, enum ives_topic t);
-
-/* Whether topic t is published in run r (the control only in ass_dvas runs). */
-bool ives_topic_in_run(const struct ives_service_ctx *c, enum ives_topic t, int r);
+/* Real time only: what ives_service_input would hand over now, without
+ * taking it (ives_lab_rt_peek). Elsewhere IVES_RC_NONE. */
+ives_return_t ives_service_peek(struct ives_service_ctx *c, enum ives_topic t, uint32_t run, int64_t t_now_ns,
+                                struct ives_lab_meta *meta, int64_t *stamp_ns, bool *stale, struct ives_err *err);
 
 #endif

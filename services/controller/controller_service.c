@@ -26,6 +26,10 @@ struct controller_service {
 static ives_return_t controller_init(struct ives_service_ctx *c, struct ives_err *err)
 {
     struct controller_service *v = c->user;
+    /* a deployment that gives the run's gains (ives-sim, ives-synth) has read
+     * or designed them itself */
+    if (c->given)
+        return IVES_RC_OK;
     return ives_gains_load_cases(&c->s, v->gains, err);
 }
 
@@ -36,7 +40,9 @@ static ives_return_t controller_run_begin(struct ives_service_ctx *c, uint32_t r
     if (!ives_topic_in_run(c, IVES_T_CONTROL, (int)run))
         return 0;
     double tau_s = c->realtime ? 0.0 : spec->tau_ms * 1e-3;
-    const struct controller_gains *g = &v->gains[spec->case_no - 1];
+    const struct controller_gains *g = c->given ? c->given->gains : &v->gains[spec->case_no - 1];
+    if (!g)
+        return ives_err_set(err, "case %d is ass_dvas but the deployment gave no gains", spec->case_no);
     if (controller_model_create(&v->m, g, tau_s, c->period_ns * 1e-9, c->s.controller.u_max_n,
                                 err) < 0)
         return ives_err_prefix(err, "case %d: ", spec->case_no);
@@ -55,7 +61,7 @@ static ives_return_t controller_prologue(struct ives_service_ctx *c, uint32_t ru
     if (!v->m)
         return 0;
     struct ives_control u = {.t_ns = 0, .u_n = 0.0, .u_raw_n = 0.0, .tau_sched_ms = -1.0};
-    return ives_lab_put(c->lab, IVES_T_CONTROL, run, &u, NULL, err);
+    return ives_service_output(c, IVES_T_CONTROL, run, &u, NULL, err);
 }
 
 static ives_return_t controller_boundary(struct ives_service_ctx *c, uint32_t run, int64_t t_ns, struct ives_err *err)
@@ -82,7 +88,7 @@ static ives_return_t controller_boundary(struct ives_service_ctx *c, uint32_t ru
     if ((c->realtime ? controller_feedback(m, &ps->st, stamp, &u, err) : controller_step(m, &ps->st, stamp, &u, err)) < 0)
         return ives_err_prefix(err, "controller at t = %.6f s: ", t_ns * 1e-9);
     struct ives_lab_meta out = {.wall_ns = 0, .ref_wall_ns = in.wall_ns, .ref_t_ns = ps->st.t_ns, .tau_real_ns = -1};
-    return ives_lab_put(c->lab, IVES_T_CONTROL, run, &u, &out, err);
+    return ives_service_output(c, IVES_T_CONTROL, run, &u, &out, err);
 }
 
 static void controller_run_end(struct ives_service_ctx *c, uint32_t run)

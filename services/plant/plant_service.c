@@ -90,7 +90,7 @@ static int plant_publish(struct ives_service_ctx *c, uint32_t run, struct ives_e
     v->msg.st.act = v->out;
     struct ives_lab_meta meta = {.wall_ns = 0, .ref_wall_ns = -1, .ref_t_ns = -1, .tau_real_ns = v->tau_ns,
                                  .act_latency_ns = v->act_ns};
-    int rc = ives_lab_put(c->lab, IVES_T_PLANT_STATE, run, &v->msg, &meta, err);
+    int rc = ives_service_output(c, IVES_T_PLANT_STATE, run, &v->msg, &meta, err);
     v->msg.n_rec = 0;
     v->published_ns = v->msg.st.t_ns;
     return rc;
@@ -145,7 +145,7 @@ static int plant_watch_commands(struct ives_service_ctx *c, uint32_t run, int64_
     struct ives_lab_meta newest;
     int64_t stamp = 0;
     bool stale = false;
-    int rc = ives_lab_rt_peek(c->lab, IVES_T_CONTROL, run, t, &newest, &stamp, &stale, err);
+    int rc = ives_service_peek(c, IVES_T_CONTROL, run, t, &newest, &stamp, &stale, err);
     if (rc < 0)
         return -1;
     const bool applicable = rc == 0 && !stale;
@@ -293,6 +293,15 @@ static void plant_run_end(struct ives_service_ctx *c, uint32_t run)
     v->m = NULL;
 }
 
+static long plant_internal_steps(const struct ives_service_ctx *c)
+{
+    const struct plant_service *v = c->user;
+    long steps = 0, rhs, jac;
+    if (v->m)
+        plant_stats(v->m, &steps, &rhs, &jac);
+    return steps;
+}
+
 const struct ives_component ives_plant_component = {
     .state_size = sizeof(struct plant_service),
     .self = IVES_S_PLANT,
@@ -301,4 +310,5 @@ const struct ives_component ives_plant_component = {
     .step = plant_boundary,
     .epilogue = plant_epilogue,
     .run_end = plant_run_end,
+    .internal_steps = plant_internal_steps,
 };

@@ -1,10 +1,10 @@
 /*
- * sim_runner: one coupled run of every model in one process, with the
- * multi-rate Jacobi exchange that the lab services use over DDS
- * (docs/architecture.md). The exchanged values are passed in memory, in the
- * structs the topics carry (common/ives_signals.h). This is the only place
- * that couples the five models in one process; ives-sim, ives-synth's
- * simulated checks and the benchmark run through it.
+ * sim_runner: one coupled run in one process: the lab's five periodic
+ * components on the in-process transport (common/lab/ives_inproc.h), with
+ * the multi-rate Jacobi exchange the lab uses over DDS (docs/architecture.md).
+ * The exchanged values are passed in memory, in the structs the topics carry
+ * (common/ives_signals.h). ives-sim, ives-synth's simulated checks and the
+ * benchmark run through it.
  */
 #ifndef SIM_RUNNER_H
 #define SIM_RUNNER_H

@@ -31,7 +31,7 @@ static ives_return_t srm_prologue(struct ives_service_ctx *c, uint32_t run, stru
     struct srm_service *v = c->user;
     /* the drive is not yet energised: a zero block stamped 0 */
     v->blk = (struct ives_srm_block){.t_ns = 0, .dt_s = c->x.substep_s, .count = c->x.srm_block_samples};
-    return ives_lab_put(c->lab, IVES_T_SRM_BLOCK, run, &v->blk, NULL, err);
+    return ives_service_output(c, IVES_T_SRM_BLOCK, run, &v->blk, NULL, err);
 }
 
 static ives_return_t srm_boundary(struct ives_service_ctx *c, uint32_t run, int64_t t_ns, struct ives_err *err)
@@ -51,7 +51,7 @@ static ives_return_t srm_boundary(struct ives_service_ctx *c, uint32_t run, int6
         return ives_err_prefix(err, "srm at t = %.6f s: ", t_ns * 1e-9);
     v->drive_ns = t_ns + c->period_ns;
     v->blk.t_ns = t_ns + c->period_ns;
-    return ives_lab_put(c->lab, IVES_T_SRM_BLOCK, run, &v->blk, NULL, err);
+    return ives_service_output(c, IVES_T_SRM_BLOCK, run, &v->blk, NULL, err);
 }
 
 static void srm_run_end(struct ives_service_ctx *c, uint32_t run)

@@ -62,7 +62,7 @@ static int tire_publish(struct ives_service_ctx *c, uint32_t run, int64_t t_ns, 
     v->uncovered = false;
     if (tire_compute_block(v->m, &ps->st, w, stamp, c->x.substep_s, c->x.tire_block_samples, &v->blk, err) < 0)
         return ives_err_prefix(err, "tire at t = %.6f s: ", t_ns * 1e-9);
-    return ives_lab_put(c->lab, IVES_T_TIRE_BLOCK, run, &v->blk, NULL, err);
+    return ives_service_output(c, IVES_T_TIRE_BLOCK, run, &v->blk, NULL, err);
 }
 
 static ives_return_t tire_prologue(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)

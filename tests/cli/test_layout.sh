@@ -5,7 +5,8 @@
 #   lab       common/lab/*             ground, scenario, lab, the IDL header, DDS
 #   model:x   services/x/x_model.*     ground and its own header only: no DDS,
 #                                      no scenario, no other model
-#   sim       services/sim/sim_runner* ground, scenario, models, sim
+#   sim       services/sim/sim_runner* ground, scenario, lab (the in-process
+#                                      transport), models, components, sim
 #   synth     services/synth/* (lib)   ground, scenario, models, sim, synth
 #   component:x services/x/x_service.* (and the recorder's other files)
 #                                      ground, scenario, lab, its own model
@@ -45,7 +46,7 @@ allowed() {
     case "$1>$2" in
         *">ground" | "top>"* | "exe>"*) return 0 ;;
         "scenario>scenario" | "lab>scenario" | "lab>lab" | "lab>idl" | "lab>dds") return 0 ;;
-        "sim>scenario" | "sim>model:"* | "sim>sim") return 0 ;;
+        "sim>scenario" | "sim>lab" | "sim>model:"* | "sim>component:"* | "sim>sim") return 0 ;;
         "synth>scenario" | "synth>model:"* | "synth>sim" | "synth>synth") return 0 ;;
         "model:"*">model:"*) [ "${1#model:}" = "${2#model:}" ] ;;
         "component:"*">scenario" | "component:"*">lab") return 0 ;;

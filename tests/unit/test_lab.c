@@ -4,7 +4,7 @@
  * which no other service writes; that the recorder reads every topic; that
  * the visible stamp of a topic at a boundary is the latest one on its
  * publisher's grid at or before it (the exchange rule); that the last stamp
- * of each topic in a run matches the boundaries of services/sim/sim_runner.c;
+ * of each topic in a run matches the components' boundaries;
  * and that an arriving sample with a NaN or Inf anywhere, or too many block
  * samples, or an account of the commands the plant cannot have kept, is
  * refused with a message naming the field, while a clean one
