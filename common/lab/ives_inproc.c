@@ -35,10 +35,14 @@ static size_t inproc_used_size(enum ives_topic t, const void *sample)
 {
     if (t == IVES_T_PLANT_STATE) {
         const struct ives_plant_msg *m = sample;
+        if (m->n_rec < 0 || m->n_rec > IVES_BLOCK_MAX)
+            return 0;
         return offsetof(struct ives_plant_msg, rec) + (size_t)m->n_rec * sizeof m->rec[0];
     }
     if (t == IVES_T_ROAD_WINDOW) {
         const struct ives_road_window *w = sample;
+        if (w->count < 0 || w->count > IVES_ROAD_WINDOW_MAX)
+            return 0;
         return offsetof(struct ives_road_window, z_m) + (size_t)w->count * sizeof w->z_m[0];
     }
     return ives_topic_table[t].mem_size;
@@ -72,10 +76,15 @@ static ives_return_t inproc_put(struct ives_service_ctx *c, enum ives_topic t, u
     struct ives_inproc *b = c->bus;
     struct inproc_slot *sl = b->slot[t];
     const int64_t stamp = ives_topic_table[t].mem_t_ns(sample);
+    const size_t size = inproc_used_size(t, sample);
+    /* what a DDS reader would refuse on arrival (ives_lab_samples.c) */
+    if (size == 0)
+        return ives_err_set(err, "in-process: the %s published %s stamped %.6f s with more samples than it "
+                            "holds", ives_service_name(c->self), ives_topic_name(t), stamp * 1e-9);
     int i = sl[0].stamp <= sl[1].stamp ? 0 : 1;
     if (sl[1 - i].stamp == stamp)
         i = 1 - i; /* the same stamp again: it replaces itself */
-    memcpy(sl[i].mem, sample, inproc_used_size(t, sample));
+    memcpy(sl[i].mem, sample, size);
     sl[i].stamp = stamp;
     if (t == IVES_T_PLANT_STATE && b->sink && b->sink->plant_state)
         return b->sink->plant_state(b->sink->user, sample, err);

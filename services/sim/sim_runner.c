@@ -63,7 +63,7 @@ int sim_run(const struct ives_scenario *s, const struct road_model *road,
     }
     const struct ives_component_given given = {.road = road, .gains = gains};
     const struct ives_inproc_sink sink = {.user = res, .plant_state = sim_take_plant_state};
-    struct ives_inproc_stats st;
+    struct ives_inproc_stats st = {{0}, {0}};
     int rc = ives_inproc_run(sim_components, IVES_NSERVICES - 1, s, spec, &given, &sink, stderr, stats ? &st : NULL, err) ==
                      IVES_RC_OK && ives_run_result_end(res, err) == 0
                  ? 0

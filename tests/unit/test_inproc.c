@@ -5,7 +5,9 @@
  *   - every component reads the plant state stamped exactly at its boundary;
  *   - the plant at t reads the SRM and tyre blocks stamped with the latest
  *     stamp <= t on their publishers' grids, and the tyre the road window
- *     likewise, although the next sample (stamped t + P) is already out;
+ *     likewise, although the next sample (stamped t + P) is already out
+ *     (the stamps worked out in the test from the toy's periods, three of
+ *     them by hand);
  *   - the sink gets every plant state once, in order, the last stamped at
  *     the run's end;
  *   - a component that asks for a sample not yet published (out of the
@@ -22,6 +24,7 @@
 /* What the toys saw: the test's record, not the project's state. */
 static struct toy_log {
     int wrong;             /* reads that did not get the stamp the rule names */
+    int spot;              /* of the three reads checked by hand, those right */
     int reads;
     int states;            /* plant states the sink got */
     int64_t last_state;    /* the stamp of the last one */
@@ -30,9 +33,23 @@ static struct toy_log {
     bool future;           /* the srm toy asks for the plant's next state */
 } toy;
 
+/* The toy scenario's periods in base steps (toy_scenario), by topic. */
+static const int toy_period_steps[IVES_NTOPICS] = {
+    [IVES_T_PLANT_STATE] = 1, [IVES_T_ROAD_WINDOW] = 10, [IVES_T_SRM_BLOCK] = 2, [IVES_T_TIRE_BLOCK] = 5,
+    [IVES_T_CONTROL] = 1};
+
+/* The stamp the exchange rule names, worked out here from the toy's own
+ * periods and not by the code under test: the last boundary of the
+ * publisher's grid at or before `at`. */
+static int64_t toy_visible(const struct ives_service_ctx *c, enum ives_topic t, int64_t at)
+{
+    const int64_t p = toy_period_steps[t] * c->x.h_ns;
+    return at - at % p;
+}
+
 static void toy_expect(struct ives_service_ctx *c, enum ives_topic t, int64_t at, const void *sample)
 {
-    const int64_t want = ives_topic_visible_stamp(&c->s, t, at);
+    const int64_t want = toy_visible(c, t, at);
     int64_t got = -1;
     switch (t) {
     case IVES_T_PLANT_STATE: got = ((const struct ives_plant_msg *)sample)->st.t_ns; break;
@@ -42,6 +59,16 @@ static void toy_expect(struct ives_service_ctx *c, enum ives_topic t, int64_t at
     default: break;
     }
     toy.reads++;
+    /* three reads by hand, at h = 1 ms: the tyre at 5 ms sees the road's
+     * window stamped 0; the plant at 9 ms the tyre's block stamped 5 ms and
+     * the srm's stamped 8 ms */
+    const int64_t ms = c->x.h_ns;
+    if (c->self == IVES_S_TIRE && t == IVES_T_ROAD_WINDOW && at == 5 * ms)
+        toy.spot += got == 0;
+    if (c->self == IVES_S_PLANT && t == IVES_T_TIRE_BLOCK && at == 9 * ms)
+        toy.spot += got == 5 * ms;
+    if (c->self == IVES_S_PLANT && t == IVES_T_SRM_BLOCK && at == 9 * ms)
+        toy.spot += got == 8 * ms;
     if (got != want) {
         toy.wrong++;
         fprintf(stderr, "  %s at %lld ns read %s stamped %lld, not %lld\n", ives_service_name(c->self),
@@ -240,6 +267,7 @@ static void test_exchange_order(void)
     ives_return_t rc = toy_run(&s, false, &err);
     CHECK(rc == IVES_RC_OK, "the toy run failed: %s", err.msg);
     CHECK(toy.wrong == 0, "%d of %d reads got a stamp the exchange rule does not name", toy.wrong, toy.reads);
+    CHECK(toy.spot == 3, "%d of the 3 reads checked by hand were right", toy.spot);
     /* the plant reads 2 every base step, the srm 1 every 2, the road 1 every
      * 10, the tyre 2 every 5; the prologues 1 (road) and 2 (tyre) */
     const long want_reads = 2 * x.n_steps + x.n_steps / 2 + x.n_steps / 10 + 2 * (x.n_steps / 5) + 3;
