@@ -100,7 +100,7 @@ int main(int argc, char **argv)
         for (int k = 0; k < SIM_NMODELS; k++)
             printf("  %-10s %8.2f ms\n", sim_model_name((enum sim_model_id)k), 1e3 * model[k] / sim_s);
         printf("  %-10s %8.2f ms (whole run, incl. setup and recording)\n", "total", 1e3 * wall / sim_s);
-        printf("CVODE steps per simulated second: %.0f\n", (double)steps / sim_s);
+        printf("integrator steps per simulated second (plant.integrator): %.0f\n", (double)steps / sim_s);
     }
     rc = 0;
 

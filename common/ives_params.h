@@ -95,9 +95,13 @@ struct plant_params {
     double c_d;    /* DVAS damping, N*s/m */
     double k_t;    /* tyre sidewall stiffness, N/m */
     double c_t;    /* tyre damping, N*s/m */
-    double rtol;   /* CVODE relative tolerance, - */
-    double atol_m; /* CVODE absolute tolerance on displacements, m (velocities: x100 /s) */
+    int integrator; /* enum plant_integrator */
+    double rtol;   /* the integrator's relative tolerance, - */
+    double atol_m; /* its absolute tolerance on displacements, m (velocities: x100 /s) */
 };
+
+/* The plant's integrator (docs/model.md, "The plant's integrator"). */
+enum plant_integrator { PLANT_INTEGRATOR_ERK, PLANT_INTEGRATOR_BDF };
 
 struct wheel_params {
     double r_t;          /* effective rolling radius R_t, m */

@@ -34,10 +34,16 @@ foreach(src ${IVES_CLI_TESTS})
     set_tests_properties(cli_${name} PROPERTIES RUN_SERIAL TRUE)
   endif()
   # The direct design (NLopt over simulated seeds) reproduced bit for bit:
-  # 270 s in the plain build on this 2-core machine beside the suite, and
+  # 168 s in the plain build on this 2-core machine (270 s beside the suite
+  # before the plant's integrator became the explicit Runge-Kutta), and
   # past 300 s under the sanitizers
   if(name STREQUAL "test_direct")
     set_tests_properties(cli_${name} PROPERTIES TIMEOUT 1500)
+  endif()
+  # The accuracy rule against a tight reference: 30-60 s in the plain build,
+  # several times that under the sanitizers
+  if(name STREQUAL "test_accuracy")
+    set_tests_properties(cli_${name} PROPERTIES TIMEOUT 900)
   endif()
   # 77: this host cannot run it (deploy/ives-netem: no netem, no
   # namespaces), or could not keep real time in 3 runs (tests/cli/lib.sh,

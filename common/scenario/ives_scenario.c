@@ -38,6 +38,7 @@ static const char *const structures[] = {"passive", "dvas", "ass_dvas", NULL};
 /* How the distributed services keep time (docs/architecture.md). */
 static const char *const run_modes[] = {"lockstep", "realtime", NULL};
 static const char *const schedules[] = {"fixed", "measured", NULL};
+static const char *const plant_integrators[] = {"erk", "bdf", NULL};
 
 #define CASE_KEYS(n, sec, st, g) \
     KE(sec, "structure", cases[n].structure, st, structures, "quarter-car structure (eq. 19, 20 or 21)"), \
@@ -146,8 +147,10 @@ static const struct cfg_key scenario_keys[] = {
     KD("plant", "c_d", plant.c_d, 1.9e3, 0.0, 1e7, "N*s/m", "DVAS damping"),
     KD("plant", "k_t", plant.k_t, 1.8e6, 1.0, 1e10, "N/m", "tyre sidewall stiffness"),
     KD("plant", "c_t", plant.c_t, 510.0, 0.0, 1e7, "N*s/m", "tyre damping"),
-    KD("plant", "rtol", plant.rtol, 1e-6, 1e-12, 1e-2, "", "CVODE relative tolerance"),
-    KD("plant", "atol_m", plant.atol_m, 1e-9, 1e-15, 1e-3, "m", "CVODE absolute tolerance"),
+    KE("plant", "integrator", plant.integrator, "erk", plant_integrators,
+       "erk: ARKODE explicit Runge-Kutta, order 4, stopping at every input kink; bdf: CVODE BDF, Newton on the analytic Jacobian"),
+    KD("plant", "rtol", plant.rtol, 1e-6, 1e-12, 1e-2, "", "the integrator's relative tolerance"),
+    KD("plant", "atol_m", plant.atol_m, 1e-9, 1e-15, 1e-3, "m", "the integrator's absolute tolerance (velocities x100 /s)"),
 
     /* controller */
     KD("controller", "tau_ms", controller.tau_ms, 0.0, 0.0, 1000.0, "ms", "extra pure delay of the Table 2 runs"),

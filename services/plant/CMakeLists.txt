@@ -1,9 +1,9 @@
 # plant model: quarter-car structures (eqs. 19-21) and wheel rotation (eq. 10),
-# integrated with SUNDIALS CVODE. Pure, no DDS.
+# integrated with SUNDIALS (ARKODE ERKStep, or CVODE BDF). Pure, no DDS.
 add_library(ives_plant STATIC plant_model.c)
 target_include_directories(ives_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ives_plant PUBLIC ives_common
-  SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense m)
+  SUNDIALS::arkode SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense m)
 
 # The plant component of the lab (plant_service.c: its steps; common/lab: DDS),
 # and ives-plant, which runs it alone in its process (main.c).

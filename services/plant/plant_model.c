@@ -1,6 +1,9 @@
 /*
  * plant_model: quarter-car structures (paper eqs. 19, 20, 21) and the wheel's
- * rotation with the vehicle's forward motion (eq. 10), integrated with CVODE.
+ * rotation with the vehicle's forward motion (eq. 10), integrated with
+ * SUNDIALS: ARKODE's explicit Runge-Kutta (ERKStep, order 4, the default) or
+ * CVODE's BDF with the analytic Jacobian (plant.integrator; docs/model.md,
+ * "The plant's integrator").
  *
  * The n = 4 (passive: s, ams, mr, t) or 5 (DVAS: s, mr, ms, ax, t) vertical
  * DOFs and the wheel make up the state; its layout and units are documented
@@ -15,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -62,8 +66,10 @@ struct plant_model {
     double minv_c[PLANT_MAX_DOF * PLANT_MAX_DOF]; /* M^-1 C */
 
     int64_t t_ns;
-    double h_last;   /* last CVODE step, reused as the first step after a reinit */
-    long n_steps, n_rhs, n_jac; /* CVODE counters, summed over the reinits */
+    double h_last;   /* BDF: last CVODE step, reused as the first step after a reinit */
+    long n_steps, n_jac; /* the integrator's steps (summed over CVODE's reinits), Jacobians */
+    long n_rhs;      /* right-hand side evaluations, counted here */
+    bool erk_stale;  /* ERK: its state is not m->y (created, or set from outside) */
 
     bool hold_inputs; /* a block that ends before the step holds its last sample (real time) */
 
@@ -82,7 +88,8 @@ struct plant_model {
     N_Vector y;
     SUNMatrix jac_mat;
     SUNLinearSolver ls;
-    void *cvode;
+    void *cvode;     /* plant.integrator = bdf */
+    void *erk;       /* plant.integrator = erk */
 
     struct ives_err rhs_err; /* why the right-hand side failed, if it did */
     bool rhs_failed;
@@ -324,6 +331,7 @@ static void plant_derivatives(const struct plant_model *m, const double *y,
 static int plant_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *user)
 {
     struct plant_model *m = user;
+    m->n_rhs++;
     const double *y = N_VGetArrayPointer(yv);
     struct plant_forces f;
     if (plant_coupling(m, t, y, &f, &m->rhs_err) < 0) {
@@ -400,6 +408,21 @@ static int cvode_check(int flag, const char *call, struct ives_err *err)
     return 0;
 }
 
+/* ARKODE 7.1 moved the calls every stepper shares to ARKode*; before, each
+ * stepper had its own (ERKStep*). ERKStepCreate and ERKStepSetTableNum stay. */
+#if SUNDIALS_VERSION_MAJOR > 7 || (SUNDIALS_VERSION_MAJOR == 7 && SUNDIALS_VERSION_MINOR >= 1)
+#define PLANT_ARK(call) ARKode##call
+#else
+#define PLANT_ARK(call) ERKStep##call
+#endif
+
+static int ark_check(int flag, const char *call, struct ives_err *err)
+{
+    if (flag >= 0)
+        return 0;
+    return ives_err_set(err, "plant: %s failed: %s (flag %d)", call, PLANT_ARK(GetReturnFlagName)(flag), flag);
+}
+
 #if SUNDIALS_VERSION_MAJOR < 7
 static void plant_quiet_errors(int error_code, const char *module, const char *function, char *msg,
                                void *user)
@@ -430,6 +453,54 @@ static int plant_validate(const struct plant_params *p, const struct wheel_param
             return ives_err_set(err, "%s = %g: must be %s", vals[i].key, vals[i].v,
                                 vals[i].positive ? "> 0" : ">= 0");
     }
+    return 0;
+}
+
+/* CVODE's BDF with Newton on the dense analytic Jacobian (plant_jac). */
+static int plant_bdf_create(struct plant_model *m, double t0, N_Vector atol, struct ives_err *err)
+{
+    m->cvode = CVodeCreate(CV_BDF, m->sunctx);
+    if (!m->cvode)
+        return ives_err_set(err, "plant: CVodeCreate failed");
+#if SUNDIALS_VERSION_MAJOR < 7
+    if (cvode_check(CVodeSetErrHandlerFn(m->cvode, plant_quiet_errors, NULL), "CVodeSetErrHandlerFn", err) < 0)
+        return -1;
+#endif
+    if (cvode_check(CVodeInit(m->cvode, plant_rhs, t0, m->y), "CVodeInit", err) < 0 ||
+        cvode_check(CVodeSetUserData(m->cvode, m), "CVodeSetUserData", err) < 0 ||
+        cvode_check(CVodeSVtolerances(m->cvode, m->p.rtol, atol), "CVodeSVtolerances", err) < 0)
+        return -1;
+    m->jac_mat = SUNDenseMatrix(m->n, m->n, m->sunctx);
+    if (!m->jac_mat)
+        return ives_err_set(err, "plant: SUNDenseMatrix failed");
+    m->ls = SUNLinSol_Dense(m->y, m->jac_mat, m->sunctx);
+    if (!m->ls)
+        return ives_err_set(err, "plant: SUNLinSol_Dense failed");
+    if (cvode_check(CVodeSetLinearSolver(m->cvode, m->ls, m->jac_mat), "CVodeSetLinearSolver", err) < 0 ||
+        cvode_check(CVodeSetJacFn(m->cvode, plant_jac), "CVodeSetJacFn", err) < 0 ||
+        cvode_check(CVodeSetMaxNumSteps(m->cvode, 100000), "CVodeSetMaxNumSteps", err) < 0)
+        return -1;
+    return 0;
+}
+
+/* ARKODE's explicit Runge-Kutta, Zonneveld's 5-stage order-4 pair (ARKODE's
+ * own default of order 4), on the same tolerances. */
+static int plant_erk_create(struct plant_model *m, double t0, N_Vector atol, struct ives_err *err)
+{
+    m->erk = ERKStepCreate(plant_rhs, t0, m->y, m->sunctx);
+    if (!m->erk)
+        return ives_err_set(err, "plant: ERKStepCreate failed");
+#if SUNDIALS_VERSION_MAJOR < 7
+    if (ark_check(ERKStepSetErrHandlerFn(m->erk, plant_quiet_errors, NULL), "ERKStepSetErrHandlerFn", err) < 0)
+        return -1;
+#endif
+    if (ark_check(ERKStepSetTableNum(m->erk, ARKODE_ZONNEVELD_5_3_4), "ERKStepSetTableNum", err) < 0 ||
+        ark_check(PLANT_ARK(SetUserData)(m->erk, m), "SetUserData", err) < 0 ||
+        ark_check(PLANT_ARK(SVtolerances)(m->erk, m->p.rtol, atol), "SVtolerances", err) < 0 ||
+        ark_check(PLANT_ARK(SetMaxNumSteps)(m->erk, 100000), "SetMaxNumSteps", err) < 0 ||
+        ark_check(PLANT_ARK(SetMaxErrTestFails)(m->erk, 20), "SetMaxErrTestFails", err) < 0)
+        return -1;
+    m->erk_stale = true;
     return 0;
 }
 
@@ -502,29 +573,13 @@ int plant_model_create(struct plant_model **out, enum plant_structure s,
     y[PLANT_OMEGA(m->ndof)] = v0_mps / w->r_t;  /* rolling without slip */
     y[PLANT_V(m->ndof)] = v0_mps;
 
-    m->cvode = CVodeCreate(CV_BDF, m->sunctx);
-    if (!m->cvode) {
-        ives_err_set(err, "plant: CVodeCreate failed");
+    double t0 = (double)t0_ns * 1e-9;
+    N_Vector atol = N_VClone(m->y);
+    if (!atol) {
+        ives_err_set(err, "plant: N_VClone failed");
         goto out_free_vector;
     }
-    /* Failures reach the user through err, with the time and the call that
-     * failed; SUNDIALS' own printing to stderr would only duplicate them. */
-#if SUNDIALS_VERSION_MAJOR >= 7
-    SUNContext_ClearErrHandlers(m->sunctx);
-#else
-    if (cvode_check(CVodeSetErrHandlerFn(m->cvode, plant_quiet_errors, NULL), "CVodeSetErrHandlerFn", err) < 0)
-        goto out_free_cvode;
-#endif
-    double t0 = (double)t0_ns * 1e-9;
-    if (cvode_check(CVodeInit(m->cvode, plant_rhs, t0, m->y), "CVodeInit", err) < 0 ||
-        cvode_check(CVodeSetUserData(m->cvode, m), "CVodeSetUserData", err) < 0)
-        goto out_free_cvode;
     {
-        N_Vector atol = N_VClone(m->y);
-        if (!atol) {
-            ives_err_set(err, "plant: N_VClone failed");
-            goto out_free_cvode;
-        }
         double *a = N_VGetArrayPointer(atol);
         for (int j = 0; j < m->ndof; j++) {
             a[PLANT_Z(j)] = p->atol_m;
@@ -533,34 +588,25 @@ int plant_model_create(struct plant_model **out, enum plant_structure s,
         a[PLANT_OMEGA(m->ndof)] = 100.0 * p->atol_m / w->r_t;
         a[PLANT_V(m->ndof)] = 100.0 * p->atol_m;
         a[PLANT_X(m->ndof)] = 100.0 * p->atol_m;
-        flag = CVodeSVtolerances(m->cvode, p->rtol, atol);
-        N_VDestroy(atol);
-        if (cvode_check(flag, "CVodeSVtolerances", err) < 0)
-            goto out_free_cvode;
     }
-    m->jac_mat = SUNDenseMatrix(m->n, m->n, m->sunctx);
-    if (!m->jac_mat) {
-        ives_err_set(err, "plant: SUNDenseMatrix failed");
-        goto out_free_cvode;
-    }
-    m->ls = SUNLinSol_Dense(m->y, m->jac_mat, m->sunctx);
-    if (!m->ls) {
-        ives_err_set(err, "plant: SUNLinSol_Dense failed");
-        goto out_free_matrix;
-    }
-    if (cvode_check(CVodeSetLinearSolver(m->cvode, m->ls, m->jac_mat), "CVodeSetLinearSolver", err) < 0 ||
-        cvode_check(CVodeSetJacFn(m->cvode, plant_jac), "CVodeSetJacFn", err) < 0 ||
-        cvode_check(CVodeSetMaxNumSteps(m->cvode, 100000), "CVodeSetMaxNumSteps", err) < 0)
-        goto out_free_solver;
+    /* Failures reach the user through err, with the time and the call that
+     * failed; SUNDIALS' own printing to stderr would only duplicate them. */
+#if SUNDIALS_VERSION_MAJOR >= 7
+    SUNContext_ClearErrHandlers(m->sunctx);
+#endif
+    flag = p->integrator == PLANT_INTEGRATOR_ERK ? plant_erk_create(m, t0, atol, err)
+                                                 : plant_bdf_create(m, t0, atol, err);
+    N_VDestroy(atol);
+    if (flag < 0)
+        goto out_free_integrator;
     *out = m;
     return 0;
 
-out_free_solver:
-    SUNLinSolFree(m->ls);
-out_free_matrix:
-    SUNMatDestroy(m->jac_mat);
-out_free_cvode:
+out_free_integrator:
+    PLANT_ARK(Free)(&m->erk);
     CVodeFree(&m->cvode);
+    SUNLinSolFree(m->ls);
+    SUNMatDestroy(m->jac_mat);
 out_free_vector:
     N_VDestroy(m->y);
 out_free_context:
@@ -574,6 +620,7 @@ void plant_model_free(struct plant_model *m)
 {
     if (!m)
         return;
+    PLANT_ARK(Free)(&m->erk);
     CVodeFree(&m->cvode);
     SUNLinSolFree(m->ls);
     SUNMatDestroy(m->jac_mat);
@@ -593,6 +640,7 @@ int plant_model_set_vertical(struct plant_model *m, const double *z, const doubl
         y[PLANT_Z(j)] = z[j];
         y[PLANT_ZDOT(m->ndof, j)] = zdot[j];
     }
+    m->erk_stale = true;
     return 0;
 }
 
@@ -698,27 +746,49 @@ int plant_step(struct plant_model *m, const struct ives_srm_block *srm,
     m->u_n = u;
     m->rhs_failed = false;
 
-    /* Every exchange point may bring a jump in an input: restart the
-     * multistep history there, with the last step size as a first guess. */
     int rc = -1;
-    if (cvode_check(CVodeReInit(m->cvode, t_from, m->y), "CVodeReInit", err) < 0 ||
-        cvode_check(CVodeSetStopTime(m->cvode, t_to), "CVodeSetStopTime", err) < 0)
-        goto out_clear_inputs;
-    if (m->h_last > 0.0 &&
-        cvode_check(CVodeSetInitStep(m->cvode, fmin(m->h_last, t_to - t_from)), "CVodeSetInitStep", err) < 0)
-        goto out_clear_inputs;
+    if (m->cvode) {
+        /* Every exchange point may bring a jump in an input: restart the
+         * multistep history there, with the last step size as a first guess. */
+        if (cvode_check(CVodeReInit(m->cvode, t_from, m->y), "CVodeReInit", err) < 0 ||
+            cvode_check(CVodeSetStopTime(m->cvode, t_to), "CVodeSetStopTime", err) < 0)
+            goto out_clear_inputs;
+        if (m->h_last > 0.0 &&
+            cvode_check(CVodeSetInitStep(m->cvode, fmin(m->h_last, t_to - t_from)), "CVodeSetInitStep", err) < 0)
+            goto out_clear_inputs;
+    } else if (m->erk_stale) {
+        /* A one-step method keeps no history to restart: it needs a reset
+         * only when its state is not the plant's (new, or set from outside). */
+        if (ark_check(PLANT_ARK(Reset)(m->erk, t_from, m->y), "Reset", err) < 0)
+            goto out_clear_inputs;
+        m->erk_stale = false;
+    }
+    long erk_steps0 = 0;
+    if (m->erk)
+        PLANT_ARK(GetNumSteps)(m->erk, &erk_steps0);
 
+    /* The records are taken on the run.substep_us grid, which is also where
+     * the blocks' samples are, and so where their linear interpolation has
+     * its kinks: the ERK stops at each exactly, so that none falls inside a
+     * step (CVODE passes them, and interpolates to the record times). */
     int64_t rec_dt_ns = record ? (int64_t)llround(record_dt_s * 1e9) : 0;
     int64_t next_rec = rec_dt_ns > 0 ? (m->t_ns / rec_dt_ns + 1) * rec_dt_ns : t_to_ns + 1;
     for (;;) {
         int64_t target_ns = next_rec <= t_to_ns ? next_rec : t_to_ns;
         double tout = (double)target_ns * 1e-9, tret = t_from;
-        int flag = CVode(m->cvode, tout, m->y, &tret, CV_NORMAL);
+        int flag;
+        if (m->cvode)
+            flag = CVode(m->cvode, tout, m->y, &tret, CV_NORMAL);
+        else if ((flag = PLANT_ARK(SetStopTime)(m->erk, tout)) >= 0)
+            flag = PLANT_ARK(Evolve)(m->erk, tout, m->y, &tret, ARK_NORMAL);
         if (flag < 0) {
             if (m->rhs_failed)
                 ives_err_set(err, "plant: at t = %.6f s: %s", tret, m->rhs_err.msg);
-            else
+            else if (m->cvode)
                 cvode_check(flag, "CVode", err);
+            else
+                ark_check(flag, "Evolve", err);
+            m->erk_stale = true;
             goto out_clear_inputs;
         }
         const double *y = N_VGetArrayPointer(m->y);
@@ -743,17 +813,19 @@ int plant_step(struct plant_model *m, const struct ives_srm_block *srm,
         if (target_ns == t_to_ns)
             break;
     }
-    {
+    if (m->cvode) {
         sunrealtype h = 0.0;
-        long ns = 0, nr = 0, nj = 0;
+        long ns = 0, nj = 0;
         if (CVodeGetLastStep(m->cvode, &h) == CV_SUCCESS && h > 0.0)
             m->h_last = h;
         CVodeGetNumSteps(m->cvode, &ns);
-        CVodeGetNumRhsEvals(m->cvode, &nr);
         CVodeGetNumJacEvals(m->cvode, &nj);
         m->n_steps += ns;
-        m->n_rhs += nr;
         m->n_jac += nj;
+    } else {
+        long ns = 0;
+        PLANT_ARK(GetNumSteps)(m->erk, &ns);
+        m->n_steps += ns - erk_steps0;
     }
     m->t_ns = t_to_ns;
     rc = 0;

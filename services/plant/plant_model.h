@@ -1,7 +1,8 @@
 /*
  * plant_model: the quarter-car structures of the paper (eqs. 19, 20, 21) and
  * the wheel's rotation and the vehicle's forward motion (eq. 10), integrated
- * with SUNDIALS CVODE (BDF, dense, analytic Jacobian).
+ * with SUNDIALS: ARKODE's explicit Runge-Kutta (the default) or CVODE's BDF
+ * (dense, analytic Jacobian), as plant_params.integrator says.
  *
  * Displacements are measured from static equilibrium, up positive (m); the
  * linear springs carry their static preload, so gravity cancels except in the
@@ -95,7 +96,8 @@ void plant_output(const struct plant_model *m, struct ives_plant_state *out);
 /* Current vertical state (z then zdot, 2*ndof values). */
 void plant_vertical_state(const struct plant_model *m, double *z, double *zdot);
 
-/* CVODE statistics since creation. */
+/* The integrator's steps, the right-hand side evaluations and (BDF) the
+ * Jacobian evaluations since creation. */
 void plant_stats(const struct plant_model *m, long *steps, long *rhs_evals, long *jac_evals);
 
 #endif

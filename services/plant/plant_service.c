@@ -1,5 +1,5 @@
 /*
- * plant_service: the quarter-car plant component (eqs. 10, 19-21, plant_model.c, CVODE).
+ * plant_service: the quarter-car plant component (eqs. 10, 19-21, plant_model.c, SUNDIALS).
  * At every base step t_k it publishes its state stamped t_k (with the
  * records of the step that ended there), takes the SRM block, tyre block and
  * control visible at t_k, and integrates to t_k + h. It runs at the base

@@ -1,6 +1,7 @@
 /*
  * test_plant: physics checks of the quarter-car structures (eqs. 19-21) as
- * integrated by CVODE: rest with zero input, undamped natural frequencies
+ * integrated by each of the plant's integrators in turn (plant.integrator:
+ * ARKODE's explicit Runge-Kutta, CVODE's BDF): rest with zero input, undamped natural frequencies
  * against the eigenfrequencies of (M, K) from LAPACKE, the UEMF as a negative
  * stiffness, decay of free vibration, the eq. 23 matrices against the
  * right-hand side, and the actuator limit (clamp and counts).
@@ -19,10 +20,14 @@
 #define NDOF_MAX PLANT_MAX_DOF
 #define K_CONTACT 1.5e5   /* N/m, a linear tyre-road contact for the modal tests */
 
+/* The integrator every check runs under: main() runs them all under each. */
+static int test_integrator = PLANT_INTEGRATOR_ERK;
+
 /* The scenario defaults (Table 1), with tighter tolerances for the modal checks. */
 static struct plant_params default_plant(void)
 {
     struct plant_params p = ives_test_defaults()->plant;
+    p.integrator = test_integrator;
     p.rtol = 1e-9;
     p.atol_m = 1e-13;
     return p;
@@ -535,14 +540,18 @@ static void test_actuator_limit(void)
 
 int main(void)
 {
-    test_natural_frequencies(PLANT_PASSIVE);
-    test_natural_frequencies(PLANT_DVAS);
-    test_uemf_negative_stiffness();
-    test_rest_and_decay(PLANT_PASSIVE);
-    test_rest_and_decay(PLANT_DVAS);
-    test_rest_and_decay(PLANT_ASS_DVAS);
-    test_eq23_matches_rhs();
-    test_wheel_rotation();
-    test_actuator_limit();
+    const int integrators[] = {PLANT_INTEGRATOR_ERK, PLANT_INTEGRATOR_BDF};
+    for (size_t i = 0; i < sizeof integrators / sizeof integrators[0]; i++) {
+        test_integrator = integrators[i];
+        test_natural_frequencies(PLANT_PASSIVE);
+        test_natural_frequencies(PLANT_DVAS);
+        test_uemf_negative_stiffness();
+        test_rest_and_decay(PLANT_PASSIVE);
+        test_rest_and_decay(PLANT_DVAS);
+        test_rest_and_decay(PLANT_ASS_DVAS);
+        test_eq23_matches_rhs();
+        test_wheel_rotation();
+        test_actuator_limit();
+    }
     return ives_test_finish("plant");
 }
