@@ -1,6 +1,6 @@
 # The lab's light services link only what they call: ives-road, ives-srm,
-# ives-tire and ives-controller carry no CVODE (the plant's integrator), no
-# CSDP and no LAPACK (the offline synthesis), neither as a shared library
+# ives-tire and ives-controller carry no CVODE and no ARKODE (the plant's
+# integrators), no CSDP and no LAPACK (the offline synthesis), neither as a shared library
 # (ldd) nor linked in statically (nm). ives-plant and ives-synth, which do
 # call them, are checked the other way, so that the test can tell. Each
 # service also carries only its own model (nm).
@@ -14,6 +14,7 @@ links() {
 
 for exe in ives-road ives-srm ives-tire ives-controller; do
     ! links "$exe" libsundials_cvode CVodeCreate; check "$exe does not link CVODE" $?
+    ! links "$exe" libsundials_arkode ERKStepCreate; check "$exe does not link ARKODE" $?
     ! links "$exe" libsdp easy_sdp; check "$exe does not link CSDP" $?
     ! links "$exe" liblapack dgeev_; check "$exe does not link LAPACK" $?
 done
@@ -28,6 +29,7 @@ for svc in road srm tire controller plant; do
     ! echo "$syms" | grep -q "^sim_run"; check "ives-$svc holds no part of the reference runner" $?
 done
 links ives-plant libsundials_cvode CVodeCreate; check "ives-plant links CVODE (the check can see it)" $?
+links ives-plant libsundials_arkode ERKStepCreate; check "ives-plant links ARKODE (the check can see it)" $?
 links ives-synth libsdp easy_sdp; check "ives-synth links CSDP (the check can see it)" $?
 links ives-synth liblapack dgeev_; check "ives-synth links LAPACK (the check can see it)" $?
 finish
