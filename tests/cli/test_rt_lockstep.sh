@@ -26,8 +26,15 @@ sets="--set run.duration_s=2.0 --set run.rms_start_s=1.0 --set run.rms_end_s=2.0
 --set tables.fig9_case=0 --set case3.gains=$IVES_SOURCE_DIR/deploy/gains/direct-tau40.json \
 --set case4.gains=$IVES_SOURCE_DIR/deploy/gains/direct-tau15.json"
 # the exchange rule, not the passive fallback: a controller stall of 3 ms
-# (docs/reliability.md) would otherwise put u = 0 for a step or two
-rt_only="--set realtime.passive_after_periods=1000"
+# (docs/reliability.md) would otherwise put u = 0 for a step or two. Nor
+# the stale-command rule: at the default bound (2 controller periods) a
+# command that comes late is refused and the plant applies u = 0 for that
+# step. With the plant on the explicit integrator the lab keeps real time
+# often enough for these cases to be judged, and 0.2-0.5 % of the commands
+# refused that way took case 4 5.7-7.3 % above lockstep, and once, in a
+# clean-clone CI run, 11.5 %. At 5 periods none or a few were refused, and
+# case 4 came within 0.2 % (2 trusted runs of 8).
+rt_only="--set realtime.passive_after_periods=1000 --set realtime.stale_periods=5"
 "$sim" "$paper" $sets --json "$tmp/ls.json" >/dev/null 2>&1
 check "the lockstep reference" $?
 # --insecure: DDS Security doubles the messaging's CPU (docs/performance.md,
