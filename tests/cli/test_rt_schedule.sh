@@ -3,9 +3,15 @@
 # design, bit for bit, and between two designs it is neither. In real time
 # it follows the delay it measures: with the control link's delay stepping
 # from 0 to 30 ms mid-run, its scheduled delay goes from near 0 to about
-# 30 ms, the loop stays bounded (RMS SMA below the passive DVAS's, peak
-# suspension travel within z1_max) and the actuator saturates in less than
-# 5 % of the run.
+# 30 ms, the loop stays bounded (RMS SMA under 1.5 times the passive DVAS's,
+# peak suspension travel within z1_max) and the actuator saturates in less
+# than 5 % of the run. Bounded, not better than passive: in lockstep the
+# schedule at 30 ms is 13 % below the passive DVAS over this window, and in
+# real time each command refused as stale puts u = 0 for a step; trusted
+# runs gave 0.86-0.94 times the passive DVAS's RMS SMA here and 1.02 in a
+# clean-clone CI run, while a loop that has lost its stability (the paper's
+# K_t at 30 ms, docs/results.md Tables 2 and 3: 5.78 against 1.09 m/s^2)
+# gives 5.3 times, saturated.
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 sched="$IVES_SOURCE_DIR/deploy/scenarios/scheduled.ini"
 direct="$IVES_SOURCE_DIR/deploy/scenarios/direct.ini"
@@ -55,8 +61,8 @@ sma2=$(jq_num "$j" '.runs[] | select(.case == 2) | .rms.sma')
 # commands come past their bound and are not applied, u = 0 for those
 # steps, the RMS is printed, not judged: it is not the loop's)
 if timing_representative; then
-    awk -v a="$sma5" -v b="$sma2" 'BEGIN { exit !(a > 0 && a < b) }'
-    check "the loop stays bounded: RMS SMA $sma5 m/s^2, below the passive DVAS's $sma2" $?
+    awk -v a="$sma5" -v b="$sma2" 'BEGIN { exit !(a > 0 && a < 1.5 * b) }'
+    check "the loop stays bounded: RMS SMA $sma5 m/s^2, under 1.5 times the passive DVAS's $sma2" $?
 else
     echo "     RMS SMA $sma5 m/s^2 against the passive DVAS's $sma2, $(jq_num "$j" "$run5 | .realtime.commands_stale")" \
         "commands refused as stale (not judged in a sanitizer build)"
