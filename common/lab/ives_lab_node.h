@@ -77,6 +77,8 @@ struct lab_writer_seen {
     bool foreign;
     bool logged;
     bool status_logged;   /* ives_status: its first forged status logged (it may have been logged as matched first) */
+    bool lab;             /* status and statistics: a writer of one of the lab's participants, ... */
+    dds_guid_t participant; /* ... this one, kept for when it is no longer matched */
 };
 struct lab_pin_cache {
     struct lab_writer_seen w[LAB_PIN_WRITERS];

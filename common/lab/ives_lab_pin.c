@@ -169,6 +169,16 @@ static int lab_pin_writer_locked(struct ives_lab *l, dds_entity_t reader, struct
                                  dds_instance_handle_t h, const char *what)
 {
     struct lab_writer_seen *w = lab_pin_find(c, h);
+    /* A lab writer of the statistics, sorted while it was matched: its
+     * participant is judged here, as its last sample may be taken after its
+     * process has left and its match data is gone. */
+    if (w && w->lab) {
+        if (s >= 0 && s < IVES_NSERVICES && l->peer_pin[s].pinned && lab_pin_same(&w->participant, &l->peer_pin[s].guid))
+            return 1;
+        c->foreign++;
+        lab_pin_log_foreign(l, reader, c, w, h, s, what);
+        return 0;
+    }
     if (w && !w->foreign)
         return 1;
     if (!w) {
@@ -250,9 +260,10 @@ static bool lab_pin_of_lab(const struct ives_lab *l, const dds_guid_t *g)
 
 /* The status and run-statistics readers' counterpart of
  * lab_pin_classify_locked: every process writes the status, so a writer is
- * foreign when its participant is none of the lab's. The lab's own are not
- * remembered: which service a sample of theirs may speak for is judged on
- * the sample (lab_pin_status, lab_pin_writer), as before. */
+ * foreign when its participant is none of the lab's. The lab's own are
+ * remembered with their participant: which service a sample of theirs may
+ * speak for is judged on the sample (lab_pin_status, lab_pin_writer), also
+ * when it is taken after its writer has left. */
 static dds_return_t lab_pin_sort_lab_locked(struct ives_lab *l, dds_entity_t reader, struct lab_pin_cache *c,
                                             const char *what)
 {
@@ -262,10 +273,16 @@ static dds_return_t lab_pin_sort_lab_locked(struct ives_lab *l, dds_entity_t rea
     dds_return_t n = dds_get_matched_publications(reader, hs, LAB_PIN_WRITERS);
     for (dds_return_t i = 0; i < n && i < LAB_PIN_WRITERS; i++) {
         dds_guid_t g;
-        if (lab_pin_find(c, hs[i]) || !lab_pin_writer_participant(reader, hs[i], &g) || lab_pin_of_lab(l, &g))
+        if (lab_pin_find(c, hs[i]) || !lab_pin_writer_participant(reader, hs[i], &g))
             continue;
-        struct lab_writer_seen *w = lab_pin_remember(reader, c, hs[i], true);
-        lab_pin_log_foreign(l, reader, c, w, hs[i], -1, what);
+        bool ours = lab_pin_of_lab(l, &g);
+        struct lab_writer_seen *w = lab_pin_remember(reader, c, hs[i], !ours);
+        if (w && ours) {
+            w->lab = true;
+            w->participant = g;
+        } else if (!ours) {
+            lab_pin_log_foreign(l, reader, c, w, hs[i], -1, what);
+        }
     }
     return n < 0 ? n : 0;
 }
@@ -332,6 +349,10 @@ static int lab_pin_status_locked(struct ives_lab *l, int s, dds_instance_handle_
     }
     dds_guid_t g;
     bool known = lab_pin_writer_participant(l->status_reader, h, &g);
+    if (!known && seen && seen->lab) {
+        g = seen->participant; /* sorted while it was matched */
+        known = true;
+    }
     char gs[LAB_GUID_STR] = "unknown (no longer matched)", host[64] = "unknown";
     int pid = -1;
     if (known) {
