@@ -6,13 +6,19 @@
  * and the recorder's pump ives_rt_stats.c (shared: ives_rt_node.h). The
  * whole:
  *
- *  - Reception. A thread per service takes every sample the moment it
- *    arrives (a waitset over the process's readers), stamps its arrival on
- *    CLOCK_MONOTONIC, draws the latency the scenario injects on its link,
- *    and holds it until its wall stamp plus that delay. Then it hands it
- *    over as the topic's newest sample. A sample released after a newer one
+ *  - Reception. Every sample is taken where it arrives: in Cyclone's
+ *    receive thread, by the reader's on_data_available listener, with no
+ *    thread of ours woken for it. It is stamped there on CLOCK_MONOTONIC,
+ *    the latency the scenario injects on its link is drawn, and it is
+ *    handed over as the topic's newest sample at once, or held until its
+ *    wall stamp plus that delay, when a release thread (asleep while
+ *    nothing is held) hands it over. A sample released after a newer one
  *    (jitter can reorder) is counted and not used. The samples stamped 0,
- *    with which every run starts as in lockstep, are not delayed.
+ *    with which every run starts as in lockstep, are not delayed. The
+ *    readers are KEEP_LAST in real time, so nothing done in the listener
+ *    can block a writer. The recorder's listeners queue each sample, so
+ *    stamped, for its pump, which empties the queue when it wakes: for a
+ *    run's statistics, or every RT_CHECK_NS (ives_rt_stats.c).
  *  - Reading. A service takes the newest sample when its period comes, and
  *    never waits for one; the age of what it gets, against the staleness
  *    bound of its link, is counted. A command's age runs from the state it
@@ -131,13 +137,18 @@ static int rt_take_topic(struct ives_lab *l, enum ives_topic t, struct ives_err 
             return IVES_RC_ERROR;
         int64_t arrival = hd.meta.arrival_ns;
         struct rt_held h = {.run_index = hd.run_index, .t_ns = hd.t_ns, .seq = hd.seq, .meta = hd.meta};
+        /* the pool is shared with the release thread's hand-overs */
+        pthread_mutex_lock(&rt->lock);
         h.mem = lab_pool_get(&in->pool, ti->mem_size);
+        pthread_mutex_unlock(&rt->lock);
         if (!h.mem) {
             rc = ives_err_set(err, "out of memory");
             goto out_return_loan;
         }
         if (ti->to_mem(idl, h.mem, err) < 0) {
+            pthread_mutex_lock(&rt->lock);
             lab_pool_put(&in->pool, h.mem);
+            pthread_mutex_unlock(&rt->lock);
             rc = ives_err_prefix(err, "%s sample of run %u at t = %.6f s from the %s: ", ti->name,
                                  (unsigned)h.run_index, h.t_ns * 1e-9, lab_service_name(ti->publisher));
             goto out_return_loan;
@@ -168,6 +179,8 @@ static int rt_take_topic(struct ives_lab *l, enum ives_topic t, struct ives_err 
                 } else if (rt_hold(in, &h) < 0) {
                     in->lost++;
                     lab_pool_put(&in->pool, h.mem);
+                } else {
+                    pthread_cond_signal(&rt->held);
                 }
             }
         }
@@ -179,11 +192,11 @@ static int rt_take_topic(struct ives_lab *l, enum ives_topic t, struct ives_err 
     }
 }
 
-/* Hands over every held sample that is due; the earliest still held, or INT64_MAX. */
-static int64_t rt_release_due(struct lab_rt *rt)
+/* Hands over every held sample that is due; the earliest still held, or
+ * INT64_MAX. Under rt->lock. */
+static int64_t rt_release_due_locked(struct lab_rt *rt)
 {
     int64_t next = INT64_MAX;
-    pthread_mutex_lock(&rt->lock);
     int64_t now = ives_mono_ns();
     for (int t = 0; t < IVES_NTOPICS; t++) {
         struct rt_input *in = &rt->in[t];
@@ -197,35 +210,95 @@ static int64_t rt_release_due(struct lab_rt *rt)
         if (in->n_held && in->held[0].release_ns < next)
             next = in->held[0].release_ns;
     }
-    pthread_mutex_unlock(&rt->lock);
     return next;
 }
 
+/* The release thread: asleep until the earliest held sample is due, or a
+ * sample is held, or the lab stops. */
 static void *rt_thread(void *arg)
 {
     struct ives_lab *l = arg;
     struct lab_rt *rt = l->rt;
-    int64_t next = INT64_MAX;
+    pthread_mutex_lock(&rt->lock);
     while (!atomic_load(&rt->stop)) {
-        /* a relative timeout: Cyclone's absolute times are CLOCK_REALTIME */
-        int64_t now = ives_mono_ns();
-        int64_t wait = next < now + RT_CHECK_NS ? next - now : RT_CHECK_NS;
-        dds_return_t w = dds_waitset_wait(rt->waitset, NULL, 0, wait > 0 ? wait : 0);
-        struct ives_err err = {{0}, 0};
-        if (w < 0) {
-            ives_err_set(&err, "dds_waitset_wait: %s", dds_strretcode(w));
-            rt_fail(rt, &err);
-            return NULL;
-        }
-        for (int t = 0; t < IVES_NTOPICS; t++) {
-            if (rt->in[t].active && rt_take_topic(l, (enum ives_topic)t, &err) < 0) {
-                rt_fail(rt, &err);
-                return NULL;
-            }
-        }
-        next = rt_release_due(rt);
+        int64_t next = rt_release_due_locked(rt);
+        /* nothing held: a long sleep, which a held sample or the stop ends */
+        int64_t until = next != INT64_MAX ? next : ives_mono_ns() + DDS_SECS(1);
+        struct timespec ts = {.tv_sec = (time_t)(until / 1000000000), .tv_nsec = (long)(until % 1000000000)};
+        pthread_cond_timedwait(&rt->held, &rt->lock, &ts);
     }
+    pthread_mutex_unlock(&rt->lock);
     return NULL;
+}
+
+/* on_data_available of an input's reader, in Cyclone's receive thread. */
+static void rt_on_data_available(dds_entity_t reader, void *arg)
+{
+    (void)reader;
+    const struct rt_listen *a = arg;
+    struct ives_err err = {{0}, 0};
+    if (!atomic_load(&a->l->rt->stop) && rt_take_topic(a->l, a->t, &err) < 0)
+        rt_fail(a->l->rt, &err);
+}
+
+/* Takes every sample waiting on one of the recorder's readers into its
+ * queue, stamped where it arrived; a sample that cannot be decoded fails
+ * the lab (rt_check reports it). */
+static void rt_record_on_data_available(dds_entity_t reader, void *arg)
+{
+    const struct rt_listen *a = arg;
+    struct ives_lab *l = a->l;
+    struct lab_rt *rt = l->rt;
+    const enum ives_topic t = a->t;
+    const struct ives_topic_info *ti = &ives_topic_table[t];
+    struct ives_err err = {{0}, 0};
+    while (!atomic_load(&rt->stop)) {
+        void *idl = NULL;
+        struct lab_header h;
+        ives_return_t rc = lab_take(l, reader, t, &idl, &h, &err);
+        if (rc == IVES_RC_NONE)
+            return;
+        if (rc != IVES_RC_OK)
+            goto out_fail;
+        pthread_mutex_lock(&rt->lock);
+        void *mem = lab_pool_get(&rt->in[t].pool, ti->mem_size);
+        struct rt_record *q = ives_array_reserve(rt->rq, &rt->rq_cap, rt->rq_n + 1, sizeof *q, 64);
+        if (q)
+            rt->rq = q;
+        pthread_mutex_unlock(&rt->lock);
+        if (!mem || !q) {
+            ives_err_set(&err, "out of memory");
+            goto out_put_mem;
+        }
+        if (ti->to_mem(idl, mem, &err) < 0) {
+            ives_err_prefix(&err, "%s sample of run %u at t = %.6f s from the %s: ", ti->name, (unsigned)h.run_index,
+                            h.t_ns * 1e-9, lab_service_name(ti->publisher));
+            goto out_put_mem;
+        }
+        dds_return_loan(reader, &idl, 1);
+        pthread_mutex_lock(&rt->lock);
+        rt->rq[rt->rq_n++] = (struct rt_record){.topic = t, .h = h, .mem = mem};
+        pthread_mutex_unlock(&rt->lock);
+        continue;
+    out_put_mem:
+        pthread_mutex_lock(&rt->lock);
+        lab_pool_put(&rt->in[t].pool, mem);
+        pthread_mutex_unlock(&rt->lock);
+        dds_return_loan(reader, &idl, 1);
+        goto out_fail;
+    }
+    return;
+out_fail:
+    rt_fail(rt, &err);
+}
+
+static void rt_record_free(struct lab_rt *rt)
+{
+    for (size_t i = rt->rq_head; i < rt->rq_n; i++)
+        free(rt->rq[i].mem);
+    free(rt->rq);
+    rt->rq = NULL;
+    rt->rq_head = rt->rq_n = rt->rq_cap = 0;
 }
 
 /* Setup and teardown ------------------------------------------------------ */
@@ -265,6 +338,11 @@ int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, const c
     l->rt_ops = &rt_ops;
     pthread_mutex_init(&rt->lock, NULL);
     pthread_cond_init(&rt->handed, NULL);
+    pthread_condattr_t ca;
+    pthread_condattr_init(&ca);
+    pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
+    pthread_cond_init(&rt->held, &ca);
+    pthread_condattr_destroy(&ca);
     rt->s = s;
     const int64_t h_ns = ives_exchange_ns(s);
     for (int t = 0; t < IVES_NTOPICS; t++) {
@@ -290,16 +368,36 @@ int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, const c
     for (size_t i = 0; i < sizeof rt->stats_hist / sizeof rt->stats_hist[0]; i++)
         ives_hist_reset(&rt->stats_hist[i]);
     snprintf(rt->sched, sizeof rt->sched, "%s", sched);
-    if (l->self == IVES_S_RECORDER)
-        return 0;
-    rt->waitset = dds_create_waitset(l->participant);
-    DDS_CHECK(rt->waitset, "dds_create_waitset");
-    for (int t = 0; t < IVES_NTOPICS; t++)
-        if (rt->in[t].active)
-            DDS_CHECK(dds_waitset_attach(rt->waitset, l->in[t].readcond, t), "dds_waitset_attach");
-    if (pthread_create(&rt->thread, NULL, rt_thread, l) != 0)
-        return ives_err_set(err, "cannot start the receive thread");
-    rt->thread_started = true;
+    const bool recorder = l->self == IVES_S_RECORDER;
+    if (!recorder) {
+        if (pthread_create(&rt->thread, NULL, rt_thread, l) != 0)
+            return ives_err_set(err, "cannot start the release thread");
+        rt->thread_started = true;
+    }
+    dds_listener_t *ls = dds_create_listener(NULL);
+    if (!ls)
+        return ives_err_set(err, "out of memory");
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        if (!rt->in[t].active && !(recorder && l->in[t].reader > 0))
+            continue;
+        rt->listen[t] = (struct rt_listen){.l = l, .t = (enum ives_topic)t};
+        dds_lset_data_available_arg(ls, recorder ? rt_record_on_data_available : rt_on_data_available,
+                                    &rt->listen[t], true);
+        dds_return_t rc = dds_set_listener(l->in[t].reader, ls);
+        if (rc < 0) {
+            dds_delete_listener(ls);
+            return ives_err_set(err, "dds_set_listener %s: %s", ives_topic_table[t].name, dds_strretcode(rc));
+        }
+        rt->listening[t] = true;
+        /* what arrived before the listener was set calls no listener */
+        if (recorder) {
+            rt_record_on_data_available(l->in[t].reader, &rt->listen[t]);
+        } else if (rt_take_topic(l, (enum ives_topic)t, err) < 0) {
+            dds_delete_listener(ls);
+            return IVES_RC_ERROR;
+        }
+    }
+    dds_delete_listener(ls);
     return 0;
 }
 
@@ -307,9 +405,20 @@ int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, const c
 static void lab_rt_stop(struct ives_lab *l)
 {
     struct lab_rt *rt = l->rt;
-    if (!rt || !rt->thread_started)
+    if (!rt)
         return;
     atomic_store(&rt->stop, true);
+    /* dds_set_listener returns once no call of the listener is under way */
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        if (rt->listening[t]) {
+            (void)dds_set_listener(l->in[t].reader, NULL);
+            rt->listening[t] = false;
+        }
+    if (!rt->thread_started)
+        return;
+    pthread_mutex_lock(&rt->lock);
+    pthread_cond_signal(&rt->held);
+    pthread_mutex_unlock(&rt->lock);
     pthread_join(rt->thread, NULL);
     rt->thread_started = false;
 }
@@ -331,6 +440,8 @@ static void lab_rt_free(struct ives_lab *l)
         free(in->copy);
         free(rt->mem[t]);
     }
+    rt_record_free(rt);
+    pthread_cond_destroy(&rt->held);
     pthread_cond_destroy(&rt->handed);
     pthread_mutex_destroy(&rt->lock);
     free(rt);

@@ -81,13 +81,29 @@ struct rt_input {
     int64_t copy_inject_ns;
 };
 
+/* A sample the recorder's listener took, waiting for its pump. */
+struct rt_record {
+    enum ives_topic topic;
+    struct lab_header h;
+    void *mem;                       /* from rt->in[topic].pool */
+};
+
+/* What an input's on_data_available listener is given. */
+struct rt_listen {
+    struct ives_lab *l;
+    enum ives_topic t;
+};
+
 struct lab_rt {
-    pthread_t thread;
+    pthread_t thread;                /* the release thread: held samples, when due */
     bool thread_started;
     atomic_bool stop;
     pthread_mutex_t lock;
     pthread_cond_t handed;           /* a sample was handed over */
-    dds_entity_t waitset;
+    pthread_cond_t held;             /* a sample was held (CLOCK_MONOTONIC), or stop */
+    struct rt_listen listen[IVES_NTOPICS];
+    bool listening[IVES_NTOPICS];    /* the listener is set on l->in[t].reader */
+    dds_entity_t waitset;            /* the recorder's pump */
     uint32_t run;
     struct rt_input in[IVES_NTOPICS];
     bool failed;                     /* the receive thread's first error, in err */
@@ -98,7 +114,11 @@ struct lab_rt {
     int64_t dead_since_ns[IVES_NTOPICS];     /* when an input's writer was last seen gone, 0: alive */
     bool lost[IVES_NSERVICES];               /* a producer whose loss is survived, taken for lost */
     uint64_t published_at_begin[IVES_NTOPICS];
-    /* the recorder's pump */
+    /* the recorder's pump (ives_rt_stats.c): the samples its listeners
+     * took (ives_rt.c), in the order they arrived (rq[rq_head .. rq_n)),
+     * under lock */
+    struct rt_record *rq;
+    size_t rq_head, rq_n, rq_cap;
     void *mem[IVES_NTOPICS];
     struct ives_lab_run_stats stats;
     struct ives_hist stats_hist[3 + 2 * IVES_NTOPICS];

@@ -200,37 +200,32 @@ static int rt_decode_stats(struct lab_rt *rt, const ives_RunStats *st, struct iv
 }
 
 /* The next sample or statistics waiting, into ev: IVES_RC_OK, IVES_RC_NONE
- * when nothing waits, or IVES_RC_ERROR. */
+ * when nothing waits, or IVES_RC_ERROR. The samples come first, in the
+ * order they arrived: a service's statistics follow its last sample on the
+ * same socket, so they are queued by the time its statistics are read. */
 static ives_return_t rt_pump_once(struct ives_lab *l, struct ives_lab_event *ev, struct ives_err *err)
 {
     struct lab_rt *rt = l->rt;
-    for (int t = 0; t < IVES_NTOPICS; t++) {
-        if (l->in[t].reader <= 0)
-            continue;
-        const struct ives_topic_info *ti = &ives_topic_table[t];
-        void *idl = NULL;
-        struct lab_header h;
-        ives_return_t rc = lab_take(l, l->in[t].reader, (enum ives_topic)t, &idl, &h, err);
-        if (rc == IVES_RC_NONE)
-            continue;
-        if (rc != IVES_RC_OK)
-            return IVES_RC_ERROR;
+    pthread_mutex_lock(&rt->lock);
+    if (rt->rq_head < rt->rq_n) {
+        struct rt_record r = rt->rq[rt->rq_head++];
+        if (rt->rq_head == rt->rq_n)
+            rt->rq_head = rt->rq_n = 0;
+        memcpy(rt->mem[r.topic], r.mem, ives_topic_table[r.topic].mem_size);
+        lab_pool_put(&rt->in[r.topic].pool, r.mem);
+        pthread_mutex_unlock(&rt->lock);
         memset(ev, 0, sizeof *ev);
         ev->kind = IVES_LAB_EV_SAMPLE;
-        ev->topic = (enum ives_topic)t;
-        ev->run_index = h.run_index;
-        ev->t_ns = h.t_ns;
-        ev->seq = h.seq;
-        ev->meta = h.meta;
-        if (ti->to_mem(idl, rt->mem[t], err) < 0)
-            rc = ives_err_prefix(err, "%s sample of run %u at t = %.6f s from the %s: ", ti->name,
-                                 (unsigned)ev->run_index, ev->t_ns * 1e-9, lab_service_name(ti->publisher));
-        else
-            lab_count_seq(&l->in[t], ev->seq);
-        ev->sample = rt->mem[t];
-        dds_return_loan(l->in[t].reader, &idl, 1);
-        return rc;
+        ev->topic = r.topic;
+        ev->run_index = r.h.run_index;
+        ev->t_ns = r.h.t_ns;
+        ev->seq = r.h.seq;
+        ev->meta = r.h.meta;
+        ev->sample = rt->mem[r.topic];
+        lab_count_seq(&l->in[r.topic], ev->seq);
+        return IVES_RC_OK;
     }
+    pthread_mutex_unlock(&rt->lock);
     if (l->stats_reader > 0) {
         void *loan = NULL;
         struct lab_header h;
@@ -257,9 +252,8 @@ ives_return_t ives_lab_rt_next(struct ives_lab *l, int64_t until_ns, struct ives
     if (!rt->waitset) {
         rt->waitset = dds_create_waitset(l->participant);
         DDS_CHECK(rt->waitset, "dds_create_waitset");
-        for (int t = 0; t < IVES_NTOPICS; t++)
-            if (l->in[t].reader > 0)
-                DDS_CHECK(dds_waitset_attach(rt->waitset, l->in[t].readcond, t), "dds_waitset_attach");
+        /* not the samples: the listeners queue them, and the queue is
+         * emptied at each wake-up, at the latest every RT_CHECK_NS */
         dds_entity_t kc = dds_create_readcondition(l->stats_reader, DDS_ANY_STATE);
         DDS_CHECK(kc, "dds_create_readcondition ives_run_stats");
         DDS_CHECK(dds_waitset_attach(rt->waitset, kc, IVES_NTOPICS), "dds_waitset_attach");

@@ -197,7 +197,8 @@ static const struct cfg_key scenario_keys[] = {
        "a physics input stale for more consecutive periods of its producer than this is a physics outage: not trusted"),
     KD("realtime", "max_miss_pct", realtime.max_miss_pct, 10.0, 0.0, 100.0, "%",
        "a process that missed more of its periods than this did not keep real time: not trusted"),
-    KI("realtime", "sched_fifo", realtime.sched_fifo, 0, 0, 99, "", "SCHED_FIFO priority to ask for (0: none)"),
+    /* asked for, and used where it is granted: docs/performance.md, "Reception in the listeners" */
+    KI("realtime", "sched_fifo", realtime.sched_fifo, 50, 0, 99, "", "SCHED_FIFO priority to ask for (0: none)"),
     KB("realtime", "lock_memory", realtime.lock_memory, 0, "lock the process's memory (mlockall)"),
 
     /* latency injected on the receiving side (run.mode = realtime) */
