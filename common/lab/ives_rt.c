@@ -236,9 +236,13 @@ static void rt_on_data_available(dds_entity_t reader, void *arg)
 {
     (void)reader;
     const struct rt_listen *a = arg;
+    struct lab_rt *rt = a->l->rt;
     struct ives_err err = {{0}, 0};
-    if (!atomic_load(&a->l->rt->stop) && rt_take_topic(a->l, a->t, &err) < 0)
-        rt_fail(a->l->rt, &err);
+    pthread_mutex_lock(&rt->take_lock[a->t]);
+    int rc = atomic_load(&rt->stop) ? 0 : rt_take_topic(a->l, a->t, &err);
+    pthread_mutex_unlock(&rt->take_lock[a->t]);
+    if (rc < 0)
+        rt_fail(rt, &err);
 }
 
 /* Takes every sample waiting on one of the recorder's readers into its
@@ -252,12 +256,13 @@ static void rt_record_on_data_available(dds_entity_t reader, void *arg)
     const enum ives_topic t = a->t;
     const struct ives_topic_info *ti = &ives_topic_table[t];
     struct ives_err err = {{0}, 0};
+    pthread_mutex_lock(&rt->take_lock[t]);
     while (!atomic_load(&rt->stop)) {
         void *idl = NULL;
         struct lab_header h;
         ives_return_t rc = lab_take(l, reader, t, &idl, &h, &err);
         if (rc == IVES_RC_NONE)
-            return;
+            break;
         if (rc != IVES_RC_OK)
             goto out_fail;
         pthread_mutex_lock(&rt->lock);
@@ -287,8 +292,10 @@ static void rt_record_on_data_available(dds_entity_t reader, void *arg)
         dds_return_loan(reader, &idl, 1);
         goto out_fail;
     }
+    pthread_mutex_unlock(&rt->take_lock[t]);
     return;
 out_fail:
+    pthread_mutex_unlock(&rt->take_lock[t]);
     rt_fail(rt, &err);
 }
 
@@ -343,6 +350,8 @@ int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, const c
     pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
     pthread_cond_init(&rt->held, &ca);
     pthread_condattr_destroy(&ca);
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        pthread_mutex_init(&rt->take_lock[t], NULL);
     rt->s = s;
     const int64_t h_ns = ives_exchange_ns(s);
     for (int t = 0; t < IVES_NTOPICS; t++) {
@@ -392,9 +401,14 @@ int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, const c
         /* what arrived before the listener was set calls no listener */
         if (recorder) {
             rt_record_on_data_available(l->in[t].reader, &rt->listen[t]);
-        } else if (rt_take_topic(l, (enum ives_topic)t, err) < 0) {
-            dds_delete_listener(ls);
-            return IVES_RC_ERROR;
+        } else {
+            pthread_mutex_lock(&rt->take_lock[t]);
+            int rc = rt_take_topic(l, (enum ives_topic)t, err);
+            pthread_mutex_unlock(&rt->take_lock[t]);
+            if (rc < 0) {
+                dds_delete_listener(ls);
+                return IVES_RC_ERROR;
+            }
         }
     }
     dds_delete_listener(ls);
@@ -441,6 +455,8 @@ static void lab_rt_free(struct ives_lab *l)
         free(rt->mem[t]);
     }
     rt_record_free(rt);
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        pthread_mutex_destroy(&rt->take_lock[t]);
     pthread_cond_destroy(&rt->held);
     pthread_cond_destroy(&rt->handed);
     pthread_mutex_destroy(&rt->lock);

@@ -102,6 +102,10 @@ struct lab_rt {
     pthread_cond_t handed;           /* a sample was handed over */
     pthread_cond_t held;             /* a sample was held (CLOCK_MONOTONIC), or stop */
     struct rt_listen listen[IVES_NTOPICS];
+    /* held by whoever takes a topic's samples, for the whole take: Cyclone
+     * may call a reader's listener from more than one thread, and the
+     * samples must reach the sequence accounting in the order taken */
+    pthread_mutex_t take_lock[IVES_NTOPICS];
     bool listening[IVES_NTOPICS];    /* the listener is set on l->in[t].reader */
     dds_entity_t waitset;            /* the recorder's pump */
     uint32_t run;

@@ -64,11 +64,10 @@ grep -q "<allow_unauthenticated_participants>false<" "$g" &&
     grep -q "<enable_join_access_control>true<" "$g" &&
     grep -q "<discovery_protection_kind>ENCRYPT<" "$g" &&
     grep -q "<liveliness_protection_kind>ENCRYPT<" "$g" &&
-    grep -q "<rtps_protection_kind>ENCRYPT<" "$g" &&
-    grep -q "<data_protection_kind>NONE<" "$g" &&
-    grep -q "<metadata_protection_kind>NONE<" "$g" &&
+    grep -q "<data_protection_kind>ENCRYPT<" "$g" &&
+    grep -q "<metadata_protection_kind>SIGN<" "$g" &&
     grep -q "<enable_write_access_control>true<" "$g" && grep -q "<enable_read_access_control>true<" "$g"
-check "governance: authentication and join control, discovery and liveliness encrypted, every RTPS message encrypted whole (not again per submessage and payload)" $?
+check "governance: authentication and join control, discovery, liveliness and data encrypted, submessages signed" $?
 "$pki" --format | cmp -s - "$tmp/pki/format"
 check "the PKI records its format" $?
 
