@@ -13,17 +13,14 @@
 # 0.5 ms, no deadline miss) and as a multiple of the DDS floor.
 # Usage: bench/rt_bench.sh [BUILD_DIR] [DURATION_S] [--set section.key=value ...]
 #   e.g. bench/rt_bench.sh build 60 --set realtime.sched_fifo=50 --set realtime.lock_memory=true
-# The lab's verdict is relaxed here (realtime.max_miss_pct = 100,
-# realtime.max_stale_periods = 1000000), so that a run the lab would not
-# trust still gives its figures: this measures, bench/rt_trust.sh judges.
-# Each process's CPU time (user + system, over its whole life, the
-# handshake included) comes from the line it logs at exit.
+# The verdict is relaxed and the CPU read as bench/rt_lib.sh says.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-"$root/build"}
 duration=${2:-60}
 [ $# -ge 2 ] && shift 2 || shift $#
 bin="$build/bin"
+. "$root/bench/rt_lib.sh"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 export CYCLONEDDS_URI="file://$root/deploy/cyclonedds-lab.xml"
@@ -42,11 +39,7 @@ ddsperf_oneway() {
 }
 
 before=$(ddsperf_oneway)
-IVES_BIN="$bin" "$root/deploy/ives-lab" run "$root/deploy/scenarios/paper.ini" --set run.mode=realtime \
-    --set run.duration_s="$duration" --set run.rms_start_s=1 --set run.rms_end_s="$duration" \
-    --set tables.table2_cases=4 --set tables.table3_cases= --set tables.fig9_case=0 \
-    --set realtime.max_miss_pct=100 --set realtime.max_stale_periods=1000000 "$@" \
-    --logs "$tmp/logs" --json "$tmp/rt.json" >"$tmp/rt.txt" 2>"$tmp/rt.err" || { cat "$tmp/rt.err" >&2; exit 1; }
+rt_measure "$bin" "$duration" "$tmp" "$@" || exit 1
 after=$(ddsperf_oneway)
 j="$tmp/rt.json"
 
@@ -58,10 +51,8 @@ for s in plant srm tire controller road; do
     jq -r --arg s "$s" '.runs[0].realtime.services[$s] | "| \($s) | \(.periods) | \(.deadline_misses) | \(.skipped) | \(.overrun_max_ms) | \(.wake_ms.p50) | \(.wake_ms.p99) | \(.wake_ms.max) |"' "$j"
 done
 echo
-# "ives-plant: done; CPU time 2.429 s user, 0.431 s system"
-awk -v d="$duration" '/: done; CPU time / { n = $1; sub(/:$/, "", n); u = $(NF - 5); s = $(NF - 2); c[n] = u + s; t += u + s }
-    END { printf "CPU of the lab processes: %.2f s in all, %.0f %% of one core over the %s s run;", t, 100 * t / d, d
-          for (k in c) printf " %s %.2f s", k, c[k]; print "" }' "$tmp"/logs/*.log
+lab_cpu "$tmp" | awk -v d="$duration" '{ printf "CPU of the lab processes: %.2f s in all, %.0f %% of one core over the %s s run;", $1, 100 * $1 / d, d
+    for (i = 2; i < NF; i += 2) printf " %s %.2f s", $i, $(i + 1); print "" }'
 echo
 echo "| topic | rate Hz | latency p50 ms | p99 ms | max ms | p50 / DDS floor | lost | stale |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- |"

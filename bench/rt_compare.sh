@@ -3,13 +3,11 @@
 # pairs of DURATION-s real-time runs of case 4, nothing injected, run A then
 # B, A then B..., so that a drift of the machine's speed falls on both.
 # Each run is this checkout's deploy/ives-lab with the executables of one
-# build, the same PKI, and the lab's verdict relaxed as in bench/rt_trust.sh's
-# sibling bench/rt_bench.sh (realtime.max_miss_pct = 100,
-# realtime.max_stale_periods = 1000000): this measures, it does not judge.
+# build and the same PKI, the verdict relaxed and the CPU read as
+# bench/rt_lib.sh says (the handshake included).
 # Prints, as Markdown, one row per run: the periods missed or skipped by
 # all processes, tau_real p50 and p99, and the CPU time (user + system) of
-# all the lab's processes, from the lines they log at exit (the handshake
-# included); then the median of each column for A and for B.
+# all the lab's processes; then the median of each column for A and for B.
 # Usage: bench/rt_compare.sh A_BUILD B_BUILD [N] [DURATION_S] [ives-lab options]
 #   e.g. bench/rt_compare.sh ../old/build build 5 20 --insecure
 set -eu
@@ -22,21 +20,17 @@ duration=${4:-20}
 [ $# -ge 4 ] && shift 4 || shift $#
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+. "$root/bench/rt_lib.sh"
 
 # one NAME BUILD K: a run; appends "NAME missed p50 p99 cpu" to $tmp/rows
 one() {
     name=$1 build=$2 pair=$3
     shift 3
-    rm -rf "$tmp/logs"
-    IVES_BIN="$build/bin" "$root/deploy/ives-lab" run "$root/deploy/scenarios/paper.ini" --set run.mode=realtime \
-        --set run.duration_s="$duration" --set run.rms_start_s=1 --set run.rms_end_s="$duration" \
-        --set tables.table2_cases=4 --set tables.table3_cases= --set tables.fig9_case=0 \
-        --set realtime.max_miss_pct=100 --set realtime.max_stale_periods=1000000 "$@" \
-        --logs "$tmp/logs" --json "$tmp/rt.json" >"$tmp/rt.txt" 2>"$tmp/rt.err" || { cat "$tmp/rt.err" >&2; exit 1; }
+    rt_measure "$build/bin" "$duration" "$tmp" "$@" || exit 1
     missed=$(jq '[.runs[0].realtime.services[] | .deadline_misses + .skipped] | add' "$tmp/rt.json")
     p50=$(jq '.runs[0].realtime.tau_ms.p50' "$tmp/rt.json")
     p99=$(jq '.runs[0].realtime.tau_ms.p99' "$tmp/rt.json")
-    cpu=$(awk '/: done; CPU time / { t += $(NF - 5) + $(NF - 2) } END { printf "%.2f", t }' "$tmp"/logs/*.log)
+    cpu=$(lab_cpu "$tmp" | cut -d' ' -f1)
     echo "$name $missed $p50 $p99 $cpu" >>"$tmp/rows"
     echo "| $name | $pair | $missed | $p50 | $p99 | $cpu |"
 }

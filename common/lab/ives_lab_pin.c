@@ -86,14 +86,19 @@ static bool lab_pin_same(const dds_guid_t *a, const dds_guid_t *b)
     return memcmp(a->v, b->v, sizeof a->v) == 0;
 }
 
+/* Whether participant g is the one service s was pinned to. */
+static bool lab_pin_is_service(const struct ives_lab *l, int s, const dds_guid_t *g)
+{
+    return s >= 0 && s < IVES_NSERVICES && l->peer_pin[s].pinned && lab_pin_same(g, &l->peer_pin[s].guid);
+}
+
 /* Whether handle h belongs to the pinned participant of service s; *known:
  * whether its participant could be found at all (g: that participant). */
 static bool lab_pin_belongs(struct ives_lab *l, dds_entity_t reader, dds_instance_handle_t h, int s,
                             dds_guid_t *g, bool *known)
 {
     *known = lab_pin_writer_participant(reader, h, g);
-    return *known && s >= 0 && s < IVES_NSERVICES && l->peer_pin[s].pinned &&
-           lab_pin_same(g, &l->peer_pin[s].guid);
+    return *known && lab_pin_is_service(l, s, g);
 }
 
 static struct lab_writer_seen *lab_pin_find(struct lab_pin_cache *c, dds_instance_handle_t h)
@@ -173,7 +178,7 @@ static int lab_pin_writer_locked(struct ives_lab *l, dds_entity_t reader, struct
      * participant is judged here, as its last sample may be taken after its
      * process has left and its match data is gone. */
     if (w && w->lab) {
-        if (s >= 0 && s < IVES_NSERVICES && l->peer_pin[s].pinned && lab_pin_same(&w->participant, &l->peer_pin[s].guid))
+        if (lab_pin_is_service(l, s, &w->participant))
             return 1;
         c->foreign++;
         lab_pin_log_foreign(l, reader, c, w, h, s, what);
