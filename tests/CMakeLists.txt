@@ -40,13 +40,18 @@ foreach(src ${IVES_CLI_TESTS})
   if(name STREQUAL "test_direct")
     set_tests_properties(cli_${name} PROPERTIES TIMEOUT 1500)
   endif()
+  # The lab across 3 namespace hosts: about 70 s in the plain build, several
+  # times that under the sanitizers
+  if(name STREQUAL "test_rt_hosts")
+    set_tests_properties(cli_${name} PROPERTIES TIMEOUT 900)
+  endif()
   # The accuracy rule against a tight reference: 30-60 s in the plain build,
   # several times that under the sanitizers
   if(name STREQUAL "test_accuracy")
     set_tests_properties(cli_${name} PROPERTIES TIMEOUT 900)
   endif()
   # 77: this host cannot run it (deploy/ives-netem: no netem, no
-  # namespaces), or could not keep real time in 3 runs (tests/cli/lib.sh,
+  # namespaces; test_rt_hosts: not root), or could not keep real time in 3 runs (tests/cli/lib.sh,
   # rt_try)
   if(name MATCHES "^test_rt_|^test_netem")
     set_tests_properties(cli_${name} PROPERTIES SKIP_RETURN_CODE 77)

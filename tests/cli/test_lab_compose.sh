@@ -88,7 +88,7 @@ n=$(grep -l "stopped by a signal" "$tmp/cterm/srm.log" "$tmp/cterm/tire.log" "$t
 # a PKI whose CA key is kept elsewhere cannot get the composition's identity
 mkdir -p "$tmp/nokey" && chmod 700 "$tmp/nokey" && cp -p "$tmp/pki"/* "$tmp/nokey/" && rm -f "$tmp/nokey/ca.key"
 "$lab" run "$paper" $short_sets --pki "$tmp/nokey" --compose tire,plant >"$tmp/sec.out" 2>"$tmp/sec.err"; st=$?
-[ $st -eq 1 ] && grep -q "no identity for --compose tire,plant .*deploy/ives-pki $tmp/nokey --add-composition tire,plant" "$tmp/sec.err" &&
+[ $st -eq 1 ] && grep -q "no identity for the composition tire,plant .*deploy/ives-pki $tmp/nokey --add-composition tire,plant" "$tmp/sec.err" &&
     [ ! -s "$tmp/sec.out" ] && [ ! -e "$tmp/nokey/compose-tire-plant.pem" ]
 check "--compose with a PKI without its CA key: exit 1, naming the command" $?
 "$lab" run "$paper" --insecure --compose srm,wheel >/dev/null 2>"$tmp/bad.err"; st=$?
