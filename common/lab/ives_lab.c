@@ -137,6 +137,10 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
                                 dds_strretcode(l->stats_topic < 0 ? l->stats_topic
                                                : l->stats_writer < 0 ? l->stats_writer : l->stats_reader));
         }
+        if (lab_clock_create(l, err) < 0) {
+            dds_delete_qos(dq);
+            return -1;
+        }
     }
     for (int t = 0; t < IVES_NTOPICS; t++) {
         const struct ives_topic_info *ti = &ives_topic_table[t];

@@ -254,11 +254,24 @@ struct ives_lab_input_stats {
     int64_t outage_total_ns;           /* all of them */
     struct ives_hist *arrival, *release;
 };
+/* A service's clock against the lab's (docs/deploying.md, "Clocks"). */
+struct ives_lab_clock {
+    bool known;                   /* estimated (the plant: its clock is the lab's) */
+    bool reference;               /* the plant */
+    int64_t offset_ns;            /* its host's clock minus the plant's, as applied */
+    int64_t uncertainty_ns;       /* the estimate's error bound */
+    uint32_t probes;              /* estimates during the run */
+    int64_t drift_ns;             /* their largest distance from the applied one */
+};
+/* This process's clock, now (real time; zeros in lockstep). */
+void ives_lab_rt_clock(struct ives_lab *l, struct ives_lab_clock *out);
+
 struct ives_lab_run_stats {
     enum ives_service service;
     uint32_t run_index;
     uint64_t slots, misses, skipped, published;
     int64_t overrun_max_ns, overrun_total_ns;
+    struct ives_lab_clock clock;
     struct ives_hist *wake, *tau, *tau_sched;
     char sched[96];
     struct ives_lab_input_stats in[IVES_NTOPICS];

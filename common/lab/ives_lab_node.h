@@ -139,6 +139,7 @@ struct ives_lab {
     struct lab_input in[IVES_NTOPICS];
     struct lab_output out[IVES_NTOPICS];
     dds_entity_t stats_topic, stats_writer, stats_reader; /* real time: RunStats */
+    dds_entity_t clock_writer, clock_reader; /* real time: ClockProbe (the plant: answers, the others: questions) */
     uint64_t stats_seq;
     uint32_t run_index;                    /* progress, reported in the status */
     int64_t t_ns;
@@ -157,7 +158,12 @@ const char *lab_service_name(enum ives_service s);
 int lab_readers_of(enum ives_topic t);
 /* The control topics' names, and whether a service writes run statistics
  * (ives_lab_table.c). */
-extern const char lab_status_topic[], lab_stats_topic[];
+extern const char lab_status_topic[], lab_stats_topic[], lab_clock_topic[], lab_clock_answer_topic[];
+/* Real time: the clock probe's topic, writer and reader (ives_rt_clock.c). */
+int lab_clock_create(struct ives_lab *l, struct ives_err *err);
+/* Whether the writer behind handle h, matched by reader, is of service s's
+ * pinned participant (ives_lab_pin.c). */
+bool lab_pin_writer_is(struct ives_lab *l, dds_entity_t reader, dds_instance_handle_t h, enum ives_service s);
 bool lab_writes_stats(enum ives_service s);
 /* True once SIGINT or SIGTERM arrived (or the process is stopping:
  * ives_lab_stop_process); and whether it arrives within 0.1 s. */

@@ -101,6 +101,13 @@ static bool lab_pin_belongs(struct ives_lab *l, dds_entity_t reader, dds_instanc
     return *known && lab_pin_is_service(l, s, g);
 }
 
+bool lab_pin_writer_is(struct ives_lab *l, dds_entity_t reader, dds_instance_handle_t h, enum ives_service s)
+{
+    dds_guid_t g;
+    bool known;
+    return lab_pin_belongs(l, reader, h, (int)s, &g, &known);
+}
+
 static struct lab_writer_seen *lab_pin_find(struct lab_pin_cache *c, dds_instance_handle_t h)
 {
     for (int i = 0; i < c->n; i++)

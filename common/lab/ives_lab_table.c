@@ -138,6 +138,9 @@ void ives_lab_print_topics(FILE *out, enum ives_service s)
     }
     fprintf(out, "publish %s\nsubscribe %s\n", lab_status_topic, lab_status_topic);
     fprintf(out, "%s %s\n", lab_writes_stats(s) ? "publish" : "subscribe", lab_stats_topic);
+    /* the clock check (ives_rt_clock.c): the others ask, the plant answers */
+    fprintf(out, "%s %s\n%s %s\n", s == IVES_S_PLANT ? "subscribe" : "publish", lab_clock_topic,
+            s == IVES_S_PLANT ? "publish" : "subscribe", lab_clock_answer_topic);
 }
 
 int lab_readers_of(enum ives_topic t)

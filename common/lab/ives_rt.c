@@ -223,7 +223,7 @@ static void *rt_thread(void *arg)
     while (!atomic_load(&rt->stop)) {
         int64_t next = rt_release_due_locked(rt);
         /* nothing held: a long sleep, which a held sample or the stop ends */
-        int64_t until = next != INT64_MAX ? next : ives_mono_ns() + DDS_SECS(1);
+        int64_t until = ives_clock_to_monotonic_ns(next != INT64_MAX ? next : ives_mono_ns() + DDS_SECS(1));
         struct timespec ts = {.tv_sec = (time_t)(until / 1000000000), .tv_nsec = (long)(until % 1000000000)};
         pthread_cond_timedwait(&rt->held, &rt->lock, &ts);
     }
@@ -412,7 +412,7 @@ int ives_lab_rt_start(struct ives_lab *l, const struct ives_scenario *s, const c
         }
     }
     dds_delete_listener(ls);
-    return 0;
+    return rt_clock_start(l, err);
 }
 
 
@@ -422,6 +422,7 @@ static void lab_rt_stop(struct ives_lab *l)
     if (!rt)
         return;
     atomic_store(&rt->stop, true);
+    rt_clock_stop(l);
     /* dds_set_listener returns once no call of the listener is under way */
     for (int t = 0; t < IVES_NTOPICS; t++)
         if (rt->listening[t]) {
@@ -455,6 +456,7 @@ static void lab_rt_free(struct ives_lab *l)
         free(rt->mem[t]);
     }
     rt_record_free(rt);
+    rt_clock_free(l);
     for (int t = 0; t < IVES_NTOPICS; t++)
         pthread_mutex_destroy(&rt->take_lock[t]);
     pthread_cond_destroy(&rt->held);

@@ -112,6 +112,8 @@ ives_return_t ives_lab_rt_check(struct ives_lab *l, struct ives_err *err)
     rt->last_check_ns = now;
     if (lab_poll_status(l, err) < 0)
         return lab_signal_follows() ? IVES_RC_STOPPED : -1;
+    if (rt_clock_tick(l, err) < 0)
+        return -1;
     return rt_watch_writers(l, false, err);
 }
 
@@ -181,9 +183,12 @@ static bool rt_started(const struct ives_lab *l, uint32_t run)
 ives_return_t ives_lab_rt_arm(struct ives_lab *l, uint32_t run, int64_t *t0_ns, struct ives_err *err)
 {
     l->run_index = run;
+    /* the clock first: the plant's START is on its clock */
+    int rc = rt_clock_estimate(l, err);
+    if (rc != 0)
+        return rc;
     if (lab_status_put(l, ives_SERVICE_ARMED, 0, NULL, -1, err) < 0)
         return -1;
-    int rc;
     if (l->self == IVES_S_PLANT) {
         rc = rt_wait_status(l, run, rt_all_armed, "ARMED from every service", err);
         if (rc != 0)

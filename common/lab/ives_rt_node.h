@@ -94,6 +94,25 @@ struct rt_listen {
     enum ives_topic t;
 };
 
+/* The clock exchange with the plant (ives_rt_clock.c), under lab_rt's lock. */
+struct rt_clock {
+    bool listening, cond_made;
+    pthread_cond_t answered;         /* CLOCK_MONOTONIC: an awaited answer came */
+    uint64_t seq;                    /* the next question's number */
+    uint64_t waiting_seq;            /* the question an estimate waits on (UINT64_MAX: none) */
+    int64_t waiting_t1;
+    bool got;
+    int64_t got_theta, got_delta;
+    uint64_t periodic_seq;           /* the latest periodic question (UINT64_MAX: answered) */
+    int64_t periodic_t1, last_probe_ns;
+    bool known;                      /* an estimate applies (or this is the plant) */
+    uint32_t answers;                /* answers to the estimate */
+    int64_t offset_ns;               /* host clock minus the plant's */
+    int64_t uncertainty_ns;          /* half the kept answer's round trip */
+    uint32_t probes;                 /* periodic answers this run */
+    int64_t drift_ns;                /* their largest distance from offset_ns */
+};
+
 struct lab_rt {
     pthread_t thread;                /* the release thread: held samples, when due */
     bool thread_started;
@@ -126,7 +145,18 @@ struct lab_rt {
     void *mem[IVES_NTOPICS];
     struct ives_lab_run_stats stats;
     struct ives_hist stats_hist[3 + 2 * IVES_NTOPICS];
+    struct rt_clock clock;
 };
+
+/* The clock exchange (ives_rt_clock.c): its listener set (rt_clock_start),
+ * removed (rt_clock_stop) and freed; an estimate at the start of each run,
+ * applied to the process's clock (rt_clock_estimate; the plant: nothing);
+ * a periodic estimate, at most once a second (rt_clock_tick). */
+int rt_clock_start(struct ives_lab *l, struct ives_err *err);
+void rt_clock_stop(struct ives_lab *l);
+void rt_clock_free(struct ives_lab *l);
+ives_return_t rt_clock_estimate(struct ives_lab *l, struct ives_err *err);
+int rt_clock_tick(struct ives_lab *l, struct ives_err *err);
 
 /* The end of a physics outage still open on in at the end of its run
  * (ives_rt_read.c), before its statistics are sent. */

@@ -89,6 +89,12 @@ ives_return_t ives_lab_rt_run_end(struct ives_lab *l, uint32_t run, const struct
     st.seq = l->stats_seq++;
     st.scenario_hash = l->hash;
     st.wall_ns = ives_mono_ns();
+    struct ives_lab_clock ck;
+    ives_lab_rt_clock(l, &ck);
+    st.clock_offset_ns = ck.offset_ns;
+    st.clock_uncertainty_ns = ck.uncertainty_ns;
+    st.clock_probes = ck.probes;
+    st.clock_drift_ns = ck.drift_ns;
     st.slots = pace->slots;
     st.deadline_misses = pace->misses;
     st.skipped = pace->skipped;
@@ -160,6 +166,14 @@ static int rt_decode_stats(struct lab_rt *rt, const ives_RunStats *st, struct iv
     o->overrun_max_ns = st->overrun_max_ns;
     o->overrun_total_ns = st->overrun_total_ns;
     snprintf(o->sched, sizeof o->sched, "%s", st->sched);
+    if (st->clock_uncertainty_ns < 0 || st->clock_drift_ns < 0)
+        return ives_err_set(err, "run statistics of the %s: clock uncertainty %lld ns, drift %lld ns: not an "
+                            "account of a clock", lab_service_name(o->service),
+                            (long long)st->clock_uncertainty_ns, (long long)st->clock_drift_ns);
+    o->clock = (struct ives_lab_clock){.known = true, .reference = o->service == IVES_S_PLANT,
+                                       .offset_ns = st->clock_offset_ns,
+                                       .uncertainty_ns = st->clock_uncertainty_ns,
+                                       .probes = st->clock_probes, .drift_ns = st->clock_drift_ns};
     o->wake = &rt->stats_hist[0];
     o->tau = &rt->stats_hist[1];
     o->tau_sched = &rt->stats_hist[2];

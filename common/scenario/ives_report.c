@@ -358,6 +358,19 @@ static void report_json_realtime(cJSON *run, const struct ives_rt_result *rt)
         cJSON_AddNumberToObject(w, "longest_s", u->outage_s);
         cJSON_AddNumberToObject(w, "total_s", u->outage_total_s);
     }
+    cJSON *clk = cJSON_AddObjectToObject(o, "clocks");
+    for (int i = 0; i < rt->n_clocks && clk; i++) {
+        const struct ives_rt_clock *q = &rt->clock[i];
+        cJSON *x = cJSON_AddObjectToObject(clk, q->name);
+        if (!x)
+            continue;
+        cJSON_AddBoolToObject(x, "reference", q->reference);
+        cJSON_AddNumberToObject(x, "offset_ms", q->offset_ms);
+        cJSON_AddNumberToObject(x, "uncertainty_ms", q->uncertainty_ms);
+        cJSON_AddNumberToObject(x, "checks", q->probes);
+        cJSON_AddNumberToObject(x, "drift_ms", q->drift_ms);
+    }
+    cJSON_AddBoolToObject(o, "latency_corrected", !rt->clocks_uncertain);
     cJSON *svc = cJSON_AddObjectToObject(o, "services");
     for (int i = 0; i < rt->n_services && svc; i++) {
         const struct ives_rt_service *v = &rt->service[i];
@@ -459,6 +472,20 @@ void ives_report_realtime(FILE *out, const struct ives_run_result *runs, int n_r
                     ives_hist_quantile(&v->wake, 0.5) * 1e-6, ives_hist_quantile(&v->wake, 0.99) * 1e-6,
                     v->wake.max_ns * 1e-6, v->sched);
         }
+        /* the clocks (docs/deploying.md, "Clocks"): the lab's is the plant's host's */
+        fprintf(out, "%-18s | %-38s | %s\n", "clock", "offset from the plant's host, ms", "checks in the run");
+        for (int k = 0; k < rt->n_clocks; k++) {
+            const struct ives_rt_clock *q = &rt->clock[k];
+            if (q->reference)
+                fprintf(out, "%-18s | %-38s | -\n", q->name, "the lab's clock");
+            else
+                fprintf(out, "%-18s | %+14.3f +- %-20.3f | %u, drift %.3f ms at most\n", q->name, q->offset_ms,
+                        q->uncertainty_ms, (unsigned)q->probes, q->drift_ms);
+        }
+        if (rt->clocks_uncertain)
+            fprintf(out, "LATENCY UNCORRECTED: a host's clock offset from the plant's is known less well than "
+                         "realtime.max_clock_uncertainty_ms (its uncertainty or its drift in the run): the "
+                         "latencies above compare stamps of clocks that may differ by more\n");
         if (rt->tau.count)
             fprintf(out, "tau_real, sensing to actuation (%llu steps), ms: min %.3f, p50 %.3f, p99 %.3f, max %.3f\n\n",
                     (unsigned long long)rt->tau.count, rt->tau.min_ns * 1e-6,

@@ -86,6 +86,16 @@ struct ives_rt_service {
     char sched[96];
 };
 
+/* A process's clock against the lab's, the plant's host's (docs/deploying.md, "Clocks"). */
+struct ives_rt_clock {
+    char name[16];                 /* the service */
+    bool reference;                /* the plant: its clock is the lab's */
+    double offset_ms;              /* its host's clock minus the plant's, applied to its stamps */
+    double uncertainty_ms;         /* the error bound of that estimate */
+    uint32_t probes;               /* estimates during the run */
+    double drift_ms;               /* their largest distance from the applied one */
+};
+
 /* Real time: the passive outages of the plant (no fresh command for 3
  * controller periods: u = 0): the first IVES_RT_OUTAGES_MAX - 1 of a run
  * and its latest are kept, those between counted only. */
@@ -104,6 +114,9 @@ struct ives_rt_result {
     struct ives_rt_link link[IVES_NLINKS];
     int n_services;
     struct ives_rt_service service[IVES_RT_MAX_SERVICES];
+    int n_clocks;
+    struct ives_rt_clock clock[IVES_RT_MAX_SERVICES + 1]; /* the services', and the recorder's */
+    bool clocks_uncertain;         /* one beyond realtime.max_clock_uncertainty_ms: latency uncorrected */
     int n_uses;
     struct ives_rt_use use[IVES_RT_MAX_USES];
     uint64_t commands_stale;       /* commands the plant refused as older than their bound */

@@ -197,6 +197,9 @@ static const struct cfg_key scenario_keys[] = {
        "a physics input stale for more consecutive periods of its producer than this is a physics outage: not trusted"),
     KD("realtime", "max_miss_pct", realtime.max_miss_pct, 10.0, 0.0, 100.0, "%",
        "a process that missed more of its periods than this did not keep real time: not trusted"),
+    /* a quarter of a 1 kHz period: docs/deploying.md, "Clocks" */
+    KD("realtime", "max_clock_uncertainty_ms", realtime.max_clock_uncertainty_ms, 0.25, 0.001, 1000.0, "ms",
+       "a host's clock offset from the plant's known less well than this marks the run's latency figures uncorrected"),
     /* asked for, and used where it is granted: docs/performance.md, "Reception in the listeners" */
     KI("realtime", "sched_fifo", realtime.sched_fifo, 50, 0, 99, "", "SCHED_FIFO priority to ask for (0: none)"),
     KB("realtime", "lock_memory", realtime.lock_memory, 0, "lock the process's memory (mlockall)"),

@@ -61,6 +61,8 @@ struct ives_realtime_params {
                                  outage: the run is not trusted, periods */
     double max_miss_pct;      /* a process that missed (overran or skipped) more than this share of
                                  its periods did not keep real time: not trusted, % */
+    double max_clock_uncertainty_ms; /* a host's clock offset from the plant's estimated with a larger
+                                 error bound leaves the latency figures marked uncorrected, ms */
     int sched_fifo;           /* SCHED_FIFO priority asked for, 0: the normal scheduler */
     bool lock_memory;         /* mlockall(MCL_CURRENT | MCL_FUTURE) */
 };

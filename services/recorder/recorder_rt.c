@@ -46,6 +46,8 @@ static void recorder_rt_account_init(struct ives_service_ctx *c, struct ives_rt_
                               (spec->structure == PLANT_ASS_DVAS ? spec->tau_ms : 0.0);
     ives_hist_reset(&rt->tau);
     ives_hist_reset(&rt->tau_sched);
+    rt->n_clocks = 0;
+    rt->clocks_uncertain = false;
     for (int t = 0; t < IVES_NTOPICS; t++) {
         struct ives_rt_link *l = &rt->link[t];
         snprintf(l->name, sizeof l->name, "%s", ives_topic_name((enum ives_topic)t));
@@ -56,9 +58,27 @@ static void recorder_rt_account_init(struct ives_service_ctx *c, struct ives_rt_
     }
 }
 
-/* A service's statistics into the run's account. */
-static void recorder_rt_merge(struct ives_rt_result *rt, const struct ives_lab_run_stats *st)
+/* A process's clock into the run's account (docs/deploying.md, "Clocks"). */
+static void recorder_rt_clock(struct ives_rt_result *rt, const char *name, const struct ives_lab_clock *k,
+                              double bound_ms)
 {
+    if (rt->n_clocks >= (int)(sizeof rt->clock / sizeof rt->clock[0]) || !k->known)
+        return;
+    struct ives_rt_clock *o = &rt->clock[rt->n_clocks++];
+    snprintf(o->name, sizeof o->name, "%s", name);
+    o->reference = k->reference;
+    o->offset_ms = k->offset_ns * 1e-6;
+    o->uncertainty_ms = k->uncertainty_ns * 1e-6;
+    o->probes = k->probes;
+    o->drift_ms = k->drift_ns * 1e-6;
+    if (!o->reference && (o->uncertainty_ms > bound_ms || o->drift_ms > bound_ms))
+        rt->clocks_uncertain = true;
+}
+
+/* A service's statistics into the run's account. */
+static void recorder_rt_merge(struct ives_rt_result *rt, const struct ives_lab_run_stats *st, double clock_bound_ms)
+{
+    recorder_rt_clock(rt, ives_service_name(st->service), &st->clock, clock_bound_ms);
     if (rt->n_services < IVES_RT_MAX_SERVICES) {
         struct ives_rt_service *v = &rt->service[rt->n_services++];
         snprintf(v->name, sizeof v->name, "%s", ives_service_name(st->service));
@@ -206,7 +226,7 @@ static int recorder_rt_one_run(struct ives_service_ctx *c, struct recorder *r, s
         } else if (ev.kind == IVES_LAB_EV_STATS) {
             if (ev.run_index == run && !q->stats_from[ev.stats->service]) {
                 q->stats_from[ev.stats->service] = true;
-                recorder_rt_merge(rt, ev.stats);
+                recorder_rt_merge(rt, ev.stats, c->s.realtime.max_clock_uncertainty_ms);
             }
             last_event = now;
         } else if (recorder_rt_accounts_in(c, q)) {
@@ -234,6 +254,9 @@ static int recorder_rt_one_run(struct ives_service_ctx *c, struct recorder *r, s
     if (rt->link[IVES_T_PLANT_STATE].recorder_lost)
         r->incomplete = true;
     rt->controller_lost = !q->stats_from[IVES_S_CONTROLLER];
+    struct ives_lab_clock own;
+    ives_lab_rt_clock(c->lab, &own);
+    recorder_rt_clock(rt, ives_service_name(IVES_S_RECORDER), &own, c->s.realtime.max_clock_uncertainty_ms);
     return ives_run_result_end(res, err);
 }
 

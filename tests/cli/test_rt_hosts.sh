@@ -125,6 +125,48 @@ within "$h50" 0.01 1000; check "across hosts: tau_real p50 reported ($h50 ms)" $
 d=$(awk -v a="$h50" -v b="$l50" 'BEGIN { d = a - b; print (d < 0 ? -d : d) }')
 within "$d" 0 1; check "tau_real p50 across hosts $h50 ms, on one host $l50 ms: within 1 ms" $?
 [ -z "$(lab_leftovers rth-$$)" ]; check "real time across hosts: nothing left running" $?
+# the clocks: each host's offset from the plant's estimated (the namespaces
+# share one clock: about 0, within a generous 1 ms), and the latency called
+# corrected exactly when every uncertainty and drift is within the default
+# bound, 0.25 ms
+jq -e '.runs[0].realtime.clocks | (.plant.reference == true) and
+    ([to_entries[] | select(.key != "plant") | .value | (.offset_ms | fabs) < 1 and .uncertainty_ms < 1] | length == 5 and all)' \
+    "$tmp/rth.json" >/dev/null
+check "across hosts: five clock offsets from the plant's host, each under 1 ms, known to 1 ms" $?
+jq -e '.runs[0].realtime | .latency_corrected == ([.clocks[] | select(.reference | not) | .uncertainty_ms <= 0.25 and .drift_ms <= 0.25] | all)' \
+    "$tmp/rth.json" >/dev/null
+check "latency_corrected is $(jq_num "$tmp/rth.json" '.runs[0].realtime.latency_corrected'), as the clocks' bounds say" $?
+grep -q "^controller *| *[+-][0-9.]* +- [0-9.]*" "$tmp/rth.txt"; check "the clocks are printed" $?
+
+# the controller's host clock 50 ms ahead (the test-only IVES_TEST_CLOCK_OFFSET,
+# docs/deploying.md): estimated within 1 ms, and tau_real as without it
+run_offset() {
+    IVES_TEST_CLOCK_OFFSET=controller:50 "$lab" run "$paper" $rt2 --hosts "$three" --run-id rto-$$ \
+        --json "$tmp/rto.json" >"$tmp/rto.txt" 2>"$tmp/rto.err"
+    rc=$?
+}
+rt_try run_offset "$tmp/rto.txt"
+check_run "real time, the controller's clock 50 ms ahead: exit 0" $rc "$tmp/rto.err"
+off=$(jq_num "$tmp/rto.json" '.runs[0].realtime.clocks.controller.offset_ms')
+within "$off" 49 51; check "the controller's offset estimated at $off ms (50 given)" $?
+o50=$(jq_num "$tmp/rto.json" '.runs[0].realtime.tau_ms.p50')
+d=$(awk -v a="$o50" -v b="$h50" 'BEGIN { d = a - b; print (d < 0 ? -d : d) }')
+within "$d" 0 1; check "corrected tau_real p50 $o50 ms against $h50 ms without the offset: within 1 ms" $?
+c50=$(jq_num "$tmp/rto.json" '.runs[0].realtime.topics.ives_control.latency_ms.p50')
+within "$c50" 0 1; check "the command's latency p50 across the offset clocks, corrected: $c50 ms (under 1 ms)" $?
+
+# a bound on the clocks' uncertainty that no estimate meets: the run says
+# that its latency figures are uncorrected (and is still trusted)
+run_bound() {
+    "$lab" run "$paper" $rt2 --hosts "$three" --set realtime.max_clock_uncertainty_ms=0.001 --run-id rtb-$$ \
+        --json "$tmp/rtb.json" >"$tmp/rtb.txt" 2>"$tmp/rtb.err"
+    rc=$?
+}
+rt_try run_bound "$tmp/rtb.txt"
+check_run "real time, a clock bound of 1 us: exit 0" $rc "$tmp/rtb.err"
+grep -q "^LATENCY UNCORRECTED: a host's clock offset" "$tmp/rtb.txt" &&
+    [ "$(jq_num "$tmp/rtb.json" '.runs[0].realtime.latency_corrected')" = false ]
+check "a clock bound of 1 us: LATENCY UNCORRECTED, in the tables and the JSON" $?
 
 # real time, h2 (the controller's host) cut off at about 1 s into a 4-s run:
 # a controller loss, survived: passive to the end, the run completes
@@ -149,6 +191,39 @@ head -n 1 "$tmp/cutrt.txt" | grep -q "^CONTROLLER OUTAGE, run 1 (case 4, " &&
 check "real time, h2 lost: the output's first line names the outage, the controller lost" $?
 [ -z "$(lab_leftovers cutrt-$$)" ]; check "real time, h2 lost: nothing left running" $?
 "$hosts_tool" up 3 >/dev/null 2>&1
+
+# real time, h1 (the physics and the recorder) cut off at about 1 s: NOT
+# TRUSTED, naming the lost host; nothing left behind, on any host
+cut_physics() {
+    "$hosts_tool" up 3 >/dev/null 2>&1
+    "$lab" run "$paper" $rt_scenario $rt_security $rt_physics_verdict $rt_case4 --set run.duration_s=4 \
+        --set tables.table2_cases=4 --hosts "$three" --run-id cutph-$$ --logs "$tmp/cutph" \
+        >"$tmp/cutph.txt" 2>"$tmp/cutph.err" &
+    lab_pid=$!
+    log_wait "$tmp/cutph/plant.log" "^ives-plant: run 0 \(case 4\) started" "$lab_pid"
+    sleep 1
+    ip -n ives-sw link del p1
+    wait "$lab_pid"
+    rc=$?
+}
+cut_physics
+[ $rc -eq 1 ] && grep -q "^NOT TRUSTED: lost host h1: srm, tire, plant, recorder" "$tmp/cutph.txt" &&
+    grep -q "^ives-lab: lost host h1: srm, tire, plant, recorder" "$tmp/cutph.err"
+check "real time, h1 (the physics) lost: exit 1, NOT TRUSTED naming the host (exit $rc)" $?
+[ -z "$(lab_leftovers cutph-$$)" ]; check "real time, h1 lost: nothing left running" $?
+"$hosts_tool" up 3 >/dev/null 2>&1
+
+# Ctrl-C of a lab across hosts: every process stopped, exit 130 (env
+# restores SIGINT, which a background job starts with ignored)
+env --default-signal=INT "$lab" run "$paper" --insecure --hosts "$three" --set run.duration_s=30 --run-id int-$$ --logs "$tmp/int" \
+    >"$tmp/int.txt" 2>"$tmp/int.err" &
+lab_pid=$!
+log_wait "$tmp/int/road.log" "ready; running" $lab_pid
+kill -INT $lab_pid
+wait $lab_pid
+st=$?
+[ $st -eq 130 ] && [ -z "$(lab_leftovers int-$$)" ]
+check "SIGINT to a lab across hosts: exit 130, nothing left running on any host (exit $st)" $?
 
 # the latency sweep across hosts (2 delays, 1 repeat, 1-s runs); skipped as
 # tests/cli/test_rt_sweep.sh is when the machine could not keep real time

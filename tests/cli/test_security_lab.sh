@@ -54,7 +54,7 @@ rc=$?
 [ $rc -eq 0 ] || { [ $rc -eq 1 ] && rt_untimely "$tmp/rt.txt"; }
 check_run "a ${sec_rt:+sanitizer build's --insecure (not secure) }real-time run completes (exit $rc: $(rt_reason "$tmp/rt.txt"))" \
     $? "$tmp/rt.err"
-n=$(awk '/^service +\| +misses/ { on = 1; next } on && /^(tire|srm|controller|road|plant) +\|/ { n++ } /^tau_real/ { on = 0 }
+n=$(awk '/^service +\| +misses/ { on = 1; next } on && /^(tire|srm|controller|road|plant) +\|/ { n++ } /^(tau_real|clock) / { on = 0 }
     END { print n + 0 }' "$tmp/rt.txt")
 [ "$n" = 5 ]; check "with the statistics of all 5 periodic services ($n)" $?
 
