@@ -168,20 +168,24 @@ grep -q "^LATENCY UNCORRECTED: a host's clock offset" "$tmp/rtb.txt" &&
     [ "$(jq_num "$tmp/rtb.json" '.runs[0].realtime.latency_corrected')" = false ]
 check "a clock bound of 1 us: LATENCY UNCORRECTED, in the tables and the JSON" $?
 
-# real time, h2 (the controller's host) cut off at about 1 s into a 4-s run:
-# a controller loss, survived: passive to the end, the run completes
-cut_rt() {
+# cut NAME K: a 4-s real-time run of case 4 across the hosts (its output
+# in $tmp/NAME.*), host K's link deleted 1 s after the run started
+cut() {
     "$hosts_tool" up 3 >/dev/null 2>&1
     "$lab" run "$paper" $rt_scenario $rt_security $rt_physics_verdict $rt_case4 --set run.duration_s=4 \
-        --set tables.table2_cases=4 --hosts "$three" --run-id cutrt-$$ --logs "$tmp/cutrt" --json "$tmp/cutrt.json" \
-        >"$tmp/cutrt.txt" 2>"$tmp/cutrt.err" &
+        --set tables.table2_cases=4 --hosts "$three" --run-id $1-$$ --logs "$tmp/$1" --json "$tmp/$1.json" \
+        >"$tmp/$1.txt" 2>"$tmp/$1.err" &
     lab_pid=$!
-    log_wait "$tmp/cutrt/plant.log" "^ives-plant: run 0 \(case 4\) started" "$lab_pid"
+    log_wait "$tmp/$1/plant.log" "^ives-plant: run 0 \(case 4\) started" "$lab_pid"
     sleep 1
-    ip -n ives-sw link del p2
+    ip -n ives-sw link del "p$2"
     wait "$lab_pid"
     rc=$?
 }
+
+# real time, h2 (the controller's host) cut off: a controller loss,
+# survived: passive to the end, the run completes
+cut_rt() { cut cutrt 2; }
 rt_try cut_rt "$tmp/cutrt.txt"
 check_run "real time, h2 lost: the lab completes, exit 0" $rc "$tmp/cutrt.err"
 grep -q "^ives-lab: lost host h2: controller; in real time the lab goes on without it" "$tmp/cutrt.err"
@@ -190,23 +194,10 @@ head -n 1 "$tmp/cutrt.txt" | grep -q "^CONTROLLER OUTAGE, run 1 (case 4, " &&
     [ "$(jq_num "$tmp/cutrt.json" '.runs[0].realtime.outages.controller_lost')" = true ]
 check "real time, h2 lost: the output's first line names the outage, the controller lost" $?
 [ -z "$(lab_leftovers cutrt-$$)" ]; check "real time, h2 lost: nothing left running" $?
-"$hosts_tool" up 3 >/dev/null 2>&1
 
-# real time, h1 (the physics and the recorder) cut off at about 1 s: NOT
-# TRUSTED, naming the lost host; nothing left behind, on any host
-cut_physics() {
-    "$hosts_tool" up 3 >/dev/null 2>&1
-    "$lab" run "$paper" $rt_scenario $rt_security $rt_physics_verdict $rt_case4 --set run.duration_s=4 \
-        --set tables.table2_cases=4 --hosts "$three" --run-id cutph-$$ --logs "$tmp/cutph" \
-        >"$tmp/cutph.txt" 2>"$tmp/cutph.err" &
-    lab_pid=$!
-    log_wait "$tmp/cutph/plant.log" "^ives-plant: run 0 \(case 4\) started" "$lab_pid"
-    sleep 1
-    ip -n ives-sw link del p1
-    wait "$lab_pid"
-    rc=$?
-}
-cut_physics
+# real time, h1 (the physics and the recorder) cut off: NOT TRUSTED, naming
+# the lost host; nothing left behind, on any host
+cut cutph 1
 [ $rc -eq 1 ] && grep -q "^NOT TRUSTED: lost host h1: srm, tire, plant, recorder" "$tmp/cutph.txt" &&
     grep -q "^ives-lab: lost host h1: srm, tire, plant, recorder" "$tmp/cutph.err"
 check "real time, h1 (the physics) lost: exit 1, NOT TRUSTED naming the host (exit $rc)" $?
