@@ -3,7 +3,8 @@
 # present are left alone, and apt-get is only asked for what is missing.
 # bash runs deploy/ives-lab; util-linux gives it flock and setpriv; procps
 # gives the lab tests pgrep; iproute2 the kernel-delay experiment (deploy/ives-netem);
-# jq reads the results JSON in the tests; NLopt is the direct design's optimiser;
+# jq reads the results JSON in the tests; openssh-server gives the test of
+# the lab across hosts an sshd, to reach a host over ssh; NLopt is the direct design's optimiser;
 # openssl makes the lab's DDS Security credentials (deploy/ives-pki), whose
 # plugins come with Cyclone DDS's library (libddsc0debian).
 set -eu
@@ -15,7 +16,7 @@ PACKAGES="build-essential cmake pkg-config \
   libfftw3-dev \
   libcjson-dev \
   gnuplot-nox \
-  bash util-linux procps iproute2 jq openssl"
+  bash util-linux procps iproute2 jq openssl openssh-client openssh-server"
 
 missing=""
 for p in $PACKAGES; do

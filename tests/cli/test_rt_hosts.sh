@@ -70,6 +70,45 @@ check_run "unicast, six processes: exit 0" $? "$tmp/uni.err"
 cmp "$tmp/sim.json" "$tmp/uni.json"; check "unicast: JSON == ives-sim JSON" $?
 grep -q "6 processes on 3 hosts (.*unicast discovery)" "$tmp/uni.err"; check "unicast: six processes named" $?
 
+# ssh hosts: an sshd of the test's own in h2 (host and client keys in $tmp),
+# the launcher in h1 (h1 a local host there), the controller over ssh;
+# secure lockstep gives ives-sim's JSON; SIGTERM to the launcher ends the
+# remote process too (its session's end)
+if [ -x /usr/sbin/sshd ]; then
+    mkdir -p /run/sshd "$tmp/ssh"
+    ssh-keygen -q -t ed25519 -N "" -f "$tmp/ssh/host" && ssh-keygen -q -t ed25519 -N "" -f "$tmp/ssh/client" &&
+        cp "$tmp/ssh/client.pub" "$tmp/ssh/authorized_keys"
+    printf '%s\n' "ListenAddress 10.77.0.2" "HostKey $tmp/ssh/host" "AuthorizedKeysFile $tmp/ssh/authorized_keys" \
+        "PidFile $tmp/ssh/sshd.pid" "PermitRootLogin prohibit-password" "PasswordAuthentication no" \
+        "KbdInteractiveAuthentication no" "UsePAM no" "StrictModes no" >"$tmp/ssh/sshd_config"
+    ip netns exec ives-h2 /usr/sbin/sshd -f "$tmp/ssh/sshd_config" -E "$tmp/ssh/sshd.log"
+    check "an sshd in ives-h2" $?
+    printf '%s\n' "host h1 local 10.77.0.1" "host h2 ssh root@10.77.0.2 10.77.0.2" \
+        "place srm,tire,plant@h1 recorder@h1 road@h1" "place controller@h2" >"$tmp/ssh.hosts"
+    ssh_env="IVES_SSH=ssh -i $tmp/ssh/client -o StrictHostKeyChecking=no -o UserKnownHostsFile=/dev/null -o LogLevel=ERROR"
+    ip netns exec ives-h1 env "$ssh_env" "$lab" run "$paper" $short_sets --hosts "$tmp/ssh.hosts" --run-id ssh-$$ \
+        --logs "$tmp/sshrun" --json "$tmp/ssh.json" >"$tmp/ssh.txt" 2>"$tmp/ssh.err" &
+    lab_pid=$!
+    log_wait "$tmp/sshrun/controller.log" "ready; running" $lab_pid
+    ns_ssh=$(ip netns identify "$(log_pid "$tmp/sshrun/controller.log" controller)" 2>/dev/null)
+    wait $lab_pid
+    check_run "ssh: secure lockstep, the controller over ssh: exit 0" $? "$tmp/ssh.err"
+    cmp "$tmp/sim.json" "$tmp/ssh.json"; check "ssh: JSON == ives-sim JSON" $?
+    [ "$ns_ssh" = ives-h2 ]; check "ssh: the controller ran in ives-h2, through its sshd ($ns_ssh)" $?
+    ip netns exec ives-h1 env "$ssh_env" "$lab" run "$paper" --insecure --hosts "$tmp/ssh.hosts" \
+        --set run.duration_s=30 --run-id sshterm-$$ --logs "$tmp/sshterm" >/dev/null 2>"$tmp/sshterm.err" &
+    lab_pid=$!
+    log_wait "$tmp/sshterm/controller.log" "ready; running" $lab_pid
+    kill -TERM $lab_pid
+    wait $lab_pid
+    st=$?
+    [ $st -eq 143 ] && [ -z "$(lab_leftovers sshterm-$$)" ]
+    check "ssh: SIGTERM to the launcher: exit 143, the remote controller ended too (exit $st)" $?
+    kill "$(cat "$tmp/ssh/sshd.pid")" 2>/dev/null
+else
+    echo "(ssh hosts not tried: no /usr/sbin/sshd; deploy/setup.sh installs openssh-server)"
+fi
+
 # bad hosts files: refused with file, line, key and reason, nothing started
 bad() {
     _name=$1 _want=$2
