@@ -267,11 +267,8 @@ static void rt_record_on_data_available(dds_entity_t reader, void *arg)
             goto out_fail;
         pthread_mutex_lock(&rt->lock);
         void *mem = lab_pool_get(&rt->in[t].pool, ti->mem_size);
-        struct rt_record *q = ives_array_reserve(rt->rq, &rt->rq_cap, rt->rq_n + 1, sizeof *q, 64);
-        if (q)
-            rt->rq = q;
         pthread_mutex_unlock(&rt->lock);
-        if (!mem || !q) {
+        if (!mem) {
             ives_err_set(&err, "out of memory");
             goto out_put_mem;
         }
@@ -281,9 +278,21 @@ static void rt_record_on_data_available(dds_entity_t reader, void *arg)
             goto out_put_mem;
         }
         dds_return_loan(reader, &idl, 1);
+        /* room and place in one hold of the lock: the listeners of other
+         * topics run in other receive threads, and append too */
         pthread_mutex_lock(&rt->lock);
-        rt->rq[rt->rq_n++] = (struct rt_record){.topic = t, .h = h, .mem = mem};
+        struct rt_record *q = ives_array_reserve(rt->rq, &rt->rq_cap, rt->rq_n + 1, sizeof *q, 64);
+        if (q) {
+            rt->rq = q;
+            rt->rq[rt->rq_n++] = (struct rt_record){.topic = t, .h = h, .mem = mem};
+        } else {
+            lab_pool_put(&rt->in[t].pool, mem);
+        }
         pthread_mutex_unlock(&rt->lock);
+        if (!q) {
+            ives_err_set(&err, "out of memory");
+            goto out_fail;
+        }
         continue;
     out_put_mem:
         pthread_mutex_lock(&rt->lock);

@@ -70,6 +70,22 @@ check_run "unicast, six processes: exit 0" $? "$tmp/uni.err"
 cmp "$tmp/sim.json" "$tmp/uni.json"; check "unicast: JSON == ives-sim JSON" $?
 grep -q "6 processes on 3 hosts (.*unicast discovery)" "$tmp/uni.err"; check "unicast: six processes named" $?
 
+# signalled SIG ID HOSTS PREFIX...: a 30-s insecure lockstep lab on the
+# hosts file HOSTS, run id ID, started with PREFIX in front (and SIGINT's
+# default restored: a background job starts with it ignored); SIG to the
+# launcher once the controller runs; its exit status in st
+signalled() {
+    _sig=$1 _id=$2 _hf=$3
+    shift 3
+    env --default-signal=INT "$@" "$lab" run "$paper" --insecure --hosts "$_hf" --set run.duration_s=30 \
+        --run-id "$_id" --logs "$tmp/$_id" >/dev/null 2>"$tmp/$_id.err" &
+    lab_pid=$!
+    log_wait "$tmp/$_id/controller.log" "ready; running" $lab_pid
+    kill -"$_sig" $lab_pid
+    wait $lab_pid
+    st=$?
+}
+
 # ssh hosts: an sshd of the test's own in h2 (host and client keys in $tmp),
 # the launcher in h1 (h1 a local host there), the controller over ssh;
 # secure lockstep gives ives-sim's JSON; SIGTERM to the launcher ends the
@@ -95,13 +111,7 @@ if [ -x /usr/sbin/sshd ]; then
     check_run "ssh: secure lockstep, the controller over ssh: exit 0" $? "$tmp/ssh.err"
     cmp "$tmp/sim.json" "$tmp/ssh.json"; check "ssh: JSON == ives-sim JSON" $?
     [ "$ns_ssh" = ives-h2 ]; check "ssh: the controller ran in ives-h2, through its sshd ($ns_ssh)" $?
-    ip netns exec ives-h1 env "$ssh_env" "$lab" run "$paper" --insecure --hosts "$tmp/ssh.hosts" \
-        --set run.duration_s=30 --run-id sshterm-$$ --logs "$tmp/sshterm" >/dev/null 2>"$tmp/sshterm.err" &
-    lab_pid=$!
-    log_wait "$tmp/sshterm/controller.log" "ready; running" $lab_pid
-    kill -TERM $lab_pid
-    wait $lab_pid
-    st=$?
+    signalled TERM sshterm-$$ "$tmp/ssh.hosts" ip netns exec ives-h1 env "$ssh_env"
     [ $st -eq 143 ] && [ -z "$(lab_leftovers sshterm-$$)" ]
     check "ssh: SIGTERM to the launcher: exit 143, the remote controller ended too (exit $st)" $?
     kill "$(cat "$tmp/ssh/sshd.pid")" 2>/dev/null
@@ -243,15 +253,8 @@ check "real time, h1 (the physics) lost: exit 1, NOT TRUSTED naming the host (ex
 [ -z "$(lab_leftovers cutph-$$)" ]; check "real time, h1 lost: nothing left running" $?
 "$hosts_tool" up 3 >/dev/null 2>&1
 
-# Ctrl-C of a lab across hosts: every process stopped, exit 130 (env
-# restores SIGINT, which a background job starts with ignored)
-env --default-signal=INT "$lab" run "$paper" --insecure --hosts "$three" --set run.duration_s=30 --run-id int-$$ --logs "$tmp/int" \
-    >"$tmp/int.txt" 2>"$tmp/int.err" &
-lab_pid=$!
-log_wait "$tmp/int/road.log" "ready; running" $lab_pid
-kill -INT $lab_pid
-wait $lab_pid
-st=$?
+# Ctrl-C of a lab across hosts: every process stopped, exit 130
+signalled INT int-$$ "$three"
 [ $st -eq 130 ] && [ -z "$(lab_leftovers int-$$)" ]
 check "SIGINT to a lab across hosts: exit 130, nothing left running on any host (exit $st)" $?
 
