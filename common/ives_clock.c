@@ -72,8 +72,3 @@ void ives_clock_hold_reference(void)
     atomic_store(&clock_reference, true);
     atomic_store(&clock_correction_ns, 0);
 }
-
-int64_t ives_clock_correction_ns(void)
-{
-    return atomic_load(&clock_correction_ns);
-}

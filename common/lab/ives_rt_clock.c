@@ -284,7 +284,6 @@ ives_return_t rt_clock_estimate(struct ives_lab *l, struct ives_err *err)
         best_theta = 0;
     pthread_mutex_lock(&rt->lock);
     k->known = true;
-    k->answers = (uint32_t)answers;
     k->offset_ns = -best_theta;
     k->uncertainty_ns = best_delta / 2;
     k->probes = 0;
@@ -298,11 +297,11 @@ int rt_clock_tick(struct ives_lab *l, struct ives_err *err)
 {
     struct lab_rt *rt = l->rt;
     struct rt_clock *k = &rt->clock;
-    if (l->self == IVES_S_PLANT || !k->known)
+    if (l->self == IVES_S_PLANT)
         return 0;
     int64_t now = ives_host_ns();
     pthread_mutex_lock(&rt->lock);
-    bool due = now - k->last_probe_ns >= RT_CLOCK_PERIOD_NS;
+    bool due = k->known && now - k->last_probe_ns >= RT_CLOCK_PERIOD_NS;
     uint64_t seq = 0;
     if (due) {
         seq = k->seq++;

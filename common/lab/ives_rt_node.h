@@ -106,7 +106,6 @@ struct rt_clock {
     uint64_t periodic_seq;           /* the latest periodic question (UINT64_MAX: answered) */
     int64_t periodic_t1, last_probe_ns;
     bool known;                      /* an estimate applies (or this is the plant) */
-    uint32_t answers;                /* answers to the estimate */
     int64_t offset_ns;               /* host clock minus the plant's */
     int64_t uncertainty_ns;          /* half the kept answer's round trip */
     uint32_t probes;                 /* periodic answers this run */
