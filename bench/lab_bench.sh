@@ -18,6 +18,11 @@
 #      --compose srm,tire,plant and --compose all, each once: time after the
 #      handshake, us per step, datagrams per step, the CPU of each process,
 #      and the JSON against ives-sim's;
+#   7. the recorder's copies (docs/topics.md): six processes under DDS
+#      Security with recorder.batch_steps = 1 (a batch per sample: what the
+#      recorder cost when it read the topics) against the default batches,
+#      in turn for IVES_BENCH_SECURITY_ROUNDS rounds: the medians and ranges
+#      of the time after the handshake and of the datagrams per step;
 # then prints the ratios as Markdown tables. The critical path of a step is
 # counted two ways (docs/performance.md): the 2 hops of its causal chain
 # (state out, block back), and the 8 messages the plant handles one after the
@@ -159,4 +164,32 @@ for dep in six srm,tire,plant all; do
     awk -v dep="$dep, $sec" -v w="$wall" -v sims="$sim_seconds" -v steps="$steps" -v dg=$((u1 - u0)) -v js="$js" -v cpu="$cpu" 'BEGIN {
         printf "| %s | %.3f s | %.2f | %.1f | %.1f | %s | %s |\n", dep, w, sims / w, w / steps * 1e6, dg / steps, js, cpu }'
 done
+done
+
+# 7. the recorder's copies: a batch per sample against the default batches
+echo
+rounds=${IVES_BENCH_SECURITY_ROUNDS:-3}
+batch=$("$bin/ives-sim" "$scenario" --print-scenario 2>/dev/null |
+    awk '/^\[/ { sec = $1 } sec == "[recorder]" && $1 == "batch_steps" { print $3 }')
+for r in $(seq 1 "$rounds"); do
+    for b in 1 default; do
+        set --
+        [ "$b" = default ] || set -- --set recorder.batch_steps="$b"
+        u0=$(udp)
+        lab_round "copy-$b" --pki "$tmp/pki" "$@"
+        u1=$(udp)
+        echo "$(tail -n 1 "$tmp/copy-$b.times") $((u1 - u0))" >>"$tmp/copy-$b.rounds"
+        cmp -s "$tmp/sim.json" "$tmp/copy-$b.json" || echo NO >>"$tmp/copy-$b.differs"
+    done
+done
+echo "| the recorder's copies, DDS Security (median of $rounds rounds, range) | after the handshake | datagrams per step | JSON == ives-sim |"
+echo "| --- | --- | --- | --- |"
+for b in 1 default; do
+    name="recorder.batch_steps = $b (a batch per sample)"
+    [ "$b" = default ] && name="recorder.batch_steps = ${batch:-the default} (the default)"
+    awk -v s="$(med "$tmp/copy-$b.rounds" 2)" -v d="$(awk -v n="$steps" '{ print $3 / n }' "$tmp/copy-$b.rounds" |
+        sort -n | awk '{ v[NR] = $1 } END { m = NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2
+        printf "%.2f %.2f %.2f", m, v[1], v[NR] }')" -v name="$name" -v js="$([ -e "$tmp/copy-$b.differs" ] && echo NO || echo yes)" \
+        'BEGIN { split(s, a); split(d, g)
+        printf "| %s | %.3f s (%.3f-%.3f) | %.2f (%.2f-%.2f) | %s |\n", name, a[1], a[2], a[3], g[1], g[2], g[3], js }'
 done

@@ -148,10 +148,26 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
         bool w = ives_service_writes(l->self, (enum ives_topic)t);
         if (!r && !w)
             continue;
-        dds_entity_t topic = dds_create_topic(l->participant, ti->desc, ti->name, dq, NULL);
-        if (topic < 0) {
+        /* the recorder reads the copy only; a publisher writes both */
+        const bool copies = r && lab_reads_copies(l->self);
+        const bool copy_out = w && lab_copy_readers_of((enum ives_topic)t) > 0;
+        dds_entity_t topic = 0, copy_topic = 0;
+        if (!copies)
+            topic = dds_create_topic(l->participant, ti->desc, ti->name, dq, NULL);
+        if (topic >= 0 && (copies || copy_out))
+            copy_topic = dds_create_topic(l->participant, ti->copy_desc, ti->copy_name, dq, NULL);
+        if (topic < 0 || copy_topic < 0) {
             dds_delete_qos(dq);
-            return ives_err_set(err, "dds_create_topic %s: %s", ti->name, dds_strretcode(topic));
+            return ives_err_set(err, "dds_create_topic %s: %s", topic < 0 ? ti->name : ti->copy_name,
+                                dds_strretcode(topic < 0 ? topic : copy_topic));
+        }
+        if (copy_out) {
+            l->out[t].copy_writer = dds_create_writer(l->publisher, copy_topic, dq, NULL);
+            if (l->out[t].copy_writer < 0) {
+                dds_delete_qos(dq);
+                return ives_err_set(err, "dds_create_writer %s: %s", ti->copy_name,
+                                    dds_strretcode(l->out[t].copy_writer));
+            }
         }
         if (w) {
             struct lab_output *o = &l->out[t];
@@ -166,10 +182,12 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
         }
         if (r) {
             struct lab_input *in = &l->in[t];
-            in->reader = dds_create_reader(l->subscriber, topic, dq, NULL);
+            in->copies = copies;
+            in->reader = dds_create_reader(l->subscriber, copies ? copy_topic : topic, dq, NULL);
             if (in->reader < 0) {
                 dds_delete_qos(dq);
-                return ives_err_set(err, "dds_create_reader %s: %s", ti->name, dds_strretcode(in->reader));
+                return ives_err_set(err, "dds_create_reader %s: %s", copies ? ti->copy_name : ti->name,
+                                    dds_strretcode(in->reader));
             }
             in->readcond = dds_create_readcondition(in->reader, DDS_ANY_STATE);
             in->waitset = dds_create_waitset(l->participant);
@@ -192,7 +210,7 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
         }
     }
     dds_delete_qos(dq);
-    return 0;
+    return lab_reads_copies(l->self) ? lab_pin_watch_start(l, err) : 0;
 }
 
 static void lab_free_memory(struct ives_lab *l)
@@ -208,6 +226,7 @@ static void lab_free_memory(struct ives_lab *l)
         free(in->q);
         free(l->out[t].idl);
         free(l->out[t].scratch);
+        lab_copy_free(&l->out[t]);
     }
     free(l);
 }
@@ -331,12 +350,13 @@ void ives_lab_log_start(const struct ives_lab *l, FILE *out, const char *rate)
 {
     char in[256] = "", outs[256] = "";
     for (int t = 0; t < IVES_NTOPICS; t++) {
-        char *dst = ives_service_reads(l->self, (enum ives_topic)t) ? in
-                    : ives_service_writes(l->self, (enum ives_topic)t) ? outs : NULL;
+        const bool reads = ives_service_reads(l->self, (enum ives_topic)t);
+        char *dst = reads ? in : ives_service_writes(l->self, (enum ives_topic)t) ? outs : NULL;
         if (!dst)
             continue;
         size_t n = strlen(dst);
-        snprintf(dst + n, 256 - n, "%s%s", n ? ", " : "", ives_topic_table[t].name);
+        snprintf(dst + n, 256 - n, "%s%s", n ? ", " : "",
+                 reads ? lab_input_topic_name(l->self, (enum ives_topic)t) : ives_topic_table[t].name);
     }
     char domain[32];
     if (l->o.domain < 0)
@@ -367,9 +387,12 @@ void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const struct ives
      * or a signal, up to 1 s for the status only, as a reader may be gone. */
     if (end == IVES_LAB_END_DONE) {
         dds_duration_t wait = (dds_duration_t)(l->o.timeout_s * 1e9);
-        for (int t = 0; t < IVES_NTOPICS; t++)
+        for (int t = 0; t < IVES_NTOPICS; t++) {
             if (l->out[t].writer > 0)
                 (void)dds_wait_for_acks(l->out[t].writer, wait);
+            if (l->out[t].copy_writer > 0)
+                (void)dds_wait_for_acks(l->out[t].copy_writer, wait);
+        }
         if (l->stats_writer > 0)
             (void)dds_wait_for_acks(l->stats_writer, wait);
         (void)dds_wait_for_acks(l->status_writer, wait);
@@ -380,6 +403,8 @@ void ives_lab_close(struct ives_lab *l, enum ives_lab_end end, const struct ives
     lab_guard_unregister(l->guard);
     if (l->rt_ops)
         l->rt_ops->stop(l);
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        lab_copy_release(l, (enum ives_topic)t);
     /* One delete frees the whole entity tree. */
     dds_delete(l->participant);
     lab_free_memory(l);

@@ -152,6 +152,8 @@ struct ives_lab_meta {
                               wall_ns; -1: none */
     int64_t arrival_ns;    /* get: when it reached this process */
     int64_t release_ns;    /* get: when it was handed over (after any injected delay) */
+    int64_t copy_wall_ns;  /* get, the recorder: when the batch of its copy that carried it was
+                              written; -1 elsewhere */
 };
 
 /*
@@ -170,6 +172,14 @@ ives_return_t ives_lab_get(struct ives_lab *l, enum ives_topic t, uint32_t run_i
  * the wall stamps of meta (NULL: produced now, no reference). */
 ives_return_t ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, const void *sample,
                  const struct ives_lab_meta *meta, struct ives_err *err);
+
+/* The recorder's copies (idl/ives.idl, docs/topics.md): how many samples of
+ * each of this service's outputs one batch gathers, recorder.batch_steps
+ * base steps of them (1 to BATCH_MAX); called once, after ives_lab_open. */
+int ives_lab_copy_batches(struct ives_lab *l, const struct ives_scenario *s, struct ives_err *err);
+/* Writes what the batches of the copies hold: at the end of every run, so
+ * that the recorder has every sample of it. */
+ives_return_t ives_lab_flush(struct ives_lab *l, struct ives_err *err);
 
 /* ------------------------------------------------------------------------
  * Real time (run.mode = realtime; docs/architecture.md, "Real time").
@@ -302,6 +312,8 @@ struct ives_lab_counts {
     uint64_t lost;
     uint64_t late;
     uint64_t foreign;   /* dropped: from a writer not of the topic's pinned publisher */
+    uint64_t foreign_writers; /* met: writers not of the topic's pinned publisher (the recorder:
+                                 on the topic itself, which it does not read, and on its copy) */
 };
 void ives_lab_counts(struct ives_lab *l, enum ives_topic t, struct ives_lab_counts *c);
 /* Statuses and run statistics ignored because a foreign writer sent them

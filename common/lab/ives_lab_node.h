@@ -110,6 +110,12 @@ struct lab_input {
      * (lab_writer_state: again only when the matched set changed) */
     bool writers_sorted;
     int writers_ours, writers_foreign;
+    /* the recorder: reader takes the topic's copy, in batches; the batch
+     * being read, its samples handed out one at a time (lab_take_copy) */
+    bool copies;
+    void *copy_loan;
+    uint32_t copy_len, copy_next;
+    int64_t copy_arrival_ns, copy_wall_ns;
 };
 
 struct lab_output {
@@ -117,6 +123,28 @@ struct lab_output {
     uint64_t seq;
     void *idl;             /* the sample being written */
     void *scratch;         /* its sequence buffers */
+    /* the recorder's copy (idl/ives.idl): its writer, the batch being
+     * gathered (copy_len of at most copy_max samples, each with sequence
+     * buffers of its own, made when first used) */
+    dds_entity_t copy_writer;
+    int copy_max, copy_len;
+    char *copy_samples;
+    void **copy_scratch;
+};
+
+/* The recorder's watch over the data topics it reads only as copies
+ * (ives_lab_pin.c): every writer discovered on them in the lab's partition
+ * (DCPSPublication), judged once the peers are pinned. */
+#define LAB_WATCH_MAX 64
+struct lab_watch {
+    dds_entity_t reader;                   /* DCPSPublication, with a listener */
+    int n;
+    bool overflow, overflow_logged;        /* more writers than it can hold: counted as one foreign */
+    struct {
+        dds_guid_t writer, participant;
+        int topic;
+        bool judged, foreign;
+    } w[LAB_WATCH_MAX];
 };
 
 struct lab_rt;             /* real-time reception (ives_rt.c) */
@@ -150,12 +178,20 @@ struct ives_lab {
     struct lab_pin_cache status_pins, stats_pins;
     dds_entity_t pp_reader;                /* DCPSParticipant, for a foreign writer's host (lazily) */
     pthread_mutex_t pin_lock;              /* the pins: the receive thread judges, the main thread looks */
+    struct lab_watch watch;                /* under pin_lock */
 };
 
 /* The service table's name of s. */
 const char *lab_service_name(enum ives_service s);
-/* How many services read topic t. */
+/* How many services read topic t itself, and how many its copy in batches
+ * (the recorder: idl/ives.idl, "The recorder's copies"); whether service s
+ * reads the copies of its inputs. */
 int lab_readers_of(enum ives_topic t);
+int lab_copy_readers_of(enum ives_topic t);
+bool lab_reads_copies(enum ives_service s);
+/* The name of the topic that service s reads for input t: the topic's, or
+ * its copy's. */
+const char *lab_input_topic_name(enum ives_service s, enum ives_topic t);
 /* The control topics' names, and whether a service writes run statistics
  * (ives_lab_table.c). */
 extern const char lab_status_topic[], lab_stats_topic[], lab_clock_topic[], lab_clock_answer_topic[];
@@ -205,6 +241,17 @@ struct lab_header {
  * another scenario is an error naming its publisher. */
 ives_return_t lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **loan,
                        struct lab_header *h, struct ives_err *err);
+/* The recorder's lab_take on input t (in->copies): the next sample of this
+ * lab's run out of the batches of its copy, as lab_take hands out one, and
+ * with the same checks, but no loan to give back: the batch's is given
+ * back once its samples are handed out (the sample stays valid until the
+ * next call for t). h->meta.copy_wall_ns: when the batch was written. */
+ives_return_t lab_take_copy(struct ives_lab *l, enum ives_topic t, const void **idl, struct lab_header *h,
+                            struct ives_err *err);
+/* Frees the batch of an output's copy (ives_lab_copy_batches). */
+void lab_copy_free(struct lab_output *o);
+/* Gives back the batch that lab_take_copy holds on input t, if any. */
+void lab_copy_release(struct ives_lab *l, enum ives_topic t);
 /* Counts a sample's sequence number on its input: received, and late
  * (not after the last seen) or the gap before it as lost. */
 void lab_count_seq(struct lab_input *in, uint64_t seq);
@@ -227,6 +274,11 @@ int lab_pin_matched_count(struct ives_lab *l, dds_entity_t reader, struct lab_pi
  * handshake are an error (-1). */
 int lab_pin_status(struct ives_lab *l, int s, dds_instance_handle_t h, int claimed_pid, int state,
                    struct ives_err *err);
+/* The recorder: starts watching the writers of the topics it reads as
+ * copies (a listener on DCPSPublication). 0, or -1. */
+int lab_pin_watch_start(struct ives_lab *l, struct ives_err *err);
+/* The foreign writers the watch found on topic t (0 elsewhere). */
+uint64_t lab_pin_watch_foreign(struct ives_lab *l, enum ives_topic t);
 /* The end of the handshake: no new peer is believed from now on, and the
  * matched writers of the inputs, the status and the run statistics are
  * sorted. 0, or -1. */

@@ -26,6 +26,7 @@
 #include "dds/dds.h"
 #include "ives.h"
 #include "ives_lab_node.h"
+#include "ives_lab_topics.h"
 
 static void lab_pin_guid_str(const dds_guid_t *g, char out[LAB_GUID_STR])
 {
@@ -432,9 +433,123 @@ int lab_pin_handshake_done(struct ives_lab *l, struct ives_err *err)
         if (l->in[t].reader > 0)
             (void)lab_pin_classify_locked(l, l->in[t].reader, &l->in[t].pins,
                                           (int)ives_topic_publisher((enum ives_topic)t),
-                                          ives_topic_name((enum ives_topic)t), hs);
+                                          lab_input_topic_name(l->self, (enum ives_topic)t), hs);
     pthread_mutex_unlock(&l->pin_lock);
     return lab_pin_sort_lab_writers(l, false, err);
+}
+
+/* The watch ------------------------------------------------------------ */
+
+/* Whether partition QoS q names the lab run's partition. */
+static bool lab_pin_in_partition(const struct ives_lab *l, const dds_qos_t *q)
+{
+    uint32_t n = 0;
+    char **ps = NULL;
+    bool in = false;
+    if (!dds_qget_partition(q, &n, &ps))
+        return false;
+    for (uint32_t i = 0; i < n; i++) {
+        in = in || strcmp(ps[i], l->o.run_id) == 0;
+        dds_free(ps[i]);
+    }
+    dds_free(ps);
+    return in;
+}
+
+/* Every writer announced on a topic the recorder reads as a copy, in the
+ * lab's partition, remembered to be judged (in Cyclone's discovery thread). */
+static void lab_pin_watch_on_data(dds_entity_t reader, void *arg)
+{
+    struct ives_lab *l = arg;
+    for (;;) {
+        void *ptrs[16] = {NULL};
+        dds_sample_info_t info[16];
+        dds_return_t n = dds_take(reader, ptrs, info, 16, 16);
+        if (n <= 0)
+            return;
+        pthread_mutex_lock(&l->pin_lock);
+        for (dds_return_t i = 0; i < n; i++) {
+            const dds_builtintopic_endpoint_t *ep = ptrs[i];
+            if (!info[i].valid_data || !ep->topic_name || !lab_pin_in_partition(l, ep->qos))
+                continue;
+            int t = -1;
+            for (int k = 0; k < IVES_NTOPICS; k++)
+                if (l->in[k].copies && strcmp(ep->topic_name, ives_topic_table[k].name) == 0)
+                    t = k;
+            bool known = false;
+            for (int k = 0; k < l->watch.n && !known; k++)
+                known = lab_pin_same(&l->watch.w[k].writer, &ep->key);
+            if (t < 0 || known)
+                continue;
+            if (l->watch.n == LAB_WATCH_MAX) {
+                l->watch.overflow = true;
+                continue;
+            }
+            l->watch.w[l->watch.n].writer = ep->key;
+            l->watch.w[l->watch.n].participant = ep->participant_key;
+            l->watch.w[l->watch.n].topic = t;
+            l->watch.w[l->watch.n].judged = l->watch.w[l->watch.n].foreign = false;
+            l->watch.n++;
+        }
+        pthread_mutex_unlock(&l->pin_lock);
+        dds_return_loan(reader, ptrs, n);
+    }
+}
+
+int lab_pin_watch_start(struct ives_lab *l, struct ives_err *err)
+{
+    dds_listener_t *ls = dds_create_listener(l);
+    if (!ls)
+        return ives_err_set(err, "out of memory");
+    dds_lset_data_available(ls, lab_pin_watch_on_data);
+    l->watch.reader = dds_create_reader(l->participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, NULL, ls);
+    dds_delete_listener(ls);
+    DDS_CHECK(l->watch.reader, "dds_create_reader DCPSPublication");
+    /* what was discovered before the listener: it calls no listener */
+    lab_pin_watch_on_data(l->watch.reader, l);
+    return 0;
+}
+
+/* The writers watched on topic t that are not its publisher's pinned
+ * participant's, each logged once when first judged (after the handshake;
+ * before it none is judged). Under pin_lock. */
+static uint64_t lab_pin_watch_foreign_locked(struct ives_lab *l, enum ives_topic t)
+{
+    uint64_t n = 0;
+    const int s = (int)ives_topic_publisher(t);
+    for (int k = 0; k < l->watch.n; k++) {
+        if (l->watch.w[k].topic != (int)t)
+            continue;
+        if (!l->watch.w[k].judged && l->handshake_done) {
+            l->watch.w[k].judged = true;
+            l->watch.w[k].foreign = !lab_pin_is_service(l, s, &l->watch.w[k].participant);
+            if (l->watch.w[k].foreign) {
+                char gs[LAB_GUID_STR], host[64];
+                int pid;
+                lab_pin_guid_str(&l->watch.w[k].participant, gs);
+                lab_pin_participant_info(l, &l->watch.w[k].participant, host, sizeof host, &pid);
+                fprintf(l->o.log, "ives-%s: a foreign writer on %s: participant %s on host %s (pid %d), not the "
+                        "%s's pinned at the start; the recorder reads the topic's copy, so it cannot count that "
+                        "writer's samples, but it counts the writer as foreign\n", lab_service_name(l->self),
+                        ives_topic_table[t].name, gs, host, pid, lab_service_name((enum ives_service)s));
+            }
+        }
+        n += l->watch.w[k].foreign;
+    }
+    if (l->watch.overflow && !l->watch.overflow_logged) {
+        l->watch.overflow_logged = true;
+        fprintf(l->o.log, "ives-%s: more than %d writers were announced on the lab's data topics: the rest cannot "
+                "be told apart, and count as one foreign writer\n", lab_service_name(l->self), LAB_WATCH_MAX);
+    }
+    return n;
+}
+
+uint64_t lab_pin_watch_foreign(struct ives_lab *l, enum ives_topic t)
+{
+    pthread_mutex_lock(&l->pin_lock);
+    uint64_t n = lab_pin_watch_foreign_locked(l, t);
+    pthread_mutex_unlock(&l->pin_lock);
+    return n;
 }
 
 uint64_t ives_lab_forged_statuses(struct ives_lab *l)
@@ -466,9 +581,10 @@ uint64_t ives_lab_foreign_writers(struct ives_lab *l)
             continue;
         (void)lab_pin_classify_locked(l, l->in[t].reader, &l->in[t].pins,
                                       (int)ives_topic_publisher((enum ives_topic)t),
-                                      ives_topic_name((enum ives_topic)t), hs);
-        n += l->in[t].pins.foreign_writers;
+                                      lab_input_topic_name(l->self, (enum ives_topic)t), hs);
+        n += l->in[t].pins.foreign_writers + lab_pin_watch_foreign_locked(l, (enum ives_topic)t);
     }
+    n += l->watch.overflow;
     pthread_mutex_unlock(&l->pin_lock);
     return n;
 }

@@ -65,10 +65,13 @@ static ives_return_t lab_take_one(struct ives_lab *l, enum ives_topic t, struct 
     const struct ives_topic_info *ti = &ives_topic_table[t];
     struct lab_input *in = &l->in[t];
     void *idl = NULL;
+    const void *copied = NULL;
     struct lab_header h;
-    ives_return_t rc = lab_take(l, in->reader, t, &idl, &h, err);
+    ives_return_t rc = in->copies ? lab_take_copy(l, t, &copied, &h, err) : lab_take(l, in->reader, t, &idl, &h, err);
     if (rc != IVES_RC_OK)
         return rc;
+    if (in->copies)
+        idl = (void *)copied;
     lab_count_seq(in, h.seq);
     void *mem = lab_pool_get(&in->pool, ti->mem_size);
     if (!mem) {
@@ -96,7 +99,8 @@ static ives_return_t lab_take_one(struct ives_lab *l, enum ives_topic t, struct 
     in->q[in->q_len++] = (struct lab_item){.run_index = h.run_index, .t_ns = h.t_ns, .meta = h.meta, .mem = mem};
 
 out_return_loan:
-    dds_return_loan(in->reader, &idl, 1);
+    if (!in->copies)
+        dds_return_loan(in->reader, &idl, 1);
     return rc;
 }
 
@@ -113,7 +117,7 @@ int lab_writer_state(struct ives_lab *l, enum ives_topic t, bool *matched, bool 
      * handshake) */
     if (!in->writers_sorted || sm.total_count_change != 0 || sm.current_count_change != 0) {
         in->writers_ours = lab_pin_matched_count(l, in->reader, &in->pins, (int)ives_topic_table[t].publisher,
-                                                 ives_topic_table[t].name, &in->writers_foreign);
+                                                 lab_input_topic_name(l->self, t), &in->writers_foreign);
         in->writers_sorted = true;
     }
     *matched = sm.current_count > 0 && in->writers_ours > 0;
@@ -244,7 +248,7 @@ static void lab_read_header(enum ives_topic t, const void *idl_in, struct lab_he
     struct ives_lab_meta *meta = &h->meta;
     memset(meta, 0, sizeof *meta);
     memcpy(&meta->wall_ns, idl + ti->off_wall_ns, sizeof meta->wall_ns);
-    meta->ref_wall_ns = meta->ref_t_ns = meta->tau_real_ns = meta->act_latency_ns = -1;
+    meta->ref_wall_ns = meta->ref_t_ns = meta->tau_real_ns = meta->act_latency_ns = meta->copy_wall_ns = -1;
     if (ti->off_ref_wall_ns != SIZE_MAX) {
         memcpy(&meta->ref_wall_ns, idl + ti->off_ref_wall_ns, sizeof meta->ref_wall_ns);
         memcpy(&meta->ref_t_ns, idl + ti->off_ref_t_ns, sizeof meta->ref_t_ns);
@@ -253,6 +257,15 @@ static void lab_read_header(enum ives_topic t, const void *idl_in, struct lab_he
         memcpy(&meta->tau_real_ns, idl + ti->off_tau_real_ns, sizeof meta->tau_real_ns);
         memcpy(&meta->act_latency_ns, idl + ti->off_act_latency_ns, sizeof meta->act_latency_ns);
     }
+}
+
+/* Fails naming the sample (of topic `what`, from `from`) that came with another scenario's hash. */
+static void lab_hash_err(const struct ives_lab *l, const char *what, const struct lab_header *h, uint64_t hash,
+                         const char *from, struct ives_err *err)
+{
+    ives_err_set(err, "%s sample of run %u at t = %.6f s comes from a %.15s with another scenario "
+                 "(hash %016" PRIx64 ", ours %016" PRIx64 ")", what, (unsigned)h->run_index, h->t_ns * 1e-9, from,
+                 hash, l->hash);
 }
 
 ives_return_t lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic t, void **loan,
@@ -309,17 +322,72 @@ ives_return_t lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic 
         }
         h->meta.arrival_ns = h->meta.release_ns = now;
         if (hash != l->hash) {
-            const char *from = t < IVES_NTOPICS ? lab_service_name(ives_topic_table[t].publisher)
-                                                : ((const ives_RunStats *)ptrs[0])->service;
-            ives_err_set(err, "%s sample of run %u at t = %.6f s comes from a %.15s with another scenario "
-                         "(hash %016" PRIx64 ", ours %016" PRIx64 ")",
-                         t < IVES_NTOPICS ? ives_topic_table[t].name : "ives_run_stats", (unsigned)h->run_index,
-                         h->t_ns * 1e-9, from, hash, l->hash);
+            lab_hash_err(l, t < IVES_NTOPICS ? ives_topic_table[t].name : "ives_run_stats", h, hash,
+                         t < IVES_NTOPICS ? lab_service_name(ives_topic_table[t].publisher)
+                                          : ((const ives_RunStats *)ptrs[0])->service, err);
             dds_return_loan(reader, ptrs, n);
             return -1;
         }
         *loan = ptrs[0];
         return IVES_RC_OK;
+    }
+}
+
+void lab_copy_release(struct ives_lab *l, enum ives_topic t)
+{
+    struct lab_input *in = &l->in[t];
+    if (in->copy_loan)
+        (void)dds_return_loan(in->reader, &in->copy_loan, 1);
+    in->copy_loan = NULL;
+    in->copy_len = in->copy_next = 0;
+}
+
+ives_return_t lab_take_copy(struct ives_lab *l, enum ives_topic t, const void **idl, struct lab_header *h,
+                            struct ives_err *err)
+{
+    const struct ives_topic_info *ti = &ives_topic_table[t];
+    struct lab_input *in = &l->in[t];
+    for (;;) {
+        while (in->copy_next < in->copy_len) {
+            const struct lab_copy_idl *b = in->copy_loan;
+            const char *one = (const char *)b->samples._buffer + (size_t)in->copy_next++ * ti->idl_size;
+            /* a batch is of one lab run; its samples are checked all the same */
+            if (strncmp(one + ti->off_run_id, l->o.run_id, IVES_RUN_ID_MAX) != 0)
+                continue;
+            uint64_t hash;
+            lab_read_header(t, one, h, &hash);
+            h->meta.arrival_ns = h->meta.release_ns = in->copy_arrival_ns;
+            h->meta.copy_wall_ns = in->copy_wall_ns;
+            if (hash != l->hash) {
+                lab_hash_err(l, ti->copy_name, h, hash, lab_service_name(ti->publisher), err);
+                lab_copy_release(l, t);
+                return IVES_RC_ERROR;
+            }
+            *idl = one;
+            return IVES_RC_OK;
+        }
+        lab_copy_release(l, t);
+        void *ptrs[1] = {NULL};
+        dds_sample_info_t info;
+        dds_return_t n = dds_take(in->reader, ptrs, &info, 1, 1);
+        if (n < 0)
+            return ives_err_set(err, "taking %s: %s", ti->copy_name, dds_strretcode(n));
+        if (n == 0)
+            return IVES_RC_NONE;
+        const int64_t now = ives_mono_ns();
+        const struct lab_copy_idl *b = ptrs[0];
+        /* another run's batch, or a foreign writer's (dropped, as lab_take
+         * drops a sample, before anything in it is believed) */
+        if (!info.valid_data || strncmp(b->run_id, l->o.run_id, IVES_RUN_ID_MAX) != 0 ||
+            lab_pin_writer(l, in->reader, &in->pins, (int)ti->publisher, info.publication_handle, ti->copy_name) != 1) {
+            dds_return_loan(in->reader, ptrs, n);
+            continue;
+        }
+        in->copy_loan = ptrs[0];
+        in->copy_len = b->samples._length;
+        in->copy_next = 0;
+        in->copy_arrival_ns = now;
+        in->copy_wall_ns = b->wall_ns;
     }
 }
 
@@ -352,6 +420,26 @@ void lab_count_seq(struct lab_input *in, uint64_t seq)
         in->counts.late++;
 }
 
+/* Writes the batch gathered of output t's copy, if it holds a sample. */
+static ives_return_t lab_copy_flush(struct ives_lab *l, enum ives_topic t, struct ives_err *err)
+{
+    struct lab_output *o = &l->out[t];
+    if (o->copy_len == 0)
+        return IVES_RC_OK;
+    struct lab_copy_idl b;
+    memset(&b, 0, sizeof b);
+    memcpy(b.run_id, l->o.run_id, sizeof b.run_id); /* both IVES_RUN_ID_MAX, NUL-padded */
+    b.wall_ns = ives_mono_ns();
+    b.samples._maximum = b.samples._length = (uint32_t)o->copy_len;
+    b.samples._buffer = o->copy_samples;
+    const int n = o->copy_len;
+    o->copy_len = 0;
+    dds_return_t rc = dds_write(o->copy_writer, &b);
+    if (rc < 0)
+        return ives_err_set(err, "writing %s (%d samples): %s", ives_topic_table[t].copy_name, n, dds_strretcode(rc));
+    return IVES_RC_OK;
+}
+
 ives_return_t ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_index, const void *sample,
                  const struct ives_lab_meta *meta, struct ives_err *err)
 {
@@ -359,8 +447,16 @@ ives_return_t ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_i
     struct lab_output *o = &l->out[t];
     if (o->writer <= 0)
         return ives_err_set(err, "the %s does not write %s", lab_service_name(l->self), ti->name);
-    ti->to_idl(sample, o->idl, o->scratch);
-    char *idl = o->idl;
+    /* with a copy, the sample is written where its batch gathers it */
+    const bool copy = o->copy_writer > 0;
+    char *idl = copy ? o->copy_samples + (size_t)o->copy_len * ti->idl_size : o->idl;
+    void *scratch = o->scratch;
+    if (copy && ti->scratch_size) {
+        if (!o->copy_scratch[o->copy_len] && !(o->copy_scratch[o->copy_len] = malloc(ti->scratch_size)))
+            return ives_err_set(err, "out of memory");
+        scratch = o->copy_scratch[o->copy_len];
+    }
+    ti->to_idl(sample, idl, scratch);
     int64_t t_ns = ti->mem_t_ns(sample);
     uint64_t seq = o->seq++;
     strncpy(idl + ti->off_run_id, l->o.run_id, IVES_RUN_ID_MAX);
@@ -384,11 +480,61 @@ ives_return_t ives_lab_put(struct ives_lab *l, enum ives_topic t, uint32_t run_i
     if (rc < 0)
         return ives_err_set(err, "writing %s of run %u at t = %.6f s: %s", ti->name, (unsigned)run_index,
                             t_ns * 1e-9, dds_strretcode(rc));
+    if (copy && ++o->copy_len == o->copy_max)
+        return lab_copy_flush(l, t, err);
+    return IVES_RC_OK;
+}
+
+ives_return_t ives_lab_flush(struct ives_lab *l, struct ives_err *err)
+{
+    for (int t = 0; t < IVES_NTOPICS; t++)
+        if (l->out[t].copy_writer > 0 && lab_copy_flush(l, (enum ives_topic)t, err) < 0)
+            return IVES_RC_ERROR;
+    return IVES_RC_OK;
+}
+
+int ives_lab_copy_batches(struct ives_lab *l, const struct ives_scenario *s, struct ives_err *err)
+{
+    for (int t = 0; t < IVES_NTOPICS; t++) {
+        struct lab_output *o = &l->out[t];
+        if (o->copy_writer <= 0)
+            continue;
+        const int period = ives_service_period_steps(s, ives_topic_table[t].publisher);
+        int n = s->recorder_batch_steps / (period > 0 ? period : 1);
+        n = n < 1 ? 1 : n > ives_BATCH_MAX ? ives_BATCH_MAX : n;
+        char *samples = calloc((size_t)n, ives_topic_table[t].idl_size);
+        void **scratch = calloc((size_t)n, sizeof *scratch);
+        if (!samples || !scratch) {
+            free(samples);
+            free(scratch);
+            return ives_err_set(err, "out of memory");
+        }
+        lab_copy_free(o);
+        o->copy_samples = samples;
+        o->copy_scratch = scratch;
+        o->copy_max = n;
+        o->copy_len = 0;
+    }
     return 0;
+}
+
+void lab_copy_free(struct lab_output *o)
+{
+    for (int i = 0; o->copy_scratch && i < o->copy_max; i++)
+        free(o->copy_scratch[i]);
+    free(o->copy_scratch);
+    free(o->copy_samples);
+    o->copy_scratch = NULL;
+    o->copy_samples = NULL;
+    o->copy_max = o->copy_len = 0;
 }
 
 void ives_lab_counts(struct ives_lab *l, enum ives_topic t, struct ives_lab_counts *c)
 {
     *c = l->in[t].counts;
     c->foreign = lab_pin_foreign(l, &l->in[t].pins);
+    pthread_mutex_lock(&l->pin_lock);
+    c->foreign_writers = l->in[t].pins.foreign_writers;
+    pthread_mutex_unlock(&l->pin_lock);
+    c->foreign_writers += lab_pin_watch_foreign(l, t);
 }

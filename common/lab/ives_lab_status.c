@@ -168,21 +168,28 @@ ives_return_t ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
                                         len ? ", " : "");
         }
         for (int t = 0; t < IVES_NTOPICS; t++) {
-            const char *name = ives_topic_table[t].name;
-            if (l->out[t].writer > 0) {
+            /* each output's writer, and its copy's (the recorder's) */
+            for (int copy = 0; copy < 2; copy++) {
+                dds_entity_t w = copy ? l->out[t].copy_writer : l->out[t].writer;
+                if (w <= 0)
+                    continue;
                 dds_publication_matched_status_t pm;
-                DDS_CHECK(dds_get_publication_matched_status(l->out[t].writer, &pm), "matched status");
-                int want = lab_readers_of((enum ives_topic)t);
+                DDS_CHECK(dds_get_publication_matched_status(w, &pm), "matched status");
+                int want = copy ? lab_copy_readers_of((enum ives_topic)t) : lab_readers_of((enum ives_topic)t);
                 if ((int)pm.current_count < want)
                     len += (size_t)snprintf(missing + len, sizeof missing - len, "%s%s readers %d of %d",
-                                            len ? ", " : "", name, (int)pm.current_count, want);
+                                            len ? ", " : "", copy ? ives_topic_table[t].copy_name
+                                                                  : ives_topic_table[t].name,
+                                            (int)pm.current_count, want);
+                if (len >= sizeof missing)
+                    len = sizeof missing - 1;
             }
             if (l->in[t].reader > 0) {
                 dds_subscription_matched_status_t sm;
                 DDS_CHECK(dds_get_subscription_matched_status(l->in[t].reader, &sm), "matched status");
                 if (sm.current_count < 1)
                     len += (size_t)snprintf(missing + len, sizeof missing - len, "%s%s writer (the %s)",
-                                            len ? ", " : "", name,
+                                            len ? ", " : "", lab_input_topic_name(l->self, (enum ives_topic)t),
                                             lab_service_name(ives_topic_table[t].publisher));
             }
             if (len >= sizeof missing)
@@ -211,19 +218,22 @@ ives_return_t ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
          * matches only after the first sample misses it, and the lab stalls.
          * Every peer is pinned now, so count their readers alone. */
         for (int t = 0; t < IVES_NTOPICS && all_ready; t++) {
-            if (l->out[t].writer <= 0)
-                continue;
-            int ours = lab_pin_lab_readers(l, l->out[t].writer);
-            if (ours < 0)
-                return ives_err_set(err, "the readers matched on %s: %s", ives_topic_table[t].name,
-                                    dds_strretcode(ours));
-            int want = lab_readers_of((enum ives_topic)t);
-            if (ours < want) {
-                all_ready = false;
-                len += (size_t)snprintf(missing + len, sizeof missing - len, "%s%s readers of the peers %d of %d",
-                                        len ? ", " : "", ives_topic_table[t].name, ours, want);
-                if (len >= sizeof missing)
-                    len = sizeof missing - 1;
+            for (int copy = 0; copy < 2; copy++) {
+                dds_entity_t w = copy ? l->out[t].copy_writer : l->out[t].writer;
+                const char *name = copy ? ives_topic_table[t].copy_name : ives_topic_table[t].name;
+                if (w <= 0)
+                    continue;
+                int ours = lab_pin_lab_readers(l, w);
+                if (ours < 0)
+                    return ives_err_set(err, "the readers matched on %s: %s", name, dds_strretcode(ours));
+                int want = copy ? lab_copy_readers_of((enum ives_topic)t) : lab_readers_of((enum ives_topic)t);
+                if (ours < want) {
+                    all_ready = false;
+                    len += (size_t)snprintf(missing + len, sizeof missing - len,
+                                            "%s%s readers of the peers %d of %d", len ? ", " : "", name, ours, want);
+                    if (len >= sizeof missing)
+                        len = sizeof missing - 1;
+                }
             }
         }
         if (all_ready)

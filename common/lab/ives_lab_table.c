@@ -31,6 +31,7 @@ static const struct {
     unsigned writes;
     const char *period_key; /* the scenario key of its period, in base steps */
     size_t period_offset;   /* that int in struct ives_scenario; ONE_BASE_STEP: the plant */
+    bool copies;            /* reads the copies of its inputs, in batches (idl/ives.idl) */
 } lab_services[IVES_NSERVICES] = {
     [IVES_S_ROAD] = {"road", BIT(IVES_T_PLANT_STATE), BIT(IVES_T_ROAD_WINDOW), "road.period_steps",
                      PERIOD(road_period_steps)},
@@ -42,7 +43,9 @@ static const struct {
                            "controller.period_steps", PERIOD(controller.period_steps)},
     [IVES_S_PLANT] = {"plant", BIT(IVES_T_SRM_BLOCK) | BIT(IVES_T_TIRE_BLOCK) | BIT(IVES_T_CONTROL),
                       BIT(IVES_T_PLANT_STATE), "run.exchange_us", ONE_BASE_STEP},
-    [IVES_S_RECORDER] = {"recorder", ALL_TOPICS, 0, NULL, 0},
+    /* the witness, off the critical path: it reads each topic's copy,
+     * gathered in batches by the topic's own publisher */
+    [IVES_S_RECORDER] = {"recorder", ALL_TOPICS, 0, NULL, 0, true},
 };
 
 int ives_service_period_steps(const struct ives_scenario *s, enum ives_service svc)
@@ -128,13 +131,25 @@ bool lab_writes_stats(enum ives_service s)
     return s != IVES_S_RECORDER;
 }
 
+bool lab_reads_copies(enum ives_service s)
+{
+    return lab_services[s].copies;
+}
+
+const char *lab_input_topic_name(enum ives_service s, enum ives_topic t)
+{
+    return lab_services[s].copies ? ives_topic_table[t].copy_name : ives_topic_table[t].name;
+}
+
 void ives_lab_print_topics(FILE *out, enum ives_service s)
 {
     for (int t = 0; t < IVES_NTOPICS; t++) {
         if (ives_service_writes(s, (enum ives_topic)t))
             fprintf(out, "publish %s\n", ives_topic_table[t].name);
+        if (ives_service_writes(s, (enum ives_topic)t) && lab_copy_readers_of((enum ives_topic)t) > 0)
+            fprintf(out, "publish %s\n", ives_topic_table[t].copy_name);
         if (ives_service_reads(s, (enum ives_topic)t))
-            fprintf(out, "subscribe %s\n", ives_topic_table[t].name);
+            fprintf(out, "subscribe %s\n", lab_input_topic_name(s, (enum ives_topic)t));
     }
     fprintf(out, "publish %s\nsubscribe %s\n", lab_status_topic, lab_status_topic);
     fprintf(out, "%s %s\n", lab_writes_stats(s) ? "publish" : "subscribe", lab_stats_topic);
@@ -147,6 +162,14 @@ int lab_readers_of(enum ives_topic t)
 {
     int n = 0;
     for (int s = 0; s < IVES_NSERVICES; s++)
-        n += ives_service_reads((enum ives_service)s, t);
+        n += ives_service_reads((enum ives_service)s, t) && !lab_services[s].copies;
+    return n;
+}
+
+int lab_copy_readers_of(enum ives_topic t)
+{
+    int n = 0;
+    for (int s = 0; s < IVES_NSERVICES; s++)
+        n += ives_service_reads((enum ives_service)s, t) && lab_services[s].copies;
     return n;
 }

@@ -292,37 +292,56 @@ static void control_to_idl(const void *mem, void *idl, void *scratch)
 
 static int64_t control_t_ns(const void *mem) { return ((const struct ives_control *)mem)->t_ns; }
 
+/* The five batches are laid out as struct lab_copy_idl. */
+#define COPY_LAYOUT(B) \
+    _Static_assert(sizeof(B) == sizeof(struct lab_copy_idl) && \
+                       offsetof(B, run_id) == offsetof(struct lab_copy_idl, run_id) && \
+                       sizeof(((B *)0)->run_id) == sizeof(((struct lab_copy_idl *)0)->run_id) && \
+                       offsetof(B, wall_ns) == offsetof(struct lab_copy_idl, wall_ns) && \
+                       offsetof(B, samples) == offsetof(struct lab_copy_idl, samples) && \
+                       offsetof(B, samples._length) == offsetof(struct lab_copy_idl, samples._length) && \
+                       offsetof(B, samples._buffer) == offsetof(struct lab_copy_idl, samples._buffer) && \
+                       offsetof(B, samples._release) == offsetof(struct lab_copy_idl, samples._release), \
+                   #B " is laid out as struct lab_copy_idl")
+COPY_LAYOUT(ives_PlantStateBatch);
+COPY_LAYOUT(ives_RoadWindowBatch);
+COPY_LAYOUT(ives_SrmBlockBatch);
+COPY_LAYOUT(ives_TireBlockBatch);
+COPY_LAYOUT(ives_ControlBatch);
+_Static_assert(ives_BATCH_MAX >= 1, "a batch holds a sample");
+
 #define HEADER(T) \
     .off_run_id = offsetof(T, run_id), .off_run_index = offsetof(T, run_index), \
     .off_t_ns = offsetof(T, t_ns), .off_seq = offsetof(T, seq), .off_hash = offsetof(T, scenario_hash), \
-    .off_wall_ns = offsetof(T, wall_ns), .idl_size = sizeof(T), .desc = &T##_desc
+    .off_wall_ns = offsetof(T, wall_ns), .idl_size = sizeof(T), .desc = &T##_desc, \
+    .copy_desc = &T##Batch_desc
 #define NO_REF .off_ref_wall_ns = SIZE_MAX, .off_ref_t_ns = SIZE_MAX
 #define NO_TAU .off_tau_real_ns = SIZE_MAX, .off_act_latency_ns = SIZE_MAX
 
 const struct ives_topic_info ives_topic_table[IVES_NTOPICS] = {
-    [IVES_T_PLANT_STATE] = {.name = "ives_plant_state", HEADER(ives_PlantState), NO_REF,
+    [IVES_T_PLANT_STATE] = {.name = "ives_plant_state", .copy_name = "ives_plant_state_batch", HEADER(ives_PlantState), NO_REF,
                             .off_tau_real_ns = offsetof(ives_PlantState, tau_real_ns),
                             .off_act_latency_ns = offsetof(ives_PlantState, act_latency_ns),
                             .mem_size = sizeof(struct ives_plant_msg),
                             .scratch_size = IVES_BLOCK_MAX * sizeof(ives_PlantRecord),
                             .publisher = IVES_S_PLANT, .to_mem = plant_to_mem,
                             .to_idl = plant_to_idl, .mem_t_ns = plant_t_ns},
-    [IVES_T_ROAD_WINDOW] = {.name = "ives_road_window", HEADER(ives_RoadWindow), NO_REF, NO_TAU,
+    [IVES_T_ROAD_WINDOW] = {.name = "ives_road_window", .copy_name = "ives_road_window_batch", HEADER(ives_RoadWindow), NO_REF, NO_TAU,
                             .mem_size = sizeof(struct ives_road_window),
                             .scratch_size = IVES_ROAD_WINDOW_MAX * sizeof(double),
                             .publisher = IVES_S_ROAD, .to_mem = road_to_mem,
                             .to_idl = road_to_idl, .mem_t_ns = road_t_ns},
-    [IVES_T_SRM_BLOCK] = {.name = "ives_srm_block", HEADER(ives_SrmBlock), NO_REF, NO_TAU,
+    [IVES_T_SRM_BLOCK] = {.name = "ives_srm_block", .copy_name = "ives_srm_block_batch", HEADER(ives_SrmBlock), NO_REF, NO_TAU,
                           .mem_size = sizeof(struct ives_srm_block),
                           .scratch_size = IVES_BLOCK_MAX * sizeof(ives_SrmSample),
                           .publisher = IVES_S_SRM, .to_mem = srm_to_mem,
                           .to_idl = srm_to_idl, .mem_t_ns = srm_t_ns},
-    [IVES_T_TIRE_BLOCK] = {.name = "ives_tire_block", HEADER(ives_TireBlock), NO_REF, NO_TAU,
+    [IVES_T_TIRE_BLOCK] = {.name = "ives_tire_block", .copy_name = "ives_tire_block_batch", HEADER(ives_TireBlock), NO_REF, NO_TAU,
                            .mem_size = sizeof(struct ives_tire_block),
                            .scratch_size = IVES_BLOCK_MAX * sizeof(ives_TireSample),
                            .publisher = IVES_S_TIRE, .to_mem = tire_to_mem,
                            .to_idl = tire_to_idl, .mem_t_ns = tire_t_ns},
-    [IVES_T_CONTROL] = {.name = "ives_control", HEADER(ives_Control), NO_TAU,
+    [IVES_T_CONTROL] = {.name = "ives_control", .copy_name = "ives_control_batch", HEADER(ives_Control), NO_TAU,
                         .off_ref_wall_ns = offsetof(ives_Control, state_wall_ns),
                         .off_ref_t_ns = offsetof(ives_Control, state_t_ns),
                         .mem_size = sizeof(struct ives_control), .scratch_size = 0,

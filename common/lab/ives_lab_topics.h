@@ -28,6 +28,24 @@ struct ives_topic_info {
     /* Fills the IDL sample's payload; sequences point into scratch or mem. */
     void (*to_idl)(const void *mem, void *idl, void *scratch);
     int64_t (*mem_t_ns)(const void *mem);
+    /* The recorder's copy of the topic (idl/ives.idl, "The recorder's
+     * copies"): its topic name and idlc's descriptor of its batch. */
+    const char *copy_name;
+    const dds_topic_descriptor_t *copy_desc;
+};
+
+/* The layout every batch of idl/ives.idl shares (ives_PlantStateBatch, ...;
+ * checked in ives_lab_topics.c), so that one code reads and writes all
+ * five: the samples are `samples._length` IDL structs of the topic, each
+ * `idl_size` bytes. */
+struct lab_copy_idl {
+    char run_id[IVES_RUN_ID_MAX];
+    int64_t wall_ns;
+    struct {
+        uint32_t _maximum, _length;
+        void *_buffer;
+        bool _release;
+    } samples;
 };
 
 extern const struct ives_topic_info ives_topic_table[IVES_NTOPICS];

@@ -245,9 +245,9 @@ static void rt_on_data_available(dds_entity_t reader, void *arg)
         rt_fail(rt, &err);
 }
 
-/* Takes every sample waiting on one of the recorder's readers into its
- * queue, stamped where it arrived; a sample that cannot be decoded fails
- * the lab (rt_check reports it). */
+/* Takes every sample waiting in the batches of one of the recorder's
+ * copies into its queue, stamped where its batch arrived; a sample that
+ * cannot be decoded fails the lab (rt_check reports it). */
 static void rt_record_on_data_available(dds_entity_t reader, void *arg)
 {
     const struct rt_listen *a = arg;
@@ -256,11 +256,12 @@ static void rt_record_on_data_available(dds_entity_t reader, void *arg)
     const enum ives_topic t = a->t;
     const struct ives_topic_info *ti = &ives_topic_table[t];
     struct ives_err err = {{0}, 0};
+    (void)reader;
     pthread_mutex_lock(&rt->take_lock[t]);
     while (!atomic_load(&rt->stop)) {
-        void *idl = NULL;
+        const void *idl = NULL;
         struct lab_header h;
-        ives_return_t rc = lab_take(l, reader, t, &idl, &h, &err);
+        ives_return_t rc = lab_take_copy(l, t, &idl, &h, &err);
         if (rc == IVES_RC_NONE)
             break;
         if (rc != IVES_RC_OK)
@@ -277,7 +278,6 @@ static void rt_record_on_data_available(dds_entity_t reader, void *arg)
                             h.t_ns * 1e-9, lab_service_name(ti->publisher));
             goto out_put_mem;
         }
-        dds_return_loan(reader, &idl, 1);
         /* room and place in one hold of the lock: the listeners of other
          * topics run in other receive threads, and append too */
         pthread_mutex_lock(&rt->lock);
@@ -298,7 +298,6 @@ static void rt_record_on_data_available(dds_entity_t reader, void *arg)
         pthread_mutex_lock(&rt->lock);
         lab_pool_put(&rt->in[t].pool, mem);
         pthread_mutex_unlock(&rt->lock);
-        dds_return_loan(reader, &idl, 1);
         goto out_fail;
     }
     pthread_mutex_unlock(&rt->take_lock[t]);

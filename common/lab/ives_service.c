@@ -231,6 +231,12 @@ int ives_component_run(const struct ives_component *comp, int argc, char **argv,
         fprintf(c->log, "%s: %s\n", prog, err.msg);
         goto out_finish;
     }
+    if (ives_lab_copy_batches(c->lab, &c->s, &err) < 0) {
+        fprintf(c->log, "%s: %s\n", prog, err.msg);
+        ives_lab_close(c->lab, IVES_LAB_END_FAILED, &err);
+        c->lab = NULL;
+        goto out_finish;
+    }
     char rate[256];
     service_rate_line(c, rate, sizeof rate);
     ives_lab_log_start(c->lab, c->log, rate);

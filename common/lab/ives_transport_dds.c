@@ -42,11 +42,19 @@ static ives_return_t dds_lockstep_steps(struct ives_service_ctx *c, const struct
     return rc;
 }
 
+/* The end of a run: the recorder's copies get what their batches hold. */
+static ives_return_t dds_lockstep_run_end(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
+{
+    (void)run;
+    return ives_lab_flush(c->lab, err);
+}
+
 const struct ives_transport ives_transport_lockstep = {
     .name = "DDS lockstep",
     .get = dds_lockstep_get,
     .put = dds_put,
     .steps = dds_lockstep_steps,
+    .run_end = dds_lockstep_run_end,
 };
 
 static void dds_realtime_prepare(struct ives_service_ctx *c)
@@ -134,6 +142,9 @@ static ives_return_t dds_realtime_steps(struct ives_service_ctx *c, const struct
 
 static ives_return_t dds_realtime_run_end(struct ives_service_ctx *c, uint32_t run, struct ives_err *err)
 {
+    /* the copies' last batches before the statistics that close the run */
+    if (ives_lab_flush(c->lab, err) != IVES_RC_OK)
+        return IVES_RC_ERROR;
     return ives_lab_rt_run_end(c->lab, run, &c->pace, c->self == IVES_S_PLANT ? &c->tau : NULL,
                                c->tau_sched.count ? &c->tau_sched : NULL, err);
 }

@@ -57,10 +57,9 @@ struct ives_rt_link {
     uint64_t published;            /* samples its publisher wrote in the run */
     uint64_t received, lost, injected_lost, stale, reordered; /* summed over its consumers */
     uint64_t deadline_misses;      /* of its publisher */
-    uint64_t recorder_received, recorder_lost;
+    uint64_t recorder_lost;         /* sequence numbers the recorder's copy never had */
     struct ives_hist release;      /* at the consumers: hand-over minus the wall stamp */
     struct ives_hist arrival;      /* at the consumers: arrival minus the wall stamp (the DDS part) */
-    struct ives_hist recorder;     /* at the recorder: arrival minus the wall stamp */
 };
 
 /* One consumer's use of a link: its stale uses, and on a physics link (a

@@ -125,6 +125,10 @@ static const struct cfg_key scenario_keys[] = {
     KD("tire", "mf_e", tire.mf_e, 0.97, -10.0, 1.0, "", "magic formula E"),
     KI("tire", "period_steps", tire_period_steps, 1, 1, 1000, "steps", "tyre period in base steps"),
 
+    /* recorder (docs/topics.md, "The recorder's copies") */
+    KI("recorder", "batch_steps", recorder_batch_steps, 20, 1, 100, "steps",
+       "base steps of samples each publisher gathers into one message of the recorder's copy"),
+
     /* wheel (eq. 10) */
     KD("wheel", "r_t", wheel.r_t, 0.3160, 0.05, 2.0, "m", "effective rolling radius R_t"),
     KD("wheel", "mu_rr", wheel.mu_rr, 0.0066, 0.0, 1.0, "", "rolling resistance coefficient"),

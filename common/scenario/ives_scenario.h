@@ -133,6 +133,7 @@ struct ives_scenario {
     int srm_period_steps;
     struct tire_params tire;
     int tire_period_steps;
+    int recorder_batch_steps;     /* base steps per batch of the recorder's copies */
     struct plant_params plant;
     struct wheel_params wheel;
     struct ives_controller_params controller;

@@ -54,7 +54,6 @@ static void recorder_rt_account_init(struct ives_service_ctx *c, struct ives_rt_
         snprintf(l->publisher, sizeof l->publisher, "%s", ives_service_name(ives_topic_publisher((enum ives_topic)t)));
         ives_hist_reset(&l->release);
         ives_hist_reset(&l->arrival);
-        ives_hist_reset(&l->recorder);
     }
 }
 
@@ -135,9 +134,6 @@ static int recorder_rt_sample(struct recorder *r, struct recorder_rt *q, struct 
     uint64_t gap;
     ives_seq_take(&q->seq[t], seq, &gap);
     l->recorder_lost += gap;
-    l->recorder_received++;
-    if (meta->wall_ns > 0)
-        ives_hist_add(&l->recorder, meta->arrival_ns - meta->wall_ns);
     return recorder_take(r, t, run, sample, meta, err);
 }
 

@@ -106,18 +106,20 @@ static int recorder_take_run(struct ives_service_ctx *c, uint32_t run, struct iv
 
 static void recorder_print_counts(const struct ives_service_ctx *c, FILE *out)
 {
-    fprintf(out, "Topics at the recorder (lost and late from sequence numbers; foreign: dropped, from a "
-            "writer not of the topic's publisher)\n");
-    fprintf(out, "%-18s | %10s | %8s | %8s | %8s\n", "topic", "received", "lost", "late", "foreign");
+    fprintf(out, "Topics at the recorder, from their copies (lost and late from sequence numbers; foreign: "
+            "dropped, from a writer not of the topic's publisher; foreign writers: such writers met on the topic "
+            "or its copy)\n");
+    fprintf(out, "%-18s | %10s | %8s | %8s | %8s | %15s\n", "topic", "received", "lost", "late", "foreign",
+            "foreign writers");
     for (int t = 0; t < IVES_NTOPICS; t++) {
         struct ives_lab_counts k;
         ives_lab_counts(c->lab, (enum ives_topic)t, &k);
-        fprintf(out, "%-18s | %10llu | %8llu | %8llu | %8llu\n", ives_topic_name((enum ives_topic)t),
+        fprintf(out, "%-18s | %10llu | %8llu | %8llu | %8llu | %15llu\n", ives_topic_name((enum ives_topic)t),
                 (unsigned long long)k.received, (unsigned long long)k.lost, (unsigned long long)k.late,
-                (unsigned long long)k.foreign);
+                (unsigned long long)k.foreign, (unsigned long long)k.foreign_writers);
     }
-    fprintf(out, "%-18s | %10s | %8s | %8s | %8llu\n", "forged statuses", "", "", "",
-            (unsigned long long)ives_lab_forged_statuses(c->lab));
+    fprintf(out, "%-18s | %10s | %8s | %8s | %8llu | %15s\n", "forged statuses", "", "", "",
+            (unsigned long long)ives_lab_forged_statuses(c->lab), "");
     fprintf(out, "\n");
 }
 

@@ -3,8 +3,9 @@
 # and publishes ives_control samples of 2500 N stamped ahead of the real
 # controller, NaN commands under a wrong scenario hash, or a forged FAILED
 # status for "plant (pid 4242)", cannot feed the lab, stop it, or have a
-# real peer blamed: its samples are dropped and counted as foreign, it is
-# logged once with its GUID and host, the printed case 3 equals the clean
+# real peer blamed: its samples are dropped and counted as foreign by the
+# plant, it is logged once with its GUID and host, the recorder (which reads
+# the topic's copy, not the topic) counts and logs the writer, the printed case 3 equals the clean
 # reference (ives-sim) as printed, and the run is still not trusted: the
 # table ends with NOT TRUSTED, no JSON is written and ives-lab exits 1. An
 # ives_control writer that never writes and lets its liveliness lapse (it
@@ -43,8 +44,12 @@ rc=$?
 [ $rc -eq 1 ]; check "ives-lab exits 1 after an intruder published ives_control (exit $rc)" $?
 grep -q "intruder: wrote [1-9]" "$tmp/forge-u-$$.intruder"
 check "the intruder did write: $(tail -n 1 "$tmp/forge-u-$$.intruder")" $?
-foreign=$(awk -F'|' '$1 ~ /^ives_control / { gsub(/ /, "", $5); print $5 }' "$tmp/forge-u-$$.txt")
-[ -n "$foreign" ] && [ "$foreign" -gt 0 ]; check "the recorder counts $foreign foreign ives_control samples" $?
+# the recorder reads the topic's copy, not the topic: it counts the writer
+foreign=$(awk -F'|' '$1 ~ /^ives_control / { gsub(/ /, "", $6); print $6 }' "$tmp/forge-u-$$.txt")
+[ -n "$foreign" ] && [ "$foreign" -gt 0 ]; check "the recorder counts $foreign foreign ives_control writer" $?
+[ "$(grep -c "a foreign writer on ives_control: participant [0-9a-f:]* on host " \
+    "$tmp/forge-u-$$.logs/recorder.log")" = 1 ]
+check "the recorder logs it once, with its GUID and host" $?
 grep -q "^NOT TRUSTED: " "$tmp/forge-u-$$.txt"; check "the table ends with NOT TRUSTED and the reason" $?
 [ ! -e "$tmp/forge-u-$$.json" ]; check "no JSON is written" $?
 grep -q "dropping ives_control from a foreign writer: participant [0-9a-f:]* on host .* (pid [0-9]*)" \

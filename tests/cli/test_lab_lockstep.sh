@@ -2,7 +2,8 @@
 # ives-sim's byte for byte (so every RMS to far better than 1e-9) for cases
 # 1-4, case 4 at tau = 15 ms and case 1 without the UEMF; a service that
 # starts 3 s late delays the run but changes nothing; the recorder sees no
-# lost or late sample.
+# lost or late sample, and sees every sample whatever the size of the
+# batches of its copies (recorder.batch_steps).
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
 "$sim" "$paper" $short_sets --json "$tmp/sim.json" >"$tmp/sim.txt" 2>&1
@@ -26,6 +27,24 @@ for t in plant_state road_window srm_block tire_block control; do
 done
 [ -z "$(lab_leftovers lockstep-$$)" ]
 check "no process left after the run" $?
+
+# The recorder's copies in batches of 7 base steps, which divide no run (a
+# run has 1 + a multiple of 10 samples of each topic) and give the road's
+# 10-step windows batches of one: the last, partial batch of every run is
+# written at its end, and the recorder receives every sample, as with the
+# default batches.
+# shellcheck disable=SC2086
+"$sim" "$paper" $short_sets --set recorder.batch_steps=7 --json "$tmp/sim7.json" >/dev/null 2>&1
+check "ives-sim reference run, recorder.batch_steps = 7" $?
+# shellcheck disable=SC2086
+"$lab" run "$paper" $short_sets --set recorder.batch_steps=7 --run-id batch7-$$ --json "$tmp/lab7.json" \
+    >"$tmp/lab7.txt" 2>"$tmp/lab7.err"
+check_run "ives-lab run exits 0, recorder.batch_steps = 7" $? "$tmp/lab7.err"
+cmp "$tmp/sim7.json" "$tmp/lab7.json"
+check "batches of 7: lab JSON == ives-sim JSON" $?
+counts() { awk -F'|' '/^ives_/ { print $1, $2 + 0, $3 + 0, $4 + 0 }' "$1"; }
+[ -n "$(counts "$tmp/lab.txt")" ] && [ "$(counts "$tmp/lab.txt")" = "$(counts "$tmp/lab7.txt")" ]
+check "batches of 7: every topic's received, lost and late counts as with the default batches" $?
 
 # Late start: the srm comes up 3 s after the others.
 d=$((200 + $$ % 20))

@@ -1,7 +1,8 @@
 /*
  * test_lab: the lab's tables and sample checks, without DDS traffic.
  * Checks that every topic has exactly one publisher, which writes it and
- * which no other service writes; that the recorder reads every topic; that
+ * which no other service writes; that the recorder reads every topic, as
+ * its copy, whose publisher writes it besides the topic; that
  * the visible stamp of a topic at a boundary is the latest one on its
  * publisher's grid at or before it (the exchange rule); that the last stamp
  * of each topic in a run matches the components' boundaries;
@@ -45,6 +46,31 @@ static void test_tables(void)
               ives_topic_name((enum ives_topic)t));
         CHECK(!ives_service_reads(ives_topic_publisher((enum ives_topic)t), (enum ives_topic)t),
               "%s: its publisher reads it back", ives_topic_name((enum ives_topic)t));
+    }
+    /* the permissions each service asks for: the recorder subscribes the
+     * five copies and no topic of the five, each publisher publishes its
+     * topic and its copy */
+    for (int s = 0; s < IVES_NSERVICES; s++) {
+        char buf[2048] = "";
+        FILE *f = fmemopen(buf, sizeof buf - 1, "w");
+        CHECK(f != NULL, "fmemopen");
+        if (!f)
+            return;
+        ives_lab_print_topics(f, (enum ives_service)s);
+        fclose(f);
+        for (int t = 0; t < IVES_NTOPICS; t++) {
+            const struct ives_topic_info *ti = &ives_topic_table[t];
+            char topic[96], copy[96], pub_copy[96];
+            snprintf(topic, sizeof topic, "subscribe %s\n", ti->name);
+            snprintf(copy, sizeof copy, "subscribe %s\n", ti->copy_name);
+            snprintf(pub_copy, sizeof pub_copy, "publish %s\n", ti->copy_name);
+            const bool rec = s == IVES_S_RECORDER, pub = ives_topic_publisher((enum ives_topic)t) == (enum ives_service)s;
+            CHECK((strstr(buf, copy) != NULL) == rec, "%s: subscribes %s: %d", ives_service_name((enum ives_service)s),
+                  ti->copy_name, strstr(buf, copy) != NULL);
+            CHECK(!(rec && strstr(buf, topic)), "the recorder subscribes %s itself", ti->name);
+            CHECK((strstr(buf, pub_copy) != NULL) == pub, "%s: publishes %s: %d",
+                  ives_service_name((enum ives_service)s), ti->copy_name, strstr(buf, pub_copy) != NULL);
+        }
     }
 }
 
