@@ -16,6 +16,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "ives_exchange.h"
 #include "ives_lab.h"
 #include "ives_scenario.h"
 
@@ -28,10 +29,13 @@ int64_t ives_topic_period_ns(const struct ives_scenario *s, enum ives_topic t);
  * stamp <= t_ns on its publisher's grid. */
 int64_t ives_topic_visible_stamp(const struct ives_scenario *s, enum ives_topic t, int64_t t_ns);
 
-/* The last stamp topic t has in a run of n_steps base steps. */
+/* The last stamp topic t has in a run of x->n_steps base steps: its samples
+ * are stamped 0, P, 2P, ... up to it, that many plus one in all. */
+int64_t ives_topic_run_last_stamp(const struct ives_scenario *s, const struct ives_exchange *x, enum ives_topic t);
 int64_t ives_topic_last_stamp(const struct ives_service_ctx *c, enum ives_topic t);
 
-/* Whether topic t is published in run r (the control only in ass_dvas runs). */
+/* Whether topic t is published in a run (the control only in ass_dvas runs). */
+bool ives_topic_in_spec(const struct ives_run_spec *spec, enum ives_topic t);
 bool ives_topic_in_run(const struct ives_service_ctx *c, enum ives_topic t, int r);
 
 #endif

@@ -34,7 +34,9 @@
 const char ives_lab_opts_usage[] =
     "  --run-id ID   lab run id: key and partition of every sample (default \"ives\")\n"
     "  --domain N    DDS domain id (default: the Cyclone DDS configuration's)\n"
-    "  --timeout S   longest wait for the start or for any one input, s (default 60)\n";
+    "  --timeout S   longest wait for the start or for any one input, s (default 60)\n"
+    "  --external S,...  these services are not the lab's own programs: they write their topics\n"
+    "                only, and the recorder reads those topics themselves (docs/protocol.md)\n";
 
 void ives_lab_opts_default(struct ives_lab_opts *o)
 {
@@ -48,7 +50,8 @@ void ives_lab_opts_default(struct ives_lab_opts *o)
 int ives_lab_parse_opt(struct ives_lab_opts *o, int argc, char **argv, int *i, struct ives_err *err)
 {
     const char *a = argv[*i];
-    if (strcmp(a, "--run-id") != 0 && strcmp(a, "--domain") != 0 && strcmp(a, "--timeout") != 0)
+    if (strcmp(a, "--run-id") != 0 && strcmp(a, "--domain") != 0 && strcmp(a, "--timeout") != 0 &&
+        strcmp(a, "--external") != 0)
         return 0;
     if (*i + 1 >= argc)
         return ives_err_set(err, "%s needs a value", a);
@@ -63,6 +66,25 @@ int ives_lab_parse_opt(struct ives_lab_opts *o, int argc, char **argv, int *i, s
                   (v[k] >= '0' && v[k] <= '9') || v[k] == '-' || v[k] == '_' || v[k] == '.'))
                 return ives_err_set(err, "--run-id %s: only letters, digits, '-', '_' and '.' are allowed", v);
         memcpy(o->run_id, v, n + 1);
+    } else if (strcmp(a, "--external") == 0) {
+        o->external = 0;
+        for (const char *p = v; *p;) {
+            size_t n = strcspn(p, ",");
+            int found = -1;
+            for (int s = 0; s < IVES_NSERVICES; s++)
+                if (s != IVES_S_RECORDER && strlen(lab_service_name((enum ives_service)s)) == n &&
+                    strncmp(p, lab_service_name((enum ives_service)s), n) == 0)
+                    found = s;
+            if (found < 0 || (o->external & BIT(found)))
+                return ives_err_set(err, "--external %s: expected distinct services of road, srm, tire, controller "
+                                    "and plant, separated by commas", v);
+            o->external |= BIT(found);
+            p += n + (p[n] == ',');
+            if (p[-1] == ',' && !*p)
+                return ives_err_set(err, "--external %s: a comma at the end", v);
+        }
+        if (!o->external)
+            return ives_err_set(err, "--external: expected at least one service");
     } else if (strcmp(a, "--domain") == 0) {
         long d = strtol(v, &end, 10);
         /* Cyclone maps domain d to UDP ports 7400 + 250 d + ...: 232 is the last that fits. */
@@ -149,8 +171,8 @@ static int lab_create_endpoints(struct ives_lab *l, struct ives_err *err)
         if (!r && !w)
             continue;
         /* the recorder reads the copy only; a publisher writes both */
-        const bool copies = r && lab_reads_copies(l->self);
-        const bool copy_out = w && lab_copy_readers_of((enum ives_topic)t) > 0;
+        const bool copies = r && lab_reads_copy(l->o.external, l->self, (enum ives_topic)t);
+        const bool copy_out = w && lab_copy_readers_of(l->o.external, (enum ives_topic)t) > 0;
         dds_entity_t topic = 0, copy_topic = 0;
         if (!copies)
             topic = dds_create_topic(l->participant, ti->desc, ti->name, dq, NULL);
@@ -356,15 +378,15 @@ void ives_lab_log_start(const struct ives_lab *l, FILE *out, const char *rate)
             continue;
         size_t n = strlen(dst);
         snprintf(dst + n, 256 - n, "%s%s", n ? ", " : "",
-                 reads ? lab_input_topic_name(l->self, (enum ives_topic)t) : ives_topic_table[t].name);
+                 reads ? lab_input_topic_name(l->o.external, l->self, (enum ives_topic)t) : ives_topic_table[t].name);
     }
     char domain[32];
     if (l->o.domain < 0)
         snprintf(domain, sizeof domain, "default");
     else
         snprintf(domain, sizeof domain, "%d", l->o.domain);
-    fprintf(out, "ives-%s: run %s, domain %s, pid %ld: %s; reads %s; writes %s\n",
-            lab_service_name(l->self), l->o.run_id, domain, (long)getpid(), rate,
+    fprintf(out, "ives-%s: run %s, domain %s, pid %ld, scenario_hash %016" PRIx64 ": %s; reads %s; writes %s\n",
+            lab_service_name(l->self), l->o.run_id, domain, (long)getpid(), l->hash, rate,
             in[0] ? in : "-", outs[0] ? outs : "-");
     fflush(out);
 }

@@ -76,10 +76,12 @@ struct ives_lab_opts {
     int domain;                   /* DDS domain id, -1: the configuration's default */
     double timeout_s;             /* longest wait for any one input or for the start */
     FILE *log;                    /* where the lab speaks for the service: stderr, or its file in a container */
+    unsigned external;            /* --external: the services (bit per enum ives_service) that are not the
+                                     lab's own programs, which write their topics only (no copy) */
 };
 
 /* Parses the options shared by every lab executable at argv[*i]: --run-id,
- * --domain, --timeout. Returns 1 if argv[*i] was one (and advances *i), 0 if
+ * --domain, --timeout, --external. Returns 1 if argv[*i] was one (and advances *i), 0 if
  * not, -1 on a bad value (err says why). */
 int ives_lab_parse_opt(struct ives_lab_opts *o, int argc, char **argv, int *i, struct ives_err *err);
 void ives_lab_opts_default(struct ives_lab_opts *o);
@@ -129,7 +131,7 @@ bool ives_lab_stopped_by_process(enum ives_service *failed);
 int ives_lab_open(struct ives_lab **out, enum ives_service self, const struct ives_lab_opts *o,
                   uint64_t scenario_hash, bool realtime, struct ives_err *err);
 
-/* Writes the one start line: service, run, domain, rate, inputs, outputs. */
+/* Writes the one start line: service, run, domain, pid, scenario hash, rate, inputs, outputs. */
 void ives_lab_log_start(const struct ives_lab *l, FILE *out, const char *rate);
 
 /*

@@ -184,14 +184,18 @@ struct ives_lab {
 /* The service table's name of s. */
 const char *lab_service_name(enum ives_service s);
 /* How many services read topic t itself, and how many its copy in batches
- * (the recorder: idl/ives.idl, "The recorder's copies"); whether service s
- * reads the copies of its inputs. */
-int lab_readers_of(enum ives_topic t);
-int lab_copy_readers_of(enum ives_topic t);
+ * (the recorder: idl/ives.idl, "The recorder's copies"), when the services
+ * of the mask external (bit per enum ives_service, --external) are not the
+ * lab's own: a service outside the lab writes its topic only, and the
+ * recorder reads that topic itself. Whether service s reads copies at all,
+ * and whether it reads input t's copy. */
+int lab_readers_of(unsigned external, enum ives_topic t);
+int lab_copy_readers_of(unsigned external, enum ives_topic t);
 bool lab_reads_copies(enum ives_service s);
+bool lab_reads_copy(unsigned external, enum ives_service s, enum ives_topic t);
 /* The name of the topic that service s reads for input t: the topic's, or
  * its copy's. */
-const char *lab_input_topic_name(enum ives_service s, enum ives_topic t);
+const char *lab_input_topic_name(unsigned external, enum ives_service s, enum ives_topic t);
 /* The control topics' names, and whether a service writes run statistics
  * (ives_lab_table.c). */
 extern const char lab_status_topic[], lab_stats_topic[], lab_clock_topic[], lab_clock_answer_topic[];

@@ -433,7 +433,7 @@ int lab_pin_handshake_done(struct ives_lab *l, struct ives_err *err)
         if (l->in[t].reader > 0)
             (void)lab_pin_classify_locked(l, l->in[t].reader, &l->in[t].pins,
                                           (int)ives_topic_publisher((enum ives_topic)t),
-                                          lab_input_topic_name(l->self, (enum ives_topic)t), hs);
+                                          lab_input_topic_name(l->o.external, l->self, (enum ives_topic)t), hs);
     pthread_mutex_unlock(&l->pin_lock);
     return lab_pin_sort_lab_writers(l, false, err);
 }
@@ -581,7 +581,7 @@ uint64_t ives_lab_foreign_writers(struct ives_lab *l)
             continue;
         (void)lab_pin_classify_locked(l, l->in[t].reader, &l->in[t].pins,
                                       (int)ives_topic_publisher((enum ives_topic)t),
-                                      lab_input_topic_name(l->self, (enum ives_topic)t), hs);
+                                      lab_input_topic_name(l->o.external, l->self, (enum ives_topic)t), hs);
         n += l->in[t].pins.foreign_writers + lab_pin_watch_foreign_locked(l, (enum ives_topic)t);
     }
     n += l->watch.overflow;

@@ -117,7 +117,7 @@ int lab_writer_state(struct ives_lab *l, enum ives_topic t, bool *matched, bool 
      * handshake) */
     if (!in->writers_sorted || sm.total_count_change != 0 || sm.current_count_change != 0) {
         in->writers_ours = lab_pin_matched_count(l, in->reader, &in->pins, (int)ives_topic_table[t].publisher,
-                                                 lab_input_topic_name(l->self, t), &in->writers_foreign);
+                                                 lab_input_topic_name(l->o.external, l->self, t), &in->writers_foreign);
         in->writers_sorted = true;
     }
     *matched = sm.current_count > 0 && in->writers_ours > 0;

@@ -175,7 +175,7 @@ ives_return_t ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
                     continue;
                 dds_publication_matched_status_t pm;
                 DDS_CHECK(dds_get_publication_matched_status(w, &pm), "matched status");
-                int want = copy ? lab_copy_readers_of((enum ives_topic)t) : lab_readers_of((enum ives_topic)t);
+                int want = copy ? lab_copy_readers_of(l->o.external, (enum ives_topic)t) : lab_readers_of(l->o.external, (enum ives_topic)t);
                 if ((int)pm.current_count < want)
                     len += (size_t)snprintf(missing + len, sizeof missing - len, "%s%s readers %d of %d",
                                             len ? ", " : "", copy ? ives_topic_table[t].copy_name
@@ -189,7 +189,7 @@ ives_return_t ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
                 DDS_CHECK(dds_get_subscription_matched_status(l->in[t].reader, &sm), "matched status");
                 if (sm.current_count < 1)
                     len += (size_t)snprintf(missing + len, sizeof missing - len, "%s%s writer (the %s)",
-                                            len ? ", " : "", lab_input_topic_name(l->self, (enum ives_topic)t),
+                                            len ? ", " : "", lab_input_topic_name(l->o.external, l->self, (enum ives_topic)t),
                                             lab_service_name(ives_topic_table[t].publisher));
             }
             if (len >= sizeof missing)
@@ -226,7 +226,7 @@ ives_return_t ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
                 int ours = lab_pin_lab_readers(l, w);
                 if (ours < 0)
                     return ives_err_set(err, "the readers matched on %s: %s", name, dds_strretcode(ours));
-                int want = copy ? lab_copy_readers_of((enum ives_topic)t) : lab_readers_of((enum ives_topic)t);
+                int want = copy ? lab_copy_readers_of(l->o.external, (enum ives_topic)t) : lab_readers_of(l->o.external, (enum ives_topic)t);
                 if (ours < want) {
                     all_ready = false;
                     len += (size_t)snprintf(missing + len, sizeof missing - len,
@@ -238,9 +238,17 @@ ives_return_t ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
         }
         if (all_ready)
             return lab_pin_handshake_done(l, err);
-        if (ives_clock_s() > deadline)
-            return ives_err_set(err, "start: after %g s still waiting for %s (is every service "
-                                "running, with the same --run-id and domain?)", l->o.timeout_s, missing);
+        if (ives_clock_s() > deadline) {
+            /* the peers never heard from at all: not started, or elsewhere */
+            char silent[128] = "";
+            for (int s = 0; s < IVES_NSERVICES; s++)
+                if (s != (int)l->self && l->peer_state[s] < 0)
+                    snprintf(silent + strlen(silent), sizeof silent - strlen(silent), "%s%s", silent[0] ? ", " : "",
+                             lab_service_name((enum ives_service)s));
+            return ives_err_set(err, "start: after %g s still waiting for %s%s%s (is every service "
+                                "running, with the same --run-id and domain?)", l->o.timeout_s, missing,
+                                silent[0] ? "; no status at all from the " : "", silent);
+        }
         dds_return_t rc = dds_waitset_wait(l->status_waitset, NULL, 0, LAB_TICK_NS);
         if (rc < 0)
             return ives_err_set(err, "dds_waitset_wait: %s", dds_strretcode(rc));

@@ -136,9 +136,14 @@ bool lab_reads_copies(enum ives_service s)
     return lab_services[s].copies;
 }
 
-const char *lab_input_topic_name(enum ives_service s, enum ives_topic t)
+bool lab_reads_copy(unsigned external, enum ives_service s, enum ives_topic t)
 {
-    return lab_services[s].copies ? ives_topic_table[t].copy_name : ives_topic_table[t].name;
+    return lab_services[s].copies && !(external & BIT(ives_topic_table[t].publisher));
+}
+
+const char *lab_input_topic_name(unsigned external, enum ives_service s, enum ives_topic t)
+{
+    return lab_reads_copy(external, s, t) ? ives_topic_table[t].copy_name : ives_topic_table[t].name;
 }
 
 void ives_lab_print_topics(FILE *out, enum ives_service s)
@@ -146,10 +151,14 @@ void ives_lab_print_topics(FILE *out, enum ives_service s)
     for (int t = 0; t < IVES_NTOPICS; t++) {
         if (ives_service_writes(s, (enum ives_topic)t))
             fprintf(out, "publish %s\n", ives_topic_table[t].name);
-        if (ives_service_writes(s, (enum ives_topic)t) && lab_copy_readers_of((enum ives_topic)t) > 0)
+        /* both the copy and the topic: whether a publisher is the lab's own
+         * or external (--external) is the launcher's choice, after the PKI */
+        if (ives_service_writes(s, (enum ives_topic)t) && lab_copy_readers_of(0, (enum ives_topic)t) > 0)
             fprintf(out, "publish %s\n", ives_topic_table[t].copy_name);
+        if (ives_service_reads(s, (enum ives_topic)t) && lab_services[s].copies)
+            fprintf(out, "subscribe %s\n", ives_topic_table[t].copy_name);
         if (ives_service_reads(s, (enum ives_topic)t))
-            fprintf(out, "subscribe %s\n", lab_input_topic_name(s, (enum ives_topic)t));
+            fprintf(out, "subscribe %s\n", ives_topic_table[t].name);
     }
     fprintf(out, "publish %s\nsubscribe %s\n", lab_status_topic, lab_status_topic);
     fprintf(out, "%s %s\n", lab_writes_stats(s) ? "publish" : "subscribe", lab_stats_topic);
@@ -158,18 +167,18 @@ void ives_lab_print_topics(FILE *out, enum ives_service s)
             s == IVES_S_PLANT ? "publish" : "subscribe", lab_clock_answer_topic);
 }
 
-int lab_readers_of(enum ives_topic t)
+int lab_readers_of(unsigned external, enum ives_topic t)
 {
     int n = 0;
     for (int s = 0; s < IVES_NSERVICES; s++)
-        n += ives_service_reads((enum ives_service)s, t) && !lab_services[s].copies;
+        n += ives_service_reads((enum ives_service)s, t) && !lab_reads_copy(external, (enum ives_service)s, t);
     return n;
 }
 
-int lab_copy_readers_of(enum ives_topic t)
+int lab_copy_readers_of(unsigned external, enum ives_topic t)
 {
     int n = 0;
     for (int s = 0; s < IVES_NSERVICES; s++)
-        n += ives_service_reads((enum ives_service)s, t) && lab_services[s].copies;
+        n += ives_service_reads((enum ives_service)s, t) && lab_reads_copy(external, (enum ives_service)s, t);
     return n;
 }

@@ -4,6 +4,7 @@
  * one process (the same exchange scheme as the distributed services), and
  * prints the tables. Usage:
  *   ives-sim SCENARIO.ini [--set section.key=value ...] [--json FILE] [--out DIR] [--jobs N]
+ *   ives-sim SCENARIO.ini --print-scenario | --print-runs table|json
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,6 +18,7 @@
 #include "ives_scenario.h"
 #include "road_model.h"
 #include "sim_runner.h"
+#include "sim_runs.h"
 
 static void usage(FILE *out)
 {
@@ -26,13 +28,16 @@ static void usage(FILE *out)
             "  --json   write the results as JSON (SI units)\n"
             "  --out    write CSV time series, spectra and PNG figures into DIR\n"
             "  --jobs   runs computed in parallel (default: the number of CPUs)\n"
-            "  --print-scenario  check the scenario, the files it names (and --json, --out), print it and exit\n");
+            "  --print-scenario  check the scenario, the files it names (and --json, --out), print it and exit\n"
+            "  --print-runs table|json  print every run (run_index, case, structure, gains, tau, each topic's period\n"
+            "           and samples) and the scenario hash, and exit (docs/protocol.md)\n");
 }
 
 struct sim_opts {
     const char *json, *outdir;
     int jobs;
     bool print_scenario;
+    int print_runs;   /* -1: no; else enum sim_runs_format */
 };
 
 static int sim_parse_opt(void *user, int argc, char **argv, int *i, struct ives_err *err)
@@ -54,12 +59,21 @@ static int sim_parse_opt(void *user, int argc, char **argv, int *i, struct ives_
         o->print_scenario = true;
         return 1;
     }
+    if (strcmp(a, "--print-runs") == 0) {
+        const char *v;
+        if (ives_args_value(argc, argv, i, &v, err) < 0)
+            return -1;
+        if (strcmp(v, "table") != 0 && strcmp(v, "json") != 0)
+            return ives_err_set(err, "--print-runs %s: expected table or json", v);
+        o->print_runs = strcmp(v, "json") == 0 ? SIM_RUNS_JSON : SIM_RUNS_TABLE;
+        return 1;
+    }
     return 0;
 }
 
 int main(int argc, char **argv)
 {
-    struct sim_opts o = {.jobs = (int)sysconf(_SC_NPROCESSORS_ONLN)};
+    struct sim_opts o = {.jobs = (int)sysconf(_SC_NPROCESSORS_ONLN), .print_runs = -1};
     if (o.jobs < 1)
         o.jobs = 1;
     struct ives_args args;
@@ -79,9 +93,18 @@ int main(int argc, char **argv)
      * file is read once, here, before any run starts */
     struct ives_run_spec specs[IVES_MAX_RUNS];
     struct controller_gains gains[IVES_NCASES];
-    int n_runs = ives_scenario_prepare(&s, specs, NULL, gains, &err);
+    uint64_t hash = 0;
+    int n_runs = ives_scenario_prepare(&s, specs, &hash, gains, &err);
     if (n_runs < 0) {
         fprintf(stderr, "ives-sim: %s\n", err.msg);
+        goto out_free_scenario;
+    }
+    if (o.print_runs >= 0) {
+        if (sim_print_runs(stdout, &s, specs, n_runs, gains, hash, (enum sim_runs_format)o.print_runs, &err) < 0) {
+            fprintf(stderr, "ives-sim: %s\n", err.msg);
+            goto out_free_scenario;
+        }
+        rc = fflush(stdout) == 0 ? 0 : 1;
         goto out_free_scenario;
     }
     if (o.print_scenario) {

@@ -83,7 +83,7 @@ log_wait() {
 
 # log_pid FILE SERVICE: the process id SERVICE logged in its start line
 log_pid() {
-    sed -n "s/^ives-$2: .* pid \([0-9]*\):.*/\1/p" "$1" 2>/dev/null
+    sed -n "s/^ives-$2: .* pid \([0-9]*\), scenario_hash .*/\1/p" "$1" 2>/dev/null
 }
 
 # lab_domain ERRFILE: the DDS domain ives-lab says (on stderr) it runs on

@@ -25,6 +25,29 @@ for t in plant_state road_window srm_block tire_block control; do
     [ "$(wc -l <"$tmp/out/topics/ives_$t.csv")" -gt 100 ]
     check "topic CSV ives_$t.csv written" $?
 done
+# ives-sim --print-runs: the samples it says each run has of each topic are
+# the ones the recorder received (the plant state's and the control's topic
+# CSVs have a row per sample, by run_index)
+# shellcheck disable=SC2086
+"$sim" "$paper" $short_sets --print-runs json >"$tmp/runs.json"
+check "ives-sim --print-runs json" $?
+python3 - "$tmp/runs.json" "$tmp/out/topics" <<'PYEOF' >"$tmp/runs.check"
+import csv, json, sys
+runs = json.load(open(sys.argv[1]))
+bad = []
+for t in ("ives_plant_state", "ives_control"):
+    seen = {}
+    with open(sys.argv[2] + "/" + t + ".csv") as f:
+        for row in csv.DictReader(f):
+            seen[int(row["run_index"])] = seen.get(int(row["run_index"]), 0) + 1
+    for r in runs["runs"]:
+        want, got = r["topics"][t]["samples"], seen.get(r["run_index"], 0)
+        if want != got:
+            bad.append("%s run %d: %d listed, %d received" % (t, r["run_index"], want, got))
+print(len(runs["runs"]), "runs;", "; ".join(bad) if bad else "every count as listed")
+sys.exit(1 if bad or len(runs["runs"]) < 2 else 0)
+PYEOF
+check "the samples per run of --print-runs are those the lab sent: $(cat "$tmp/runs.check")" $?
 [ -z "$(lab_leftovers lockstep-$$)" ]
 check "no process left after the run" $?
 

@@ -97,8 +97,8 @@ check "the road may neither publish nor subscribe ives_control" $?
 granted publish "$tmp/pki/controller.permissions.xml" | grep -qx ives_control
 check "the controller may publish ives_control (the check can see it)" $?
 granted subscribe "$tmp/pki/recorder.permissions.xml" | grep -qx ives_control_batch &&
-    ! granted subscribe "$tmp/pki/recorder.permissions.xml" | grep -qx ives_control
-check "the recorder may subscribe the copy ives_control_batch, not ives_control itself" $?
+    granted subscribe "$tmp/pki/recorder.permissions.xml" | grep -qx ives_control
+check "the recorder may subscribe the copy ives_control_batch, and ives_control (an external controller's)" $?
 granted publish "$tmp/pki/controller.permissions.xml" | grep -qx ives_control_batch
 check "the controller may publish the copy ives_control_batch" $?
 grep -q "<default>DENY</default>" "$tmp/pki/road.permissions.xml"

@@ -2,7 +2,8 @@
  * test_lab: the lab's tables and sample checks, without DDS traffic.
  * Checks that every topic has exactly one publisher, which writes it and
  * which no other service writes; that the recorder reads every topic, as
- * its copy, whose publisher writes it besides the topic; that
+ * its copy, whose publisher writes it besides the topic (and may read the
+ * topic itself, for a publisher outside the lab); that
  * the visible stamp of a topic at a boundary is the latest one on its
  * publisher's grid at or before it (the exchange rule); that the last stamp
  * of each topic in a run matches the components' boundaries;
@@ -19,7 +20,7 @@
  * realtime.max_miss_pct of its periods (overrun or skipped), is not
  * trusted, with the link or the process named, while one at the bound is;
  * and that a status reader keeps every sample while a status writer keeps
- * its last, transient-local.
+ * its last, transient-local; and that every lab QoS sets XCDR1 only.
  * Units: ns (stamps), SI payloads.
  */
 #include <math.h>
@@ -48,8 +49,8 @@ static void test_tables(void)
               "%s: its publisher reads it back", ives_topic_name((enum ives_topic)t));
     }
     /* the permissions each service asks for: the recorder subscribes the
-     * five copies and no topic of the five, each publisher publishes its
-     * topic and its copy */
+     * five copies, and the five topics for publishers outside the lab
+     * (--external); each publisher publishes its topic and its copy */
     for (int s = 0; s < IVES_NSERVICES; s++) {
         char buf[2048] = "";
         FILE *f = fmemopen(buf, sizeof buf - 1, "w");
@@ -67,7 +68,9 @@ static void test_tables(void)
             const bool rec = s == IVES_S_RECORDER, pub = ives_topic_publisher((enum ives_topic)t) == (enum ives_service)s;
             CHECK((strstr(buf, copy) != NULL) == rec, "%s: subscribes %s: %d", ives_service_name((enum ives_service)s),
                   ti->copy_name, strstr(buf, copy) != NULL);
-            CHECK(!(rec && strstr(buf, topic)), "the recorder subscribes %s itself", ti->name);
+            CHECK((strstr(buf, topic) != NULL) == ives_service_reads((enum ives_service)s, (enum ives_topic)t),
+                  "%s: subscribes %s: %d", ives_service_name((enum ives_service)s), ti->name,
+                  strstr(buf, topic) != NULL);
             CHECK((strstr(buf, pub_copy) != NULL) == pub, "%s: publishes %s: %d",
                   ives_service_name((enum ives_service)s), ti->copy_name, strstr(buf, pub_copy) != NULL);
         }
@@ -389,6 +392,19 @@ static void test_status_qos(void)
           "a status writer keeps its last state (history %d, depth %d)", (int)kind, (int)depth);
     CHECK(w && dds_qget_durability(w, &dur) && dur == DDS_DURABILITY_TRANSIENT_LOCAL,
           "for a process that starts late");
+    /* XCDR1 and only XCDR1 on every lab endpoint: what Fast DDS 2.9 reads
+     * (docs/protocol.md), whatever a later Cyclone DDS would default to */
+    dds_qos_t *d = lab_qos(DDS_HISTORY_KEEP_ALL, 0, DDS_DURABILITY_VOLATILE);
+    const dds_qos_t *all[] = {r, w, d};
+    for (int i = 0; i < 3; i++) {
+        uint32_t n = 0;
+        dds_data_representation_id_t *ids = NULL;
+        bool set = all[i] && dds_qget_data_representation(all[i], &n, &ids);
+        CHECK(set && n == 1 && ids[0] == DDS_DATA_REPRESENTATION_XCDR1,
+              "QoS %d: the data representation is XCDR1 only (set %d, %u of them)", i, set, (unsigned)n);
+        dds_free(ids);
+    }
+    dds_delete_qos(d);
     dds_delete_qos(r);
     dds_delete_qos(w);
 }
