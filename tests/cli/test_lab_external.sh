@@ -5,6 +5,9 @@
 # identity. The results JSON equals ives-sim's byte for byte, the printed
 # scenario hash is the one the lab's processes run with, and the recorder
 # reads the external's topic itself (an external program writes no copy).
+# The template controller of docs/protocol.md (docs/examples/
+# external_controller.c, Cyclone DDS, the IDL and the run list alone) gives
+# the same JSON, secure.
 # An external that never comes fails the lab within --timeout, naming it;
 # one killed in the middle of a lockstep run fails it, named as the cause;
 # a recorder or a composed service cannot be external.
@@ -54,6 +57,28 @@ grep -q "^ives-recorder: .* reads .*ives_control[,;]" "$tmp/ext/recorder.log" &&
 check "the recorder reads ives_control itself, the lab's own topics as their copies" $?
 [ -z "$(lab_leftovers ext-$$)" ]
 check "nothing left running" $?
+
+# 1b. the template of docs/protocol.md, docs/examples/external_controller.c:
+# written from the protocol alone, on Cyclone DDS, fed the run list of
+# ives-sim --print-runs json, secure as the controller
+# shellcheck disable=SC2086
+"$sim" "$paper" $sets --print-runs json >"$tmp/runs.json"
+check "ives-sim --print-runs json" $?
+# shellcheck disable=SC2086
+"$lab" run "$paper" $sets --external controller --run-id example-$$ --logs "$tmp/example" \
+    --json "$tmp/example.json" >"$tmp/example.txt" 2>"$tmp/example.err" &
+labpid=$!
+log_wait "$tmp/example/external.env" "^IVES_LAB_RUN_ID=" "$labpid"
+(
+    . "$tmp/example/external.env"
+    export CYCLONEDDS_URI IVES_DDS_MAX_PARTICIPANT_INDEX IVES_PKI IVES_DDS_SECURITY_LIBS IVES_IDENTITY=controller
+    exec "$IVES_BIN/ives-example-controller" "$tmp/runs.json" "$IVES_LAB_DOMAIN" "$IVES_LAB_RUN_ID"
+) >"$tmp/example.ctl" 2>&1
+check "the example controller ended (exit $?): $(tail -n 1 "$tmp/example.ctl")" $?
+wait "$labpid"
+check_run "ives-lab run --external controller, the example, exits 0" $? "$tmp/example.err"
+cmp "$tmp/sim.json" "$tmp/example.json"
+check "the example's JSON equals ives-sim's (with the delayed run of tau = 15 ms)" $?
 
 # 2. an external that never comes
 t0=$(date +%s)
