@@ -6,7 +6,9 @@
 # jq reads the results JSON in the tests; openssh-server gives the test of
 # the lab across hosts an sshd, to reach a host over ssh; NLopt is the direct design's optimiser;
 # openssl makes the lab's DDS Security credentials (deploy/ives-pki), whose
-# plugins come with Cyclone DDS's library (libddsc0debian).
+# plugins come with Cyclone DDS's library (libddsc0debian); eProsima Fast DDS
+# (libfastrtps-dev, and fastddsgen, which brings a Java runtime) builds the
+# cross-vendor test's controller (tests/interop/).
 set -eu
 
 PACKAGES="build-essential cmake pkg-config \
@@ -16,7 +18,8 @@ PACKAGES="build-essential cmake pkg-config \
   libfftw3-dev \
   libcjson-dev \
   gnuplot-nox \
-  bash util-linux procps iproute2 jq openssl openssh-client openssh-server"
+  bash util-linux procps iproute2 jq openssl openssh-client openssh-server \
+  libfastrtps-dev fastddsgen"
 
 missing=""
 for p in $PACKAGES; do

@@ -73,3 +73,4 @@ add_subdirectory(tools)
 
 # Fuzz harnesses: replayed in the sanitizer build, fuzzed by bench/fuzz.sh.
 add_subdirectory(fuzz)
+add_subdirectory(interop)

@@ -11,7 +11,8 @@
 #   component:x services/x/x_service.* (and the recorder's other files)
 #                                      ground, scenario, lab, its own model
 #                                      and component: no other model
-#   exe       the executables' sources anything below them
+#   exe       the executables' sources anything below them (and
+#             services/sim/sim_runs.*, ives-sim's --print-runs)
 #   top       tests/, bench/           anything
 # Only common/lab/, the services' main.c and the test tools of tests/tools/
 # (ives-intruder, a DDS program by nature) include a DDS header.
@@ -26,6 +27,7 @@ floor_of() {
         common/*/*) echo unknown ;;
         common/*) echo ground ;;
         services/sim/sim_runner.*) echo sim ;;
+        services/sim/sim_runs.*) echo exe ;;
         services/synth/synth_main.c) echo exe ;;
         services/synth/*) echo synth ;;
         services/*/main.c | services/*/*_main.c) echo exe ;;
