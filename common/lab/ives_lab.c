@@ -36,7 +36,9 @@ const char ives_lab_opts_usage[] =
     "  --domain N    DDS domain id (default: the Cyclone DDS configuration's)\n"
     "  --timeout S   longest wait for the start or for any one input, s (default 60)\n"
     "  --external S,...  these services are not the lab's own programs: they write their topics\n"
-    "                only, and the recorder reads those topics themselves (docs/protocol.md)\n";
+    "                only, and the recorder reads those topics themselves (docs/protocol.md)\n"
+    "  --observers N  the start waits for N participants outside the lab that read the data\n"
+    "                topics, so that they miss nothing (docs/protocol.md)\n";
 
 void ives_lab_opts_default(struct ives_lab_opts *o)
 {
@@ -51,7 +53,7 @@ int ives_lab_parse_opt(struct ives_lab_opts *o, int argc, char **argv, int *i, s
 {
     const char *a = argv[*i];
     if (strcmp(a, "--run-id") != 0 && strcmp(a, "--domain") != 0 && strcmp(a, "--timeout") != 0 &&
-        strcmp(a, "--external") != 0)
+        strcmp(a, "--external") != 0 && strcmp(a, "--observers") != 0)
         return 0;
     if (*i + 1 >= argc)
         return ives_err_set(err, "%s needs a value", a);
@@ -85,6 +87,11 @@ int ives_lab_parse_opt(struct ives_lab_opts *o, int argc, char **argv, int *i, s
         }
         if (!o->external)
             return ives_err_set(err, "--external: expected at least one service");
+    } else if (strcmp(a, "--observers") == 0) {
+        long n = strtol(v, &end, 10);
+        if (!end || *end || end == v || n < 0 || n > LAB_OBSERVERS_MAX)
+            return ives_err_set(err, "--observers %s: expected an integer from 0 to %d", v, LAB_OBSERVERS_MAX);
+        o->observers = (int)n;
     } else if (strcmp(a, "--domain") == 0) {
         long d = strtol(v, &end, 10);
         /* Cyclone maps domain d to UDP ports 7400 + 250 d + ...: 232 is the last that fits. */

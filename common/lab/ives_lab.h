@@ -78,10 +78,12 @@ struct ives_lab_opts {
     FILE *log;                    /* where the lab speaks for the service: stderr, or its file in a container */
     unsigned external;            /* --external: the services (bit per enum ives_service) that are not the
                                      lab's own programs, which write their topics only (no copy) */
+    int observers;                /* --observers: readers' participants outside the lab that the start
+                                     waits for (ives_lab_observers.c) */
 };
 
 /* Parses the options shared by every lab executable at argv[*i]: --run-id,
- * --domain, --timeout, --external. Returns 1 if argv[*i] was one (and advances *i), 0 if
+ * --domain, --timeout, --external, --observers. Returns 1 if argv[*i] was one (and advances *i), 0 if
  * not, -1 on a bad value (err says why). */
 int ives_lab_parse_opt(struct ives_lab_opts *o, int argc, char **argv, int *i, struct ives_err *err);
 void ives_lab_opts_default(struct ives_lab_opts *o);
@@ -305,6 +307,10 @@ struct ives_lab_event {
  * arrival order, waiting until until_ns at most (IVES_LAB_EV_NONE then).
  * Returns 0, -1 (err) or IVES_RC_STOPPED. */
 ives_return_t ives_lab_rt_next(struct ives_lab *l, int64_t until_ns, struct ives_lab_event *ev, struct ives_err *err);
+
+/* The observers the start waited for (--observers), in words ("participant
+ * GUID on host H (pid P): topics; ..."), and how many. */
+int ives_lab_observers_text(const struct ives_lab *l, char *buf, size_t size);
 
 /* Per-topic reception counts of this process, from the sequence numbers of
  * its pinned writer: lost = numbers skipped, late = numbers at or below one

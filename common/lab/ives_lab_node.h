@@ -136,6 +136,8 @@ struct lab_output {
  * (ives_lab_pin.c): every writer discovered on them in the lab's partition
  * (DCPSPublication), judged once the peers are pinned. */
 #define LAB_WATCH_MAX 64
+/* The most observers (--observers) a lab waits for. */
+#define LAB_OBSERVERS_MAX 16
 struct lab_watch {
     dds_entity_t reader;                   /* DCPSPublication, with a listener */
     int n;
@@ -179,6 +181,14 @@ struct ives_lab {
     dds_entity_t pp_reader;                /* DCPSParticipant, for a foreign writer's host (lazily) */
     pthread_mutex_t pin_lock;              /* the pins: the receive thread judges, the main thread looks */
     struct lab_watch watch;                /* under pin_lock */
+    dds_entity_t observer_reader;          /* --observers: DCPSSubscription */
+    int n_observers;                       /* the observers met at the handshake */
+    struct lab_observer {
+        dds_guid_t participant;
+        unsigned topics;                   /* bit per enum ives_topic */
+        char host[64];
+        int pid;
+    } observers[LAB_OBSERVERS_MAX];
 };
 
 /* The service table's name of s. */
@@ -278,6 +288,21 @@ int lab_pin_matched_count(struct ives_lab *l, dds_entity_t reader, struct lab_pi
  * handshake are an error (-1). */
 int lab_pin_status(struct ives_lab *l, int s, dds_instance_handle_t h, int claimed_pid, int state,
                    struct ives_err *err);
+/* Helpers of the pins, for the observers (ives_lab_observers.c): a GUID in
+ * the form the logs give; a participant's host and pid as it announced
+ * them ("unknown", -1); whether participant g is this process's or a
+ * pinned peer's; whether partition QoS q names the lab run's partition. */
+void lab_pin_guid_str(const dds_guid_t *g, char out[LAB_GUID_STR]);
+void lab_pin_participant_info(struct ives_lab *l, const dds_guid_t *guid, char *host, size_t host_size, int *pid);
+bool lab_pin_of_lab(const struct ives_lab *l, const dds_guid_t *g);
+bool lab_pin_in_partition(const struct ives_lab *l, const dds_qos_t *q);
+/* --observers N (ives_lab_observers.c): the start handshake's last
+ * condition, whether N participants outside the lab have readers on the
+ * data topics and this process's writers have matched every one of those
+ * readers on their topics (else what is missing, appended to missing at
+ * *len); the observers kept when it holds. 0, or -1. */
+int lab_observers_ready(struct ives_lab *l, bool *ready, char *missing, size_t size, size_t *len,
+                        struct ives_err *err);
 /* The recorder: starts watching the writers of the topics it reads as
  * copies (a listener on DCPSPublication). 0, or -1. */
 int lab_pin_watch_start(struct ives_lab *l, struct ives_err *err);

@@ -28,7 +28,7 @@
 #include "ives_lab_node.h"
 #include "ives_lab_topics.h"
 
-static void lab_pin_guid_str(const dds_guid_t *g, char out[LAB_GUID_STR])
+void lab_pin_guid_str(const dds_guid_t *g, char out[LAB_GUID_STR])
 {
     const unsigned char *v = (const unsigned char *)g->v;
     snprintf(out, LAB_GUID_STR, "%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x", v[0],
@@ -37,8 +37,7 @@ static void lab_pin_guid_str(const dds_guid_t *g, char out[LAB_GUID_STR])
 
 /* The host and process id a participant announced (Cyclone's __Hostname
  * and __Pid); "unknown" and -1 when it announced none. */
-static void lab_pin_participant_info(struct ives_lab *l, const dds_guid_t *guid, char *host, size_t host_size,
-                                     int *pid)
+void lab_pin_participant_info(struct ives_lab *l, const dds_guid_t *guid, char *host, size_t host_size, int *pid)
 {
     snprintf(host, host_size, "unknown");
     *pid = -1;
@@ -261,7 +260,7 @@ int lab_pin_matched_count(struct ives_lab *l, dds_entity_t reader, struct lab_pi
 }
 
 /* Whether participant g is this process's or a peer's pinned at the handshake. */
-static bool lab_pin_of_lab(const struct ives_lab *l, const dds_guid_t *g)
+bool lab_pin_of_lab(const struct ives_lab *l, const dds_guid_t *g)
 {
     if (lab_pin_same(g, &l->self_guid))
         return true;
@@ -441,7 +440,7 @@ int lab_pin_handshake_done(struct ives_lab *l, struct ives_err *err)
 /* The watch ------------------------------------------------------------ */
 
 /* Whether partition QoS q names the lab run's partition. */
-static bool lab_pin_in_partition(const struct ives_lab *l, const dds_qos_t *q)
+bool lab_pin_in_partition(const struct ives_lab *l, const dds_qos_t *q)
 {
     uint32_t n = 0;
     char **ps = NULL;

@@ -236,6 +236,11 @@ ives_return_t ives_lab_handshake(struct ives_lab *l, struct ives_err *err)
                 }
             }
         }
+        /* last: the observers (--observers), whose readers every writer must have */
+        if (all_ready && lab_observers_ready(l, &all_ready, missing, sizeof missing, &len, err) < 0)
+            return -1;
+        if (len >= sizeof missing)
+            len = sizeof missing - 1;
         if (all_ready)
             return lab_pin_handshake_done(l, err);
         if (ives_clock_s() > deadline) {

@@ -120,6 +120,12 @@ static void recorder_print_counts(const struct ives_service_ctx *c, FILE *out)
     }
     fprintf(out, "%-18s | %10s | %8s | %8s | %8llu | %15s\n", "forged statuses", "", "", "",
             (unsigned long long)ives_lab_forged_statuses(c->lab), "");
+    if (c->opts.observers > 0) {
+        char obs[1024];
+        int n = ives_lab_observers_text(c->lab, obs, sizeof obs);
+        fprintf(out, "Observers (readers outside the lab that the start waited for, --observers %d): %d: %s\n",
+                c->opts.observers, n, obs);
+    }
     fprintf(out, "\n");
 }
 
