@@ -5,7 +5,9 @@
 # same with unicast discovery and every service a process of its own; a bad
 # hosts file is refused with its file, line, key and reason; in real time,
 # with the controller on another host, tau_real is reported and agrees with
-# the same-host run's within a printed bound. Needs root (namespaces):
+# the same-host run's within a printed bound; a service external
+# (--external) placed on a host and run there by hand from external.env
+# gives the same JSON. Needs root (namespaces):
 # without it, or without namespaces, the test says so and is skipped (77).
 . "$IVES_SOURCE_DIR/tests/cli/lib.sh"
 
@@ -69,6 +71,27 @@ EOF
 check_run "unicast, six processes: exit 0" $? "$tmp/uni.err"
 cmp "$tmp/sim.json" "$tmp/uni.json"; check "unicast: JSON == ives-sim JSON" $?
 grep -q "6 processes on 3 hosts (.*unicast discovery)" "$tmp/uni.err"; check "unicast: six processes named" $?
+
+# the controller external, placed on b (ives-h2), run by hand there from
+# external.env (its host's Cyclone configuration), secure: JSON == ives-sim
+"$lab" run "$paper" $short_sets --hosts "$tmp/uni.hosts" --external controller --run-id ext-$$ --logs "$tmp/ext" \
+    --json "$tmp/ext.json" >"$tmp/ext.txt" 2>"$tmp/ext.err" &
+lab_pid=$!
+log_wait "$tmp/ext/external.env" "^IVES_LAB_RUN_ID=" $lab_pid
+check "external on a host: external.env written" $?
+grep -q "^IVES_LAB_NETNS='ives-h2'$" "$tmp/ext/external.env" && grep -q "^IVES_LAB_HOST='b'$" "$tmp/ext/external.env"
+check "external.env names its host b and namespace ives-h2" $?
+(
+    . "$tmp/ext/external.env"
+    export CYCLONEDDS_URI IVES_DDS_MAX_PARTICIPANT_INDEX IVES_PKI IVES_DDS_SECURITY_LIBS IVES_IDENTITY=controller
+    exec ip netns exec "$IVES_LAB_NETNS" "$IVES_BIN/ives-controller" "$paper" $short_sets --domain "$IVES_LAB_DOMAIN" \
+        --run-id "$IVES_LAB_RUN_ID" --external "$IVES_LAB_EXTERNAL"
+) >"$tmp/ext.ctl" 2>&1
+check "the external controller in ives-h2 ended (exit $?)" $?
+wait $lab_pid
+check_run "--hosts --external controller, secure: exit 0" $? "$tmp/ext.err"
+cmp "$tmp/sim.json" "$tmp/ext.json"; check "--hosts --external: JSON == ives-sim JSON" $?
+grep -q "5 processes on 3 hosts" "$tmp/ext.err"; check "--hosts --external: the launcher started 5 processes" $?
 
 # signalled SIG ID HOSTS PREFIX...: a 30-s insecure lockstep lab on the
 # hosts file HOSTS, run id ID, started with PREFIX in front (and SIGINT's
