@@ -6,9 +6,10 @@
  * idl/ives.idl, with the module's constants written out first
  * (inline_constants.cmake: fastddsgen 2.3 leaves them unqualified). It
  * joins an --insecure lockstep lab as its external controller
- * (tests/interop/test_fastdds_controller.sh): the DDS Security handshake
- * between Fast DDS 2.9 and Cyclone DDS 0.10 is not known to work
- * (docs/protocol.md, "Security").
+ * (tests/interop/test_fastdds_controller.sh). With IVES_PKI and
+ * IVES_IDENTITY it takes that identity of the lab's PKI: the way to see
+ * that Fast DDS 2.9 and Cyclone DDS 0.10 fail the DDS Security handshake
+ * whenever Fast DDS requests it (docs/protocol.md, "Security").
  * The law: u = clamp(K x22, +-u_max) on the plant state delay_periods
  * controller periods old (zero before), stamped t + P for the state at t.
  * Units: SI, times in ns.
@@ -27,6 +28,7 @@
 #include <fastrtps/utils/IPLocator.h>
 
 #include <cjson/cJSON.h>
+#include <cstdlib>
 #include <unistd.h>
 
 #include <array>
@@ -137,6 +139,23 @@ public:
         pq.wire_protocol().builtin.initialPeersList.push_back(peer);
         pq.wire_protocol().builtin.avoid_builtin_multicast = true;
         pq.wire_protocol().builtin.metatrafficMulticastLocatorList.clear();
+        /* DDS Security, when IVES_PKI and IVES_IDENTITY name an identity of
+         * the lab's PKI (deploy/ives-pki): Fast DDS's builtin plugins */
+        const char *pki = std::getenv("IVES_PKI"), *who = std::getenv("IVES_IDENTITY");
+        if (pki && who && *pki && *who) {
+            const std::string dir = std::string("file://") + pki + "/";
+            auto &props = pq.properties().properties();
+            props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+            props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", dir + "ca.pem");
+            props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", dir + who + ".pem");
+            props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", dir + who + ".key");
+            props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+            props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", dir + "ca.pem");
+            props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", dir + "governance.p7s");
+            props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions",
+                               dir + who + ".permissions.p7s");
+            props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+        }
         pp_ = DomainParticipantFactory::get_instance()->create_participant(domain, pq);
         if (!pp_)
             return fail("create_participant");
