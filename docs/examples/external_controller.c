@@ -6,8 +6,7 @@
  *
  *   deploy/ives-lab run SCENARIO --external controller --logs LOGS &
  *   ives-sim SCENARIO --print-runs json >runs.json
- *   . LOGS/external.env; export CYCLONEDDS_URI IVES_DDS_MAX_PARTICIPANT_INDEX
- *   (secure lab: export IVES_PKI IVES_DDS_SECURITY_LIBS IVES_IDENTITY=controller)
+ *   eval "$(deploy/ives-lab env controller --lab LOGS)"
  *   ives-example-controller runs.json "$IVES_LAB_DOMAIN" "$IVES_LAB_RUN_ID"
  *
  * and the lab's results are those of its own controller, byte for byte

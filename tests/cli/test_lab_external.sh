@@ -69,9 +69,10 @@ check "ives-sim --print-runs json" $?
     --json "$tmp/example.json" >"$tmp/example.txt" 2>"$tmp/example.err" &
 labpid=$!
 log_wait "$tmp/example/external.env" "^IVES_LAB_RUN_ID=" "$labpid"
+# (its environment as a user takes it: ives-lab env SERVICE --lab LOGS)
 (
-    . "$tmp/example/external.env"
-    export CYCLONEDDS_URI IVES_DDS_MAX_PARTICIPANT_INDEX IVES_PKI IVES_DDS_SECURITY_LIBS IVES_IDENTITY=controller
+    eval "$("$lab" env controller --lab "$tmp/example")" || exit 99
+    [ "$IVES_IDENTITY" = controller ] && [ -n "$IVES_PKI" ] || exit 98
     exec "$IVES_BIN/ives-example-controller" "$tmp/runs.json" "$IVES_LAB_DOMAIN" "$IVES_LAB_RUN_ID"
 ) >"$tmp/example.ctl" 2>&1
 check "the example controller ended (exit $?): $(tail -n 1 "$tmp/example.ctl")" $?
@@ -106,7 +107,11 @@ check "an external killed: exit 1 (exit $rc), the external controller named" $?
 [ -z "$(lab_leftovers killed-$$)" ]
 check "nothing left running" $?
 
-# 4. what cannot be external
+# 4. what cannot be external; env --lab without a running lab
+"$lab" env controller --lab "$tmp/no-such-lab" >/dev/null 2>"$tmp/noenv.err"
+rc=$?
+[ $rc -eq 1 ] && grep -q "no $tmp/no-such-lab/external.env" "$tmp/noenv.err"
+check "ives-lab env controller --lab without a lab there: exit 1 (exit $rc)" $?
 "$lab" run "$paper" --insecure --external recorder >/dev/null 2>"$tmp/bad1.err"
 rc=$?
 [ $rc -eq 2 ] && grep -q "the recorder is the lab's witness" "$tmp/bad1.err"
