@@ -60,8 +60,7 @@ static ives_return_t inproc_get(struct ives_service_ctx *c, enum ives_topic t, u
         *sample = sl[i].mem;
         if (meta)
             *meta = (struct ives_lab_meta){.wall_ns = 0, .ref_wall_ns = -1, .ref_t_ns = -1, .tau_real_ns = -1,
-                                           .act_latency_ns = -1, .arrival_ns = 0, .release_ns = 0,
-                                           .copy_wall_ns = -1};
+                                           .act_latency_ns = -1, .arrival_ns = 0, .release_ns = 0};
         return IVES_RC_OK;
     }
     return ives_err_set(err, "in-process: the %s asked for the %s stamped %.6f s (visible at t = %.6f s), which "

@@ -156,8 +156,6 @@ struct ives_lab_meta {
                               wall_ns; -1: none */
     int64_t arrival_ns;    /* get: when it reached this process */
     int64_t release_ns;    /* get: when it was handed over (after any injected delay) */
-    int64_t copy_wall_ns;  /* get, the recorder: when the batch of its copy that carried it was
-                              written; -1 elsewhere */
 };
 
 /*

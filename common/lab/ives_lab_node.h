@@ -115,7 +115,7 @@ struct lab_input {
     bool copies;
     void *copy_loan;
     uint32_t copy_len, copy_next;
-    int64_t copy_arrival_ns, copy_wall_ns;
+    int64_t copy_arrival_ns;
 };
 
 struct lab_output {
@@ -259,7 +259,7 @@ ives_return_t lab_take(struct ives_lab *l, dds_entity_t reader, enum ives_topic 
  * lab's run out of the batches of its copy, as lab_take hands out one, and
  * with the same checks, but no loan to give back: the batch's is given
  * back once its samples are handed out (the sample stays valid until the
- * next call for t). h->meta.copy_wall_ns: when the batch was written. */
+ * next call for t); its arrival is its batch's. */
 ives_return_t lab_take_copy(struct ives_lab *l, enum ives_topic t, const void **idl, struct lab_header *h,
                             struct ives_err *err);
 /* Frees the batch of an output's copy (ives_lab_copy_batches). */

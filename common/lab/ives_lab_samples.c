@@ -248,7 +248,7 @@ static void lab_read_header(enum ives_topic t, const void *idl_in, struct lab_he
     struct ives_lab_meta *meta = &h->meta;
     memset(meta, 0, sizeof *meta);
     memcpy(&meta->wall_ns, idl + ti->off_wall_ns, sizeof meta->wall_ns);
-    meta->ref_wall_ns = meta->ref_t_ns = meta->tau_real_ns = meta->act_latency_ns = meta->copy_wall_ns = -1;
+    meta->ref_wall_ns = meta->ref_t_ns = meta->tau_real_ns = meta->act_latency_ns = -1;
     if (ti->off_ref_wall_ns != SIZE_MAX) {
         memcpy(&meta->ref_wall_ns, idl + ti->off_ref_wall_ns, sizeof meta->ref_wall_ns);
         memcpy(&meta->ref_t_ns, idl + ti->off_ref_t_ns, sizeof meta->ref_t_ns);
@@ -357,7 +357,6 @@ ives_return_t lab_take_copy(struct ives_lab *l, enum ives_topic t, const void **
             uint64_t hash;
             lab_read_header(t, one, h, &hash);
             h->meta.arrival_ns = h->meta.release_ns = in->copy_arrival_ns;
-            h->meta.copy_wall_ns = in->copy_wall_ns;
             if (hash != l->hash) {
                 lab_hash_err(l, ti->copy_name, h, hash, lab_service_name(ti->publisher), err);
                 lab_copy_release(l, t);
@@ -387,7 +386,6 @@ ives_return_t lab_take_copy(struct ives_lab *l, enum ives_topic t, const void **
         in->copy_len = b->samples._length;
         in->copy_next = 0;
         in->copy_arrival_ns = now;
-        in->copy_wall_ns = b->wall_ns;
     }
 }
 
